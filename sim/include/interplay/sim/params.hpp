@@ -1,0 +1,125 @@
+#pragma once
+// Parameter structs with documented defaults. Each lists its keys once, in visit(), so one
+// mechanism loads overrides from YAML, validates ranges and dumps the merged configuration.
+// A visitor provides: field(key, double&, lo, hi, unit), field(key, int&, lo, hi, unit),
+// field(key, bool&), field(key, Distribution&, lo, hi, unit) and section(key, Struct&).
+
+#include "interplay/sim/distribution.hpp"
+
+namespace interplay::sim {
+
+/// Intelligent Driver Model (Treiber, Hennecke & Helbing 2000) per-driver values.
+struct IdmParams {
+  Distribution desired_speed_factor = Distribution::normal(1.0, 0.1, 0.8, 1.2);  ///< v0 / lane limit
+  Distribution max_accel_mps2 = Distribution::constant(2.6);      ///< a_max, 0.5..5
+  Distribution comfort_decel_mps2 = Distribution::constant(4.5);  ///< b, 1..9
+  Distribution time_headway_s = Distribution::constant(1.0);      ///< T, 0.3..3
+  Distribution min_gap_m = Distribution::constant(2.5);           ///< s0, 0.5..10
+  Distribution delta = Distribution::constant(4.0);               ///< acceleration exponent, 1..8
+  double emergency_decel_mps2 = 9.0;  ///< floor of every command, 4..12
+
+  template <class V>
+  void visit(V& v) {
+    v.field("desired_speed_factor", desired_speed_factor, 0.1, 2.0, "");
+    v.field("max_accel_mps2", max_accel_mps2, 0.1, 10.0, "m/s^2");
+    v.field("comfort_decel_mps2", comfort_decel_mps2, 0.5, 12.0, "m/s^2");
+    v.field("time_headway_s", time_headway_s, 0.1, 5.0, "s");
+    v.field("min_gap_m", min_gap_m, 0.1, 20.0, "m");
+    v.field("delta", delta, 1.0, 10.0, "");
+    v.field("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "m/s^2");
+  }
+};
+
+/// MOBIL lane changes (Kesting, Treiber & Helbing 2007) per-driver values.
+struct MobilParams {
+  Distribution politeness = Distribution::uniform(0.1, 0.5);        ///< p, 0..1
+  Distribution threshold_mps2 = Distribution::constant(0.2);        ///< Delta a_th
+  Distribution safe_decel_mps2 = Distribution::constant(4.0);       ///< b_safe
+  Distribution keep_right_bias_mps2 = Distribution::uniform(0.1, 0.2);  ///< Delta a_bias
+  double mandatory_safety_factor = 2.0;  ///< mandatory changes accept factor x b_safe
+
+  template <class V>
+  void visit(V& v) {
+    v.field("politeness", politeness, 0.0, 1.0, "");
+    v.field("threshold_mps2", threshold_mps2, 0.0, 5.0, "m/s^2");
+    v.field("safe_decel_mps2", safe_decel_mps2, 0.5, 12.0, "m/s^2");
+    v.field("keep_right_bias_mps2", keep_right_bias_mps2, 0.0, 5.0, "m/s^2");
+    v.field("mandatory_safety_factor", mandatory_safety_factor, 1.0, 5.0, "");
+  }
+};
+
+/// Timing of continuous lane changes.
+struct LaneChangeParams {
+  double decision_period_s = 1.0;  ///< MOBIL is evaluated this often (random phase per car)
+  double duration_s = 3.0;         ///< lateral move duration
+  double hold_s = 3.0;             ///< minimum time between two changes
+
+  template <class V>
+  void visit(V& v) {
+    v.field("decision_period_s", decision_period_s, 0.1, 10.0, "s");
+    v.field("duration_s", duration_s, 0.5, 10.0, "s");
+    v.field("hold_s", hold_s, 0.0, 30.0, "s");
+  }
+};
+
+/// Gap acceptance at unsignalized junctions.
+struct JunctionParams {
+  Distribution gap_s = Distribution::constant(1.0);               ///< safety gap after a foe leaves
+  Distribution critical_gap_s = Distribution::uniform(4.0, 7.0);  ///< accepted time gap for turns
+  double decision_zone_m = 10.0;  ///< distance before the stop line where a decision is final
+
+  template <class V>
+  void visit(V& v) {
+    v.field("gap_s", gap_s, 0.0, 10.0, "s");
+    v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s");
+    v.field("decision_zone_m", decision_zone_m, 0.0, 50.0, "m");
+  }
+};
+
+/// Everything a traffic driver draws at spawn.
+struct DriverParams {
+  IdmParams idm;
+  MobilParams mobil;
+  LaneChangeParams lane_change;
+  JunctionParams junction;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("idm", idm);
+    v.section("mobil", mobil);
+    v.section("lane_change", lane_change);
+    v.section("junction", junction);
+  }
+};
+
+/// Traffic vehicle body: SUMO drove 5 m cars; SMARTS collided a 3.68 x 1.47 box at the car's front.
+struct VehicleParams {
+  double length_m = 5.0;
+  double width_m = 2.0;
+  double collision_length_m = 3.68;
+  double collision_width_m = 1.47;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("length_m", length_m, 1.0, 20.0, "m");
+    v.field("width_m", width_m, 0.5, 4.0, "m");
+    v.field("collision_length_m", collision_length_m, 0.5, 20.0, "m");
+    v.field("collision_width_m", collision_width_m, 0.5, 4.0, "m");
+  }
+};
+
+/// World stepping and episode limits.
+struct SimulationParams {
+  double step_s = 0.1;        ///< simulation step
+  int episode_steps = 800;    ///< limit counted from the ego's appearance
+  double off_road_margin_m = 0.1;  ///< lane strips are widened by this for the off-road test
+
+  template <class V>
+  void visit(V& v) {
+    v.field("step_s", step_s, 0.01, 1.0, "s");
+    v.field("episode_steps", episode_steps, 1, 100000, "steps");
+    v.field("off_road_margin_m", off_road_margin_m, 0.0, 2.0, "m");
+  }
+};
+
+}  // namespace interplay::sim

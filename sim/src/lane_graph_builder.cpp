@@ -1,0 +1,410 @@
+#include "interplay/sim/lane_graph_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "interplay/sim/config_error.hpp"
+
+namespace interplay::sim {
+
+namespace {
+
+constexpr double kJoinTolerance_m = 0.01;     // road ends must meet to the centimetre
+constexpr double kJoinHeadingTolerance = deg_to_rad(1.0);
+constexpr double kConnectorSpacing_m = 0.25;  // vertex spacing of junction connectors
+constexpr double kConflictClearance_m = 2.0;  // two cars on lane centres closer than this touch
+constexpr double kRangeStep_m = 0.1;          // resolution of conflict s-ranges
+
+struct RoadLanes {
+  const RoadSpec* spec = nullptr;
+  std::vector<LaneId> lanes;  // index 0 = rightmost
+};
+
+// Reference-line poses of a road: exact samples of its straight/arc chain.
+std::vector<Pose2> sample_reference(const RoadSpec& road, double max_offset_m, double spacing_m,
+                                    double sagitta_m) {
+  std::vector<Pose2> poses{{road.start, road.heading_rad}};
+  Pose2 cur = poses.front();
+  for (const SegmentSpec& seg : road.segments) {
+    if (seg.kind == SegmentSpec::Kind::kStraight) {
+      const int n = std::max(1, static_cast<int>(std::ceil(seg.length_m / 5.0)));
+      const Vec2 dir = unit_from_heading(cur.heading_rad);
+      for (int i = 1; i <= n; ++i) poses.push_back({cur.position + dir * (seg.length_m * i / n), cur.heading_rad});
+    } else {
+      // The widest lane radius bounds the chord deviation; the smallest bounds the spacing.
+      const double r_max = seg.radius_m + max_offset_m;
+      const double dtheta_sag = 2.0 * std::acos(std::max(-1.0, 1.0 - sagitta_m / r_max));
+      const double dtheta = std::min(spacing_m / r_max, dtheta_sag);
+      const int n = std::max(2, static_cast<int>(std::ceil(std::abs(seg.angle_rad) / dtheta)));
+      const double sign = seg.angle_rad > 0 ? 1.0 : -1.0;
+      const Vec2 centre = cur.position + left_normal(unit_from_heading(cur.heading_rad)) * (sign * seg.radius_m);
+      for (int i = 1; i <= n; ++i) {
+        const double h = cur.heading_rad + seg.angle_rad * i / n;
+        const Vec2 p = centre - left_normal(unit_from_heading(h)) * (sign * seg.radius_m);
+        poses.push_back({p, h});
+      }
+    }
+    cur = poses.back();
+  }
+  return poses;
+}
+
+std::vector<Vec2> offset_points(const std::vector<Pose2>& poses, double offset_m) {
+  std::vector<Vec2> pts;
+  pts.reserve(poses.size());
+  for (const Pose2& p : poses) pts.push_back(p.position + left_normal(unit_from_heading(p.heading_rad)) * offset_m);
+  return pts;
+}
+
+std::vector<Vec2> sample_curve(int n, auto&& at) {
+  std::vector<Vec2> pts;
+  for (int i = 0; i <= n; ++i) pts.push_back(at(static_cast<double>(i) / n));
+  return pts;
+}
+
+// A connector from the end pose of one lane to the start pose of another. Like SUMO's internal
+// lanes: a quadratic Bezier whose middle control point is where the two tangents meet; a straight
+// line when they are collinear; a cubic Bezier when the tangents are parallel or meet behind.
+std::vector<Vec2> connector_shape(const Pose2& a, const Pose2& b) {
+  const Vec2 ta = unit_from_heading(a.heading_rad), tb = unit_from_heading(b.heading_rad);
+  const Vec2 chord = b.position - a.position;
+  const double len = norm(chord);
+  const int n = std::max(4, static_cast<int>(std::ceil(1.6 * len / kConnectorSpacing_m)));
+  const double denom = cross(ta, tb);
+  if (std::abs(denom) > 1e-6) {
+    const double ua = cross(chord, tb) / denom;  // a + ua ta = b - ub tb
+    const double ub = -cross(chord, ta) / denom;
+    if (ua > 0.0 && ub > 0.0) {
+      const Vec2 c = a.position + ta * ua;
+      return sample_curve(n, [&](double t) {
+        return a.position * ((1 - t) * (1 - t)) + c * (2 * (1 - t) * t) + b.position * (t * t);
+      });
+    }
+  }
+  if (std::abs(cross(ta, chord)) < 1e-3 && dot(ta, tb) > 0.999 && dot(ta, chord) > 0) {
+    return sample_curve(std::max(1, static_cast<int>(std::ceil(len / 5.0))),
+                        [&](double t) { return a.position + chord * t; });
+  }
+  const Vec2 c1 = a.position + ta * (len / 3.0), c2 = b.position - tb * (len / 3.0);
+  return sample_curve(n, [&](double t) {
+    const double u = 1 - t;
+    return a.position * (u * u * u) + c1 * (3 * u * u * t) + c2 * (3 * u * t * t) + b.position * (t * t * t);
+  });
+}
+
+double point_segment_distance(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 e = b - a;
+  const double t = std::clamp(dot(p - a, e) / dot(e, e), 0.0, 1.0);
+  return distance(p, a + e * t);
+}
+
+double point_polyline_distance(Vec2 p, const Polyline& line) {
+  double best = 1e300;
+  const auto& pts = line.points();
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) best = std::min(best, point_segment_distance(p, pts[i], pts[i + 1]));
+  return best;
+}
+
+bool segments_cross(Vec2 a0, Vec2 a1, Vec2 b0, Vec2 b1) {
+  const double d1 = cross(a1 - a0, b0 - a0), d2 = cross(a1 - a0, b1 - a0);
+  const double d3 = cross(b1 - b0, a0 - b0), d4 = cross(b1 - b0, a1 - b0);
+  return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 && d4 != 0;
+}
+
+bool polylines_cross(const Polyline& a, const Polyline& b) {
+  const auto &pa = a.points(), &pb = b.points();
+  for (std::size_t i = 0; i + 1 < pa.size(); ++i)
+    for (std::size_t j = 0; j + 1 < pb.size(); ++j)
+      if (segments_cross(pa[i], pa[i + 1], pb[j], pb[j + 1])) return true;
+  return false;
+}
+
+// The s range on `a` where it comes within `threshold` of `b`'s centre line.
+std::pair<double, double> close_range(const Polyline& a, const Polyline& b, double threshold) {
+  double lo = -1.0, hi = -1.0;
+  const int n = static_cast<int>(std::ceil(a.length_m() / kRangeStep_m));
+  for (int i = 0; i <= n; ++i) {
+    const double s = a.length_m() * i / n;
+    if (point_polyline_distance(a.position(s), b) < threshold) {
+      if (lo < 0) lo = s;
+      hi = s;
+    }
+  }
+  return {std::max(0.0, lo), std::max(0.0, hi)};
+}
+
+// Who goes first: the higher rank; at equal rank a left turn yields to a straight or right movement.
+LaneId priority_of(const Lane& a, const Lane& b) {
+  if (a.rank != b.rank) return a.rank > b.rank ? a.id : b.id;
+  const bool a_left = a.turn == Turn::kLeft, b_left = b.turn == Turn::kLeft;
+  if (a_left != b_left) return a_left ? b.id : a.id;
+  return kNoLane;
+}
+
+class Builder {
+ public:
+  explicit Builder(const NetworkSpec& spec) : spec_(spec) {}
+
+  LaneGraph build() {
+    build_roads();
+    link_roads();
+    link_lane_pairs();
+    build_junctions();
+    return LaneGraph(std::move(lanes_), std::move(conflicts_));
+  }
+
+ private:
+  LaneId resolve(const std::string& ref, const SourceRef& where) const {
+    const auto slash = ref.rfind('/');
+    if (slash == std::string::npos || slash == 0 || slash + 1 == ref.size())
+      throw ConfigError(where, "expected a lane reference \"road/lane\", got \"" + ref + "\"");
+    const std::string road = ref.substr(0, slash);
+    const auto it = roads_.find(road);
+    if (it == roads_.end()) throw ConfigError(where, "lane \"" + ref + "\" refers to unknown road \"" + road + "\"");
+    int index = -1;
+    try {
+      std::size_t used = 0;
+      index = std::stoi(ref.substr(slash + 1), &used);
+      if (used != ref.size() - slash - 1) index = -1;
+    } catch (const std::exception&) {
+      index = -1;
+    }
+    const int count = static_cast<int>(it->second.lanes.size());
+    if (index < 0 || index >= count) {
+      std::ostringstream m;
+      m << "lane \"" << ref << "\" does not exist: road \"" << road << "\" has lanes 0.." << count - 1;
+      throw ConfigError(where, m.str());
+    }
+    return it->second.lanes[static_cast<std::size_t>(index)];
+  }
+
+  void build_roads() {
+    for (const RoadSpec& road : spec_.roads) {
+      if (roads_.count(road.id)) throw ConfigError(road.where, "duplicate road id \"" + road.id + "\"");
+      std::vector<double> offsets{0.0};
+      for (std::size_t k = 1; k < road.lane_widths_m.size(); ++k)
+        offsets.push_back(offsets.back() + 0.5 * (road.lane_widths_m[k - 1] + road.lane_widths_m[k]));
+      const double max_offset = offsets.back() + 0.5 * road.lane_widths_m.back();
+      const double min_offset = -0.5 * road.lane_widths_m.front();
+      for (const SegmentSpec& seg : road.segments) {
+        if (seg.kind != SegmentSpec::Kind::kArc) continue;
+        // The inner edge of the innermost lane must keep a positive radius.
+        const double inner = seg.angle_rad > 0 ? max_offset : -min_offset;
+        if (seg.radius_m <= inner + 0.5) {
+          std::ostringstream m;
+          m << "arc radius " << seg.radius_m << " m is too tight for the road's width: expected > " << inner + 0.5;
+          throw ConfigError(seg.where, m.str());
+        }
+      }
+      const auto poses = sample_reference(road, std::max(max_offset, -min_offset), spec_.sample_spacing_m,
+                                          spec_.sagitta_tolerance_m);
+      RoadLanes rl{&road, {}};
+      for (std::size_t k = 0; k < road.lane_widths_m.size(); ++k) {
+        Lane lane;
+        lane.id = static_cast<LaneId>(lanes_.size());
+        lane.name = road.id + "/" + std::to_string(k);
+        lane.centre = Polyline(offset_points(poses, offsets[k]));
+        lane.width_m = road.lane_widths_m[k];
+        lane.speed_limit_mps = road.speed_limits_mps[k];
+        lane.road = road.id;
+        lane.index_on_road = static_cast<int>(k);
+        rl.lanes.push_back(lane.id);
+        lanes_.push_back(std::move(lane));
+      }
+      for (std::size_t k = 0; k < rl.lanes.size(); ++k) {
+        Lane& lane = lanes_[static_cast<std::size_t>(rl.lanes[k])];
+        if (k > 0) {
+          lane.right = rl.lanes[k - 1];
+          lane.change_right_allowed = road.lane_change_allowed;
+        }
+        if (k + 1 < rl.lanes.size()) {
+          lane.left = rl.lanes[k + 1];
+          lane.change_left_allowed = road.lane_change_allowed;
+        }
+      }
+      roads_.emplace(road.id, std::move(rl));
+    }
+  }
+
+  void check_meet(const Lane& from, const Lane& to, const SourceRef& where) const {
+    const Pose2 a = from.centre.pose(from.length_m());
+    const Pose2 b = to.centre.pose(0.0);
+    const double gap = distance(a.position, b.position);
+    const double turn = std::abs(wrap_angle(a.heading_rad - b.heading_rad));
+    if (gap > kJoinTolerance_m || turn > kJoinHeadingTolerance) {
+      std::ostringstream m;
+      m.precision(3);
+      m << std::fixed << "lane \"" << from.name << "\" ends at (" << a.position.x << ", " << a.position.y
+        << ") heading " << rad_to_deg(a.heading_rad) << " deg but \"" << to.name << "\" starts at (" << b.position.x
+        << ", " << b.position.y << ") heading " << rad_to_deg(b.heading_rad)
+        << " deg: expected them to meet within 1 cm and 1 deg";
+      throw ConfigError(where, m.str());
+    }
+  }
+
+  void link(LaneId from, LaneId to) {
+    lanes_[static_cast<std::size_t>(from)].successors.push_back(to);
+    lanes_[static_cast<std::size_t>(to)].predecessors.push_back(from);
+  }
+
+  void link_roads() {
+    for (const RoadSpec& road : spec_.roads) {
+      if (road.next.empty()) continue;
+      SourceRef where = road.where;
+      where.key_path += ".next";
+      const auto it = roads_.find(road.next);
+      if (it == roads_.end()) throw ConfigError(where, "unknown road \"" + road.next + "\"");
+      const auto& a = roads_.at(road.id).lanes;
+      const auto& b = it->second.lanes;
+      if (a.size() != b.size()) {
+        std::ostringstream m;
+        m << "road \"" << road.id << "\" has " << a.size() << " lanes but its next road \"" << road.next << "\" has "
+          << b.size() << ": expected equal lane counts (use a junction to change the lane count)";
+        throw ConfigError(where, m.str());
+      }
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        check_meet(lanes_[static_cast<std::size_t>(a[k])], lanes_[static_cast<std::size_t>(b[k])], where);
+        link(a[k], b[k]);
+      }
+    }
+  }
+
+  void link_lane_pairs() {
+    for (const LaneLinkSpec& link_spec : spec_.lane_links) {
+      const LaneId right = resolve(link_spec.lane, link_spec.where);
+      const LaneId left = resolve(link_spec.left, link_spec.where);
+      Lane& r = lanes_[static_cast<std::size_t>(right)];
+      Lane& l = lanes_[static_cast<std::size_t>(left)];
+      // Side by side: both ends of the right lane project onto the left lane at about one lane
+      // width to its right and within its length.
+      const double expected = 0.5 * (r.width_m + l.width_m);
+      for (double s : {0.0, r.length_m()}) {
+        const FrenetCoord f = l.centre.project(r.centre.position(s));
+        if (std::abs(-f.d_m - expected) > 0.5 || f.s_m < -1.0 || f.s_m > l.length_m() + 1.0) {
+          std::ostringstream m;
+          m.precision(2);
+          m << std::fixed << "lane \"" << r.name << "\" is not beside \"" << l.name << "\" (at s = " << s
+            << " it is " << -f.d_m << " m to its right at s = " << f.s_m << "): expected about " << expected
+            << " m along its whole length";
+          throw ConfigError(link_spec.where, m.str());
+        }
+      }
+      if (r.left != kNoLane || l.right != kNoLane)
+        throw ConfigError(link_spec.where, "lane \"" + r.name + "\" or \"" + l.name + "\" already has that neighbour");
+      r.left = left;
+      l.right = right;
+      r.change_left_allowed = l.change_right_allowed = link_spec.change_allowed;
+    }
+  }
+
+  void build_junctions() {
+    std::set<std::string> ids;
+    for (const JunctionSpec& j : spec_.junctions) {
+      if (!ids.insert(j.id).second) throw ConfigError(j.where, "duplicate junction id \"" + j.id + "\"");
+      for (const std::string& major : j.major_roads)
+        if (!roads_.count(major)) {
+          SourceRef w = j.where;
+          w.key_path += ".major_roads";
+          throw ConfigError(w, "unknown road \"" + major + "\"");
+        }
+      std::vector<LaneId> connectors;
+      std::set<std::pair<LaneId, LaneId>> seen;
+      for (const ConnectionSpec& c : j.connections) {
+        const LaneId from = resolve(c.from, c.where);
+        const LaneId to = resolve(c.to, c.where);
+        if (!seen.insert({from, to}).second) throw ConfigError(c.where, "duplicate connection " + c.from + " -> " + c.to);
+        const Lane& fl = lanes_[static_cast<std::size_t>(from)];
+        const Lane& tl = lanes_[static_cast<std::size_t>(to)];
+        if (fl.road == tl.road) throw ConfigError(c.where, "a connection must join two different roads");
+        const Pose2 a = fl.centre.pose(fl.length_m());
+        const Pose2 b = tl.centre.pose(0.0);
+        const double gap = distance(a.position, b.position);
+        if (gap < 0.5 || gap > 200.0) {
+          std::ostringstream m;
+          m << "the end of \"" << c.from << "\" and the start of \"" << c.to << "\" are " << gap
+            << " m apart: expected 0.5..200 m for a junction connector";
+          throw ConfigError(c.where, m.str());
+        }
+        Lane lane;
+        lane.id = static_cast<LaneId>(lanes_.size());
+        lane.name = j.id + ":" + c.from + ">" + c.to;
+        lane.centre = Polyline(connector_shape(a, b));
+        lane.width_m = fl.width_m;
+        lane.junction = j.id;
+        const double turn = wrap_angle(b.heading_rad - a.heading_rad);
+        lane.turn = std::abs(turn) < j.turn_threshold_rad ? Turn::kStraight : (turn > 0 ? Turn::kLeft : Turn::kRight);
+        lane.speed_limit_mps = lane.turn == Turn::kStraight ? j.straight_speed_mps
+                               : lane.turn == Turn::kLeft   ? j.left_speed_mps
+                                                            : j.right_speed_mps;
+        const bool major = std::find(j.major_roads.begin(), j.major_roads.end(), fl.road) != j.major_roads.end();
+        lane.rank = !major ? PriorityRank::kMinor
+                           : (lane.turn == Turn::kLeft ? PriorityRank::kMajorLeft : PriorityRank::kMajor);
+        lanes_.push_back(std::move(lane));
+        link(from, lanes_.back().id);
+        link(lanes_.back().id, to);
+        connectors.push_back(lanes_.back().id);
+      }
+      add_conflicts(connectors);
+    }
+  }
+
+  void add_conflicts(const std::vector<LaneId>& connectors) {
+    for (std::size_t i = 0; i < connectors.size(); ++i)
+      for (std::size_t k = i + 1; k < connectors.size(); ++k) {
+        const Lane& a = lanes_[static_cast<std::size_t>(connectors[i])];
+        const Lane& b = lanes_[static_cast<std::size_t>(connectors[k])];
+        if (a.predecessors.front() == b.predecessors.front()) continue;  // diverging from one lane
+        const LaneId ta = a.successors.front(), tb = b.successors.front();
+        const Lane& target_a = lanes_[static_cast<std::size_t>(ta)];
+        Conflict c;
+        c.lane_a = a.id;
+        c.lane_b = b.id;
+        double threshold = kConflictClearance_m;
+        if (ta == tb) {
+          c.kind = Conflict::Kind::kMerging;
+        } else if (polylines_cross(a.centre, b.centre)) {
+          c.kind = Conflict::Kind::kCrossing;
+        } else if ((target_a.left == tb || target_a.right == tb) && a.rank != b.rank) {
+          // Entering a multi-lane priority road beside its through traffic: the entering car yields
+          // to all of it, since priority cars may change lanes right after the junction.
+          c.kind = Conflict::Kind::kAdjacentMerge;
+          threshold = 0.5 * (a.width_m + b.width_m) + kConflictClearance_m;
+        } else {
+          continue;
+        }
+        std::tie(c.a_begin_m, c.a_end_m) = close_range(a.centre, b.centre, threshold);
+        std::tie(c.b_begin_m, c.b_end_m) = close_range(b.centre, a.centre, threshold);
+        c.priority = priority_of(a, b);
+        conflicts_.push_back(c);
+      }
+  }
+
+  const NetworkSpec& spec_;
+  std::vector<Lane> lanes_;
+  std::vector<Conflict> conflicts_;
+  std::map<std::string, RoadLanes> roads_;
+};
+
+}  // namespace
+
+LaneGraph build_lane_graph(const NetworkSpec& spec) { return Builder(spec).build(); }
+
+LaneId resolve_lane(const LaneGraph& graph, const std::string& ref, const SourceRef& where) {
+  if (const auto id = graph.find_lane(ref)) {
+    if (!graph.lane(*id).is_connector()) return *id;
+  }
+  const auto slash = ref.rfind('/');
+  if (slash == std::string::npos) throw ConfigError(where, "expected a lane reference \"road/lane\", got \"" + ref + "\"");
+  const std::string road = ref.substr(0, slash);
+  int count = 0;
+  for (const Lane& l : graph.lanes())
+    if (l.road == road) ++count;
+  if (count == 0) throw ConfigError(where, "lane \"" + ref + "\" refers to unknown road \"" + road + "\"");
+  throw ConfigError(where, "lane \"" + ref + "\" does not exist: road \"" + road + "\" has lanes 0.." +
+                               std::to_string(count - 1));
+}
+
+}  // namespace interplay::sim

@@ -1,0 +1,250 @@
+#include "yaml_reader.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace interplay::sim {
+
+namespace {
+
+std::string fmt_number(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+std::string range_text(double lo, double hi) { return "[" + fmt_number(lo) + ", " + fmt_number(hi) + "]"; }
+
+}  // namespace
+
+ConfigError::ConfigError(SourceRef where, const std::string& message)
+    : std::runtime_error([&] {
+        std::string s = where.file.empty() ? std::string("<input>") : where.file;
+        if (where.line > 0) s += ":" + std::to_string(where.line);
+        s += ": ";
+        if (!where.key_path.empty()) s += where.key_path + ": ";
+        return s + message;
+      }()),
+      where_(std::move(where)),
+      message_(message) {}
+
+YamlReader::YamlReader(YAML::Node node, std::string path, std::shared_ptr<const std::string> file)
+    : node_(std::move(node)), path_(std::move(path)), file_(std::move(file)) {}
+
+YamlReader YamlReader::parse(const std::string& text, const std::string& file_label) {
+  auto file = std::make_shared<const std::string>(file_label);
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (!root.IsDefined() || root.IsNull())
+      throw ConfigError({file_label, 1, ""}, "the file is empty: expected a YAML map of scenario sections");
+    return YamlReader(root, "", file);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError({file_label, e.mark.line >= 0 ? e.mark.line + 1 : 0, ""}, "YAML syntax error: " + e.msg);
+  }
+}
+
+std::string YamlReader::key_path(const std::string& key) const {
+  if (path_.empty()) return key;
+  if (!key.empty() && key.front() == '[') return path_ + key;
+  return path_ + "." + key;
+}
+
+SourceRef YamlReader::where() const {
+  const int line = node_.Mark().line >= 0 ? node_.Mark().line + 1 : 0;
+  return {*file_, line, path_};
+}
+
+SourceRef YamlReader::where(const std::string& key) const {
+  SourceRef w = where();
+  w.key_path = key_path(key);
+  if (node_.IsMap()) {
+    const YAML::Node& n = node_;
+    const YAML::Node c = n[key];
+    if (c.IsDefined() && c.Mark().line >= 0) w.line = c.Mark().line + 1;
+  }
+  return w;
+}
+
+void YamlReader::fail(const std::string& message) const { throw ConfigError(where(), message); }
+void YamlReader::fail(const std::string& key, const std::string& message) const {
+  throw ConfigError(where(key), message);
+}
+
+std::string YamlReader::describe_value() const {
+  if (node_.IsScalar()) return "\"" + node_.Scalar() + "\"";
+  if (node_.IsSequence()) return "a list";
+  if (node_.IsMap()) return "a map";
+  return "nothing";
+}
+
+void YamlReader::expect_map() const {
+  if (!node_.IsMap()) fail("expected a map of keys, got " + describe_value());
+}
+
+bool YamlReader::has(const std::string& key) const {
+  if (!node_.IsMap()) return false;
+  const YAML::Node& n = node_;
+  const YAML::Node c = n[key];
+  return c.IsDefined() && !c.IsNull();
+}
+
+YamlReader YamlReader::child(const std::string& key) const {
+  expect_map();
+  const YAML::Node& n = node_;
+  const YAML::Node c = n[key];
+  used_.insert(key);
+  if (!c.IsDefined() || c.IsNull()) throw ConfigError({*file_, where().line, key_path(key)}, "missing required key");
+  return YamlReader(c, key_path(key), file_);
+}
+
+std::optional<YamlReader> YamlReader::optional_child(const std::string& key) const {
+  used_.insert(key);
+  if (!has(key)) return std::nullopt;
+  return child(key);
+}
+
+std::vector<YamlReader> YamlReader::items() const {
+  if (!node_.IsSequence()) fail("expected a list, got " + describe_value());
+  std::vector<YamlReader> out;
+  for (std::size_t i = 0; i < node_.size(); ++i)
+    out.emplace_back(node_[i], path_ + "[" + std::to_string(i) + "]", file_);
+  return out;
+}
+
+std::vector<YamlReader> YamlReader::list(const std::string& key) const { return child(key).items(); }
+
+std::vector<std::string> YamlReader::keys() const {
+  std::vector<std::string> out;
+  if (!node_.IsMap()) return out;
+  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
+double YamlReader::as_number(double lo, double hi) const {
+  if (!node_.IsScalar()) fail("expected a number in " + range_text(lo, hi) + ", got " + describe_value());
+  double v = 0.0;
+  try {
+    v = node_.as<double>();
+  } catch (const YAML::Exception&) {
+    fail("expected a number in " + range_text(lo, hi) + ", got " + describe_value());
+  }
+  if (!std::isfinite(v) || v < lo || v > hi)
+    fail("expected a number in " + range_text(lo, hi) + ", got " + fmt_number(v));
+  return v;
+}
+
+int YamlReader::as_integer(int lo, int hi) const {
+  const std::string what = "expected an integer in " + range_text(lo, hi) + ", got ";
+  if (!node_.IsScalar()) fail(what + describe_value());
+  long long v = 0;
+  try {
+    v = node_.as<long long>();
+  } catch (const YAML::Exception&) {
+    fail(what + describe_value());
+  }
+  if (v < lo || v > hi) fail(what + std::to_string(v));
+  return static_cast<int>(v);
+}
+
+std::string YamlReader::as_string() const {
+  if (!node_.IsScalar()) fail("expected a string, got " + describe_value());
+  return node_.Scalar();
+}
+
+bool YamlReader::as_bool() const {
+  if (!node_.IsScalar()) fail("expected true or false, got " + describe_value());
+  try {
+    return node_.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail("expected true or false, got " + describe_value());
+  }
+}
+
+double YamlReader::number(const std::string& key, double lo, double hi) const { return child(key).as_number(lo, hi); }
+double YamlReader::number(const std::string& key, double lo, double hi, double fallback) const {
+  used_.insert(key);
+  return has(key) ? number(key, lo, hi) : fallback;
+}
+int YamlReader::integer(const std::string& key, int lo, int hi) const { return child(key).as_integer(lo, hi); }
+int YamlReader::integer(const std::string& key, int lo, int hi, int fallback) const {
+  used_.insert(key);
+  return has(key) ? integer(key, lo, hi) : fallback;
+}
+std::string YamlReader::string(const std::string& key) const {
+  const std::string s = child(key).as_string();
+  if (s.empty()) fail(key, "expected a non-empty string");
+  return s;
+}
+std::string YamlReader::string(const std::string& key, const std::string& fallback) const {
+  used_.insert(key);
+  return has(key) ? string(key) : fallback;
+}
+bool YamlReader::boolean(const std::string& key, bool fallback) const {
+  used_.insert(key);
+  return has(key) ? child(key).as_bool() : fallback;
+}
+
+Vec2 YamlReader::point(const std::string& key, double limit) const {
+  const YamlReader c = child(key);
+  if (!c.is_map()) c.fail("expected a point {x: .., y: ..}, got " + c.describe_value());
+  const Vec2 p{c.number("x", -limit, limit), c.number("y", -limit, limit)};
+  c.finish();
+  return p;
+}
+
+std::pair<double, double> YamlReader::range(const std::string& key, double lo_bound, double hi_bound,
+                                            std::pair<double, double> fallback) const {
+  used_.insert(key);
+  if (!has(key)) return fallback;
+  const YamlReader c = child(key);
+  if (c.is_scalar()) {
+    const double v = c.as_number(lo_bound, hi_bound);
+    return {v, v};
+  }
+  const auto it = c.items();
+  if (it.size() != 2) c.fail("expected a number or a range [lo, hi], got a list of " + std::to_string(it.size()));
+  const double lo = it[0].as_number(lo_bound, hi_bound), hi = it[1].as_number(lo_bound, hi_bound);
+  if (lo > hi) c.fail("expected [lo, hi] with lo <= hi, got [" + fmt_number(lo) + ", " + fmt_number(hi) + "]");
+  return {lo, hi};
+}
+
+Distribution YamlReader::distribution(const std::string& key, double lo, double hi) const {
+  const YamlReader c = child(key);
+  if (c.is_scalar()) return Distribution::constant(c.as_number(lo, hi));
+  if (!c.is_map() || c.keys().size() != 1)
+    c.fail("expected a number, {uniform: [lo, hi]} or {normal: {mean, std, min, max}}");
+  Distribution d;
+  if (c.has("uniform")) {
+    const auto r = c.range("uniform", lo, hi, {0, 0});
+    d = Distribution::uniform(r.first, r.second);
+  } else if (c.has("normal")) {
+    const YamlReader n = c.child("normal");
+    n.expect_map();
+    const double mean = n.number("mean", lo, hi);
+    const double std = n.number("std", 0.0, hi - lo);
+    const double mn = n.number("min", lo, hi, lo);
+    const double mx = n.number("max", lo, hi, hi);
+    if (mn > mean || mx < mean) n.fail("expected min <= mean <= max");
+    n.finish();
+    d = Distribution::normal(mean, std, mn, mx);
+  } else {
+    c.fail("unknown distribution \"" + c.keys().front() + "\": expected uniform or normal");
+  }
+  c.finish();
+  return d;
+}
+
+void YamlReader::finish() const {
+  if (!node_.IsMap()) return;
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    if (!used_.count(k)) {
+      SourceRef w{*file_, kv.first.Mark().line + 1, key_path(k)};
+      std::string known;
+      for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
+      throw ConfigError(w, "unknown key: expected one of " + (known.empty() ? std::string("(none)") : known));
+    }
+  }
+}
+
+}  // namespace interplay::sim

@@ -1,0 +1,78 @@
+#pragma once
+// A yaml-cpp node with its key path and file: typed reads that fail with file, line, key and the
+// expectation, and a finish() that rejects keys nobody read (so typos are errors, not defaults).
+
+#include <yaml-cpp/yaml.h>
+
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "interplay/sim/config_error.hpp"
+#include "interplay/sim/distribution.hpp"
+#include "interplay/sim/geometry.hpp"
+
+namespace interplay::sim {
+
+class YamlReader {
+ public:
+  YamlReader(YAML::Node node, std::string path, std::shared_ptr<const std::string> file);
+
+  /// Parses text; a syntax error becomes a ConfigError at its line.
+  static YamlReader parse(const std::string& text, const std::string& file_label);
+
+  SourceRef where() const;
+  SourceRef where(const std::string& key) const;
+  [[noreturn]] void fail(const std::string& message) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+
+  bool is_map() const { return node_.IsMap(); }
+  bool is_sequence() const { return node_.IsSequence(); }
+  bool is_scalar() const { return node_.IsScalar(); }
+  void expect_map() const;
+
+  bool has(const std::string& key) const;
+  YamlReader child(const std::string& key) const;
+  std::optional<YamlReader> optional_child(const std::string& key) const;
+  std::vector<YamlReader> items() const;  ///< a sequence's elements
+  std::vector<YamlReader> list(const std::string& key) const;
+  std::vector<std::string> keys() const;
+
+  // Scalars of this node.
+  double as_number(double lo, double hi) const;
+  int as_integer(int lo, int hi) const;
+  std::string as_string() const;
+  bool as_bool() const;
+
+  // Keyed scalars: required, or defaulted when absent.
+  double number(const std::string& key, double lo, double hi) const;
+  double number(const std::string& key, double lo, double hi, double fallback) const;
+  int integer(const std::string& key, int lo, int hi) const;
+  int integer(const std::string& key, int lo, int hi, int fallback) const;
+  std::string string(const std::string& key) const;
+  std::string string(const std::string& key, const std::string& fallback) const;
+  bool boolean(const std::string& key, bool fallback) const;
+  /// {x: .., y: ..}
+  Vec2 point(const std::string& key, double limit) const;
+  /// a number or [lo, hi] (lo <= hi), each within [lo_bound, hi_bound]
+  std::pair<double, double> range(const std::string& key, double lo_bound, double hi_bound,
+                                  std::pair<double, double> fallback) const;
+  /// a number, {uniform: [lo, hi]} or {normal: {mean, std, min, max}}
+  Distribution distribution(const std::string& key, double lo, double hi) const;
+
+  /// Every key of this map must have been read.
+  void finish() const;
+
+ private:
+  std::string key_path(const std::string& key) const;
+  std::string describe_value() const;
+
+  YAML::Node node_;
+  std::string path_;
+  std::shared_ptr<const std::string> file_;
+  mutable std::set<std::string> used_;
+};
+
+}  // namespace interplay::sim

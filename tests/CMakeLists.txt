@@ -1,0 +1,14 @@
+# One doctest executable per module, each registered with CTest.
+function(interplay_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE doctest::doctest interplay_warnings ${INTERPLAY_TEST_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    INTERPLAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    INTERPLAY_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+set(INTERPLAY_TEST_LIBS interplay_sim)
+interplay_test(test_sim sim/main.cpp sim/test_polyline.cpp sim/test_lane_graph.cpp sim/test_scenario_errors.cpp)
+set(INTERPLAY_TEST_LIBS interplay_app)
+interplay_test(test_app app/main.cpp app/test_render.cpp)
