@@ -121,7 +121,9 @@ int main(int argc, char** argv) {
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e);
+    if (e.get_exit_code() == 0) return cli.exit(e);  // --help
+    std::cerr << "interplay: error: " << e.what() << " (see interplay --help)\n";
+    return 2;
   }
   try {
     if (*validate) return cmd_validate(file, json);

@@ -135,7 +135,7 @@ std::optional<LanePoint> LaneGraph::project(Vec2 p, std::optional<double> headin
     c.in_range = f->s_m >= 0.0 && f->s_m <= lane.length_m();
     if (!c.in_range && std::max(-f->s_m, f->s_m - lane.length_m()) > half) return;  // too far past the end
     c.point = LanePoint{r.lane, f->s_m, f->d_m, inside};
-    c.heading_rad = lane.centre.heading(f->s_m);
+    if (heading_rad) c.heading_rad = lane.centre.heading(f->s_m);  // a binary search: only when needed
     if (!best || better(c, *best, heading_rad, half, best_half)) {
       best = c;
       best_half = half;

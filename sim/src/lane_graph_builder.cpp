@@ -14,7 +14,7 @@ namespace {
 
 constexpr double kJoinTolerance_m = 0.01;     // road ends must meet to the centimetre
 constexpr double kJoinHeadingTolerance = deg_to_rad(1.0);
-constexpr double kConnectorSpacing_m = 0.25;  // vertex spacing of junction connectors
+constexpr double kConnectorSpacing_m = 0.5;   // vertex spacing of junction connectors (sagitta < 6 mm)
 constexpr double kConflictClearance_m = 2.0;  // two cars on lane centres closer than this touch
 constexpr double kRangeStep_m = 0.1;          // resolution of conflict s-ranges
 
@@ -72,7 +72,7 @@ std::vector<Vec2> connector_shape(const Pose2& a, const Pose2& b) {
   const Vec2 ta = unit_from_heading(a.heading_rad), tb = unit_from_heading(b.heading_rad);
   const Vec2 chord = b.position - a.position;
   const double len = norm(chord);
-  const int n = std::max(4, static_cast<int>(std::ceil(1.6 * len / kConnectorSpacing_m)));
+  const int n = std::max(4, static_cast<int>(std::ceil(1.3 * len / kConnectorSpacing_m)));
   const double denom = cross(ta, tb);
   if (std::abs(denom) > 1e-6) {
     const double ua = cross(chord, tb) / denom;  // a + ua ta = b - ub tb
@@ -206,7 +206,7 @@ class Builder {
         Lane lane;
         lane.id = static_cast<LaneId>(lanes_.size());
         lane.name = road.id + "/" + std::to_string(k);
-        lane.centre = Polyline(offset_points(poses, offsets[k]));
+        lane.centre = Polyline(offset_points(poses, offsets[k]), poses.front().heading_rad, poses.back().heading_rad);
         lane.width_m = road.lane_widths_m[k];
         lane.speed_limit_mps = road.speed_limits_mps[k];
         lane.road = road.id;
@@ -253,8 +253,7 @@ class Builder {
   void link_roads() {
     for (const RoadSpec& road : spec_.roads) {
       if (road.next.empty()) continue;
-      SourceRef where = road.where;
-      where.key_path += ".next";
+      const SourceRef& where = road.next_where;
       const auto it = roads_.find(road.next);
       if (it == roads_.end()) throw ConfigError(where, "unknown road \"" + road.next + "\"");
       const auto& a = roads_.at(road.id).lanes;
@@ -331,7 +330,7 @@ class Builder {
         Lane lane;
         lane.id = static_cast<LaneId>(lanes_.size());
         lane.name = j.id + ":" + c.from + ">" + c.to;
-        lane.centre = Polyline(connector_shape(a, b));
+        lane.centre = Polyline(connector_shape(a, b), a.heading_rad, b.heading_rad);
         lane.width_m = fl.width_m;
         lane.junction = j.id;
         const double turn = wrap_angle(b.heading_rad - a.heading_rad);

@@ -11,7 +11,9 @@ namespace {
 constexpr double kSegmentTolerance = 1e-9;  // slack on u in [0, 1] so vertex points are not lost
 }
 
-Polyline::Polyline(std::vector<Vec2> points) : points_(std::move(points)) {
+Polyline::Polyline(std::vector<Vec2> points, std::optional<double> start_heading_rad,
+                   std::optional<double> end_heading_rad)
+    : points_(std::move(points)) {
   if (points_.size() < 2) throw std::invalid_argument("a polyline needs at least two points");
   const std::size_t n = points_.size();
   s_.assign(n, 0.0);
@@ -25,8 +27,8 @@ Polyline::Polyline(std::vector<Vec2> points) : points_(std::move(points)) {
   std::vector<Vec2> seg_normal(n - 1);
   for (std::size_t i = 0; i + 1 < n; ++i) seg_normal[i] = left_normal(normalized(points_[i + 1] - points_[i]));
   normals_.resize(n);
-  normals_.front() = seg_normal.front();
-  normals_.back() = seg_normal.back();
+  normals_.front() = start_heading_rad ? left_normal(unit_from_heading(*start_heading_rad)) : seg_normal.front();
+  normals_.back() = end_heading_rad ? left_normal(unit_from_heading(*end_heading_rad)) : seg_normal.back();
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Vec2 b = seg_normal[i - 1] + seg_normal[i];
     if (norm(b) < 1e-6) throw std::invalid_argument("a polyline turns back on itself");

@@ -143,6 +143,7 @@ NetworkSpec read_network(const YamlReader& r) {
     if (segs.empty()) rr.fail("segments", "expected at least one segment");
     for (const YamlReader& s : segs) road.segments.push_back(read_segment(s));
     road.next = rr.string("next", "");
+    road.next_where = rr.where("next");
     rr.finish();
     net.roads.push_back(std::move(road));
   }

@@ -13,7 +13,11 @@ std::string fmt_number(double v) {
   return o.str();
 }
 
-std::string range_text(double lo, double hi) { return "[" + fmt_number(lo) + ", " + fmt_number(hi) + "]"; }
+std::string range_text(double lo, double hi) {
+  std::ostringstream o;  // not string concatenation: GCC 12 warns falsely (-Wrestrict) on "[" + s
+  o << "[" << lo << ", " << hi << "]";
+  return o.str();
+}
 
 }  // namespace
 
@@ -71,7 +75,19 @@ void YamlReader::fail(const std::string& key, const std::string& message) const 
 }
 
 std::string YamlReader::describe_value() const {
-  if (node_.IsScalar()) return "\"" + node_.Scalar() + "\"";
+  if (node_.IsScalar()) {
+    // Quote at most 40 printable characters: an error line must stay one readable line.
+    std::string shown;
+    for (unsigned char ch : node_.Scalar()) {
+      if (shown.size() >= 40) {
+        shown += "...";
+        break;
+      }
+      if (ch >= 0x20 && ch < 0x7f) shown += static_cast<char>(ch);
+      else shown += "?";
+    }
+    return "\"" + shown + "\"";
+  }
   if (node_.IsSequence()) return "a list";
   if (node_.IsMap()) return "a map";
   return "nothing";

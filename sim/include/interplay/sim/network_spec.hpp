@@ -28,6 +28,7 @@ struct RoadSpec {
   std::vector<double> speed_limits_mps;  ///< per lane
   std::vector<SegmentSpec> segments;
   std::string next;                    ///< road continuing this one lane-for-lane, or empty
+  SourceRef next_where;
   bool lane_change_allowed = true;     ///< between this road's own lanes
   SourceRef where;
 };

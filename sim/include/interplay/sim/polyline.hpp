@@ -22,7 +22,10 @@ class Polyline {
  public:
   Polyline() = default;
   /// At least two points, consecutive points distinct (checked; throws std::invalid_argument).
-  explicit Polyline(std::vector<Vec2> points);
+  /// Headings at the ends, when given, set the frame there to the true tangent of the sampled
+  /// curve (instead of the first/last chord), so consecutive lanes join without a heading jump.
+  explicit Polyline(std::vector<Vec2> points, std::optional<double> start_heading_rad = std::nullopt,
+                    std::optional<double> end_heading_rad = std::nullopt);
 
   const std::vector<Vec2>& points() const { return points_; }
   std::size_t segment_count() const { return points_.size() - 1; }

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# The binary on broken input: one clear line on stderr, a non-zero exit (2 for configuration
+# errors), never a crash.
+set -u
+bin="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+
+expect_error() {  # name, expected exit code, expected text, command...
+  local name="$1" code="$2" text="$3"
+  shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  local lines
+  lines=$(wc -l <"$tmp/err")
+  if [ "$rc" -ne "$code" ] || [ "$lines" -ne 1 ] || ! grep -qF -- "$text" "$tmp/err"; then
+    echo "FAIL $name: exit $rc (want $code), $lines stderr lines (want 1), want text: $text"
+    cat "$tmp/err"
+    fails=$((fails + 1))
+  else
+    echo "ok   $name: $(cat "$tmp/err")"
+  fi
+}
+
+printf 'name: x\nnetwork:\n  roads:\n    - id: a\n      start: {x: 0, y: 0}\n      heading_deg: 0\n      lanes: -1\n      segments: [{straight: 10}]\nego: {start: {x: 1, y: 0}, goal: {x: 9, y: 0}}\n' >"$tmp/neg.yaml"
+expect_error "negative lane count" 2 "neg.yaml:7: network.roads[0].lanes: expected an integer in [1, 16], got -1" \
+  "$bin" validate "$tmp/neg.yaml"
+printf 'name: [unclosed\n' >"$tmp/syntax.yaml"
+expect_error "syntax error" 2 "syntax.yaml:" "$bin" validate "$tmp/syntax.yaml"
+printf '\x00\x01\xff\xfe garbage' >"$tmp/binary.yaml"
+expect_error "binary garbage" 2 "binary.yaml" "$bin" validate "$tmp/binary.yaml"
+expect_error "missing file" 2 "cannot open" "$bin" validate "$tmp/none.yaml"
+scenario="$(dirname "$0")/../../scenarios/overtake.yaml"
+expect_error "render to unknown format" 1 "x.gif: unknown picture format" "$bin" render "$scenario" -o "$tmp/x.gif"
+expect_error "render into a missing folder" 1 "$tmp/no/such/dir/x.png" "$bin" render "$scenario" -o "$tmp/no/such/dir/x.png"
+expect_error "unknown flag" 2 "--bogus" "$bin" validate "$scenario" --bogus
+expect_error "bad flag value" 2 "--episodes" "$bin" run "$scenario" --episodes -3
+
+if [ "$fails" -ne 0 ]; then
+  echo "$fails failed"
+  exit 1
+fi
+echo "all CLI error cases passed"

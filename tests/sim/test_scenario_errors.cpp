@@ -1,0 +1,157 @@
+#include <doctest/doctest.h>
+
+#include <regex>
+
+#include "interplay/sim/config_error.hpp"
+#include "interplay/sim/scenario.hpp"
+
+using namespace interplay::sim;
+
+namespace {
+
+// A small valid scenario; each case below breaks one thing in it.
+const std::string kGood = R"(name: tiny
+network:
+  roads:
+    - id: a
+      start: {x: 0.0, y: 0.0}
+      heading_deg: 0
+      lanes: 2
+      segments:
+        - straight: 50
+    - id: b
+      start: {x: 70.0, y: 0.0}
+      heading_deg: 0
+      lanes: 1
+      segments: [{straight: 50}]
+  junctions:
+    - id: j
+      connections:
+        - {from: a/0, to: b/0}
+traffic:
+  flows:
+    - {id: f, from: a/0, to: b/0, rate_vph: [300, 600]}
+ego:
+  start: {x: 5.0, y: 0.0}
+  goal: {x: 120.0, y: 0.0}
+)";
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  REQUIRE_MESSAGE(pos != std::string::npos, "test setup: '" << from << "' not in the base scenario");
+  text.replace(pos, from.size(), to);
+  return text;
+}
+
+struct Expect {
+  int line;
+  std::string key;
+  std::string message_part;
+};
+
+void check_error(const std::string& yaml, const Expect& e) {
+  try {
+    (void)parse_scenario(yaml, "bad.yaml");
+    FAIL("expected a ConfigError for: " << e.message_part);
+  } catch (const ConfigError& err) {
+    const std::string what = err.what();
+    CAPTURE(what);
+    CHECK(err.where().file == "bad.yaml");
+    CHECK(err.where().line == e.line);
+    CHECK(err.where().key_path == e.key);
+    CHECK(what.find(e.message_part) != std::string::npos);
+    const std::string prefix = "bad.yaml:" + std::to_string(e.line) + ": " + (e.key.empty() ? "" : e.key + ": ");
+    CHECK(what.rfind(prefix, 0) == 0);
+    CHECK(what.find('\n') == std::string::npos);  // one line
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the base scenario of the error tests is valid") {
+  const Scenario sc = parse_scenario(kGood, "good.yaml");
+  CHECK(sc.graph.lanes().size() == 4);
+  CHECK(sc.ego.route.size() == 3);
+}
+
+TEST_CASE("unknown keys are errors, at top level and nested") {
+  check_error(replace(kGood, "name: tiny", "name: tiny\ncolour: blue"), {2, "colour", "unknown key"});
+  check_error(replace(kGood, "      lanes: 2", "      lanes: 2\n      lane_widht_m: 3.0"),
+              {8, "network.roads[0].lane_widht_m", "unknown key: expected one of"});
+  check_error(replace(kGood, "rate_vph: [300, 600]}", "rate_vph: [300, 600], driver: {idm: {v0: 3}}}"),
+              {21, "traffic.flows[0].driver.idm.v0", "unknown key"});
+}
+
+TEST_CASE("missing keys name the key path") {
+  check_error(replace(kGood, "      lanes: 2\n", ""), {4, "network.roads[0].lanes", "missing required key"});
+  check_error(replace(kGood, "  goal: {x: 120.0, y: 0.0}\n", ""), {23, "ego.goal", "missing required key"});
+}
+
+TEST_CASE("wrong types") {
+  check_error(replace(kGood, "lanes: 2", "lanes: two"), {7, "network.roads[0].lanes", "expected an integer"});
+  check_error(replace(kGood, "heading_deg: 0\n      lanes: 2", "heading_deg: [0]\n      lanes: 2"),
+              {6, "network.roads[0].heading_deg", "expected a number"});
+  check_error(replace(kGood, "lanes: 2", "lanes: 2.5"), {7, "network.roads[0].lanes", "expected an integer"});
+}
+
+TEST_CASE("impossible values") {
+  check_error(replace(kGood, "      lanes: 2\n", "      lanes: 2\n      lane_width_m: -3.2\n"),
+              {8, "network.roads[0].lane_width_m", "expected a number in [1, 10], got -3.2"});
+  check_error(replace(kGood, "straight: 50\n", "straight: 0\n"), {9, "network.roads[0].segments[0].straight",
+                                                                  "expected a number in"});
+  check_error(replace(kGood, "rate_vph: [300, 600]", "rate_vph: [600, 300]"),
+              {21, "traffic.flows[0].rate_vph", "lo <= hi"});
+  check_error(replace(kGood, "segments:\n        - straight: 50", "segments:\n        - arc: {radius_m: 2, angle_deg: 90}"),
+              {9, "network.roads[0].segments[0]", "too tight"});
+}
+
+TEST_CASE("a connector to a lane that does not exist, or from an unknown road") {
+  check_error(replace(kGood, "{from: a/0, to: b/0}", "{from: a/0, to: b/3}"),
+              {18, "network.junctions[0].connections[0]", "lane \"b/3\" does not exist: road \"b\" has lanes 0..0"});
+  check_error(replace(kGood, "{from: a/0, to: b/0}", "{from: z/0, to: b/0}"),
+              {18, "network.junctions[0].connections[0]", "unknown road \"z\""});
+}
+
+TEST_CASE("a goal or start off every lane") {
+  check_error(replace(kGood, "goal: {x: 120.0, y: 0.0}", "goal: {x: 120.0, y: 30.0}"),
+              {24, "ego.goal", "is off every lane"});
+  check_error(replace(kGood, "start: {x: 5.0, y: 0.0}", "start: {x: 60.0, y: 0.0}"),
+              {23, "ego.start", "inside a junction"});
+}
+
+TEST_CASE("roads that do not meet, unreachable routes, bad distributions") {
+  check_error(replace(kGood, "      lanes: 1\n", "      lanes: 1\n      next: a\n"),
+              {14, "network.roads[1].next", "expected equal lane counts"});
+  check_error(replace(kGood, "from: a/0, to: b/0, rate", "from: b/0, to: a/0, rate"), {21, "traffic.flows[0].to", "cannot be reached"});
+  check_error(replace(kGood, "rate_vph: [300, 600]}", "rate_vph: 300, driver: {idm: {max_accel_mps2: {poisson: 3}}}}"),
+              {21, "traffic.flows[0].driver.idm.max_accel_mps2", "unknown distribution \"poisson\""});
+}
+
+TEST_CASE("YAML syntax errors and empty files") {
+  check_error(replace(kGood, "lanes: 2", "lanes: [2"), {8, "", "YAML syntax error"});
+  try {
+    (void)parse_scenario("", "empty.yaml");
+    FAIL("expected an error");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).find("empty.yaml:1: the file is empty") == 0);
+  }
+}
+
+TEST_CASE("a file that cannot be opened") {
+  CHECK_THROWS_WITH_AS(load_scenario("/nonexistent/x.yaml"), doctest::Contains("/nonexistent/x.yaml: cannot open"),
+                       ConfigError);
+}
+
+TEST_CASE("overrides reach the parameter structs; defaults stay elsewhere") {
+  const Scenario sc = parse_scenario(
+      replace(kGood, "traffic:\n", "simulation: {episode_steps: 300}\ntraffic:\n  driver: {idm: {time_headway_s: 1.5}}\n"),
+      "o.yaml");
+  CHECK(sc.simulation.episode_steps == 300);
+  CHECK(sc.simulation.step_s == doctest::Approx(0.1));
+  CHECK(sc.traffic.driver.idm.time_headway_s.a == doctest::Approx(1.5));
+  CHECK(sc.traffic.flows[0].driver.idm.time_headway_s.a == doctest::Approx(1.5));  // flows inherit
+  CHECK(sc.traffic.driver.idm.max_accel_mps2.a == doctest::Approx(2.6));
+  const std::string dump = dump_parameters(sc);
+  CHECK(dump.find("episode_steps: 300") != std::string::npos);
+  CHECK(dump.find("time_headway_s: 1.5") != std::string::npos);
+}
