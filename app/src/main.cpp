@@ -18,10 +18,16 @@ using namespace interplay;
 
 void print(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
 
-int cmd_validate(const std::string& file, bool json) {
+int cmd_validate(const std::string& file, bool json, bool params) {
   const sim::Scenario sc = sim::load_scenario(file);
-  if (json) print(app::summary_json(sc));
-  else std::cout << app::summary_text(sc);
+  if (json) {
+    nlohmann::json j = app::summary_json(sc);
+    if (params) j["parameters_yaml"] = sim::dump_parameters(sc);
+    print(j);
+  } else {
+    std::cout << app::summary_text(sc);
+    if (params) std::cout << "parameters (defaults with this file's overrides):\n" << sim::dump_parameters(sc);
+  }
   return 0;
 }
 
@@ -92,6 +98,8 @@ int main(int argc, char** argv) {
   auto* validate = cli.add_subcommand("validate", "check a scenario file and print a summary");
   validate->add_option("scenario", file, "scenario YAML")->required();
   validate->add_flag("--json", json, "print one JSON document");
+  bool params = false;
+  validate->add_flag("--params", params, "also print the merged parameters");
 
   auto* render = cli.add_subcommand("render", "draw a scenario (SVG or PNG by extension)");
   render->add_option("scenario", file, "scenario YAML")->required();
@@ -126,7 +134,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (*validate) return cmd_validate(file, json);
+    if (*validate) return cmd_validate(file, json, params);
     if (*render) return cmd_render(file, out, ropts, json);
     if (*run) return cmd_run(file, seed, episodes, render_out, ropts, json);
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);

@@ -318,6 +318,15 @@ std::string dump_parameters(const Scenario& scenario) {
   DumpVisitor t{out, 1};
   t.section("vehicle", vehicle);
   t.section("driver", driver);
+  if (!scenario.traffic.flows.empty()) {
+    out << "  flows:\n";
+    for (const FlowSpec& f : scenario.traffic.flows) {
+      out << "    " << f.id << ":\n";
+      DumpVisitor fv{out, 3};
+      DriverParams flow_driver = f.driver;
+      fv.section("driver", flow_driver);
+    }
+  }
   return out.str();
 }
 
