@@ -3,11 +3,17 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
+#include <map>
+#include <thread>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "interplay/sim/config_error.hpp"
 #include "interplay/sim/scenario.hpp"
+#include "episodes.hpp"
+#include "follow.hpp"
+#include "interplay/sim/rng.hpp"
 #include "perf.hpp"
 #include "render.hpp"
 #include "summary.hpp"
@@ -39,26 +45,152 @@ int cmd_render(const std::string& file, const std::string& out, const app::Rende
   return 0;
 }
 
-int cmd_run(const std::string& file, std::uint64_t seed, int episodes, const std::string& render_out,
-            const app::RenderOptions& opts, bool json) {
-  const sim::Scenario sc = sim::load_scenario(file);
-  // Traffic and episodes arrive with the simulator's behaviour (issue 3); until then `run` checks
-  // the scenario, reports its mission and draws its initial scene.
-  if (!render_out.empty()) app::render_scenario(sc, opts, render_out);
-  if (json) {
-    nlohmann::json j = app::summary_json(sc);
-    j["seed"] = seed;
-    j["episodes_requested"] = episodes;
-    j["episodes_run"] = 0;
-    j["note"] = "traffic simulation not built yet: scenario checked and rendered only";
-    if (!render_out.empty()) j["picture"] = render_out;
-    print(j);
-  } else {
-    std::cout << app::summary_text(sc);
-    std::cout << "episodes: none run (traffic simulation not built yet; scenario checked";
-    std::cout << (render_out.empty() ? ")\n" : " and drawn)\n");
-    if (!render_out.empty()) std::cout << "wrote " << render_out << "\n";
+struct RunArgs {
+  std::string file;
+  std::uint64_t seed = 0;
+  int episodes = 1;
+  int workers = 0;
+  std::string render_out;
+  std::string frames_dir;
+  int frame_every = 5;
+  std::string execution = "bicycle";
+  std::string scheme = "ballistic";
+  bool json = false;
+};
+
+sim::EpisodeParams episode_params(const RunArgs& r) {
+  sim::EpisodeParams p;
+  p.execution.mode = r.execution == "target-pose" ? sim::EgoExecutionParams::Mode::kTargetPose
+                                                  : sim::EgoExecutionParams::Mode::kBicycle;
+  p.world.scheme = r.scheme == "euler" ? sim::UpdateScheme::kEuler : sim::UpdateScheme::kBallistic;
+  return p;
+}
+
+int default_workers() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+int cmd_run(const RunArgs& r, app::RenderOptions opts) {
+  auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(r.file));
+  std::vector<std::uint64_t> seeds;
+  for (int k = 0; k < r.episodes; ++k) seeds.push_back(r.seed + static_cast<std::uint64_t>(k));
+  sim::EpisodeLog first;
+  const auto results = app::run_rule_based(sc, seeds, r.workers > 0 ? r.workers : default_workers(),
+                                           episode_params(r), &first, 0);
+  if (!r.render_out.empty()) {
+    app::RenderOptions o = app::scene_from_log(first, first.frames.size() - 1, opts);
+    o.subtitle = "seed " + std::to_string(first.seed) + ", " + sim::to_string(first.outcome) + " after " +
+                 std::to_string(first.ego_steps) + " steps (rule-based ego)";
+    app::render_scenario(*sc, o, r.render_out);
   }
+  if (!r.frames_dir.empty()) {
+    std::filesystem::create_directories(r.frames_dir);
+    int n = 0;
+    for (std::size_t k = static_cast<std::size_t>(std::max(0L, first.ego_first_frame)); k < first.frames.size();
+         k += static_cast<std::size_t>(r.frame_every)) {
+      app::RenderOptions o = app::scene_from_log(first, k, opts);
+      o.subtitle = "seed " + std::to_string(first.seed) + ", t = " + std::to_string(first.frames[k].time_s).substr(0, 5) + " s";
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05d.png", n++);
+      app::render_scenario(*sc, o, std::filesystem::path(r.frames_dir) / name);
+    }
+  }
+  std::map<std::string, int> counts;
+  double goal_time = 0.0;
+  long traffic_collisions = 0;
+  for (const auto& e : results) {
+    ++counts[sim::to_string(e.outcome)];
+    if (e.outcome == sim::EpisodeEvent::kReachedGoal) goal_time += e.time_s;
+    traffic_collisions += e.traffic_collisions;
+  }
+  const int reached = counts["reached_goal"];
+  if (r.json) {
+    nlohmann::json j;
+    j["scenario"] = sc->name;
+    j["driver"] = "rule-based";
+    nlohmann::json eps = nlohmann::json::array();
+    for (const auto& e : results)
+      eps.push_back({{"seed", e.seed}, {"outcome", sim::to_string(e.outcome)}, {"steps", e.steps}, {"time_s", e.time_s},
+                     {"traffic_collisions", e.traffic_collisions}, {"vehicles", e.vehicles},
+                     {"log_hash", e.log_hash}});
+    j["episodes"] = eps;
+    j["summary"] = {{"episodes", results.size()}, {"outcomes", counts},
+                    {"success_rate", static_cast<double>(reached) / results.size()},
+                    {"mean_time_to_goal_s", reached ? goal_time / reached : 0.0},
+                    {"traffic_collisions", traffic_collisions}};
+    if (!r.render_out.empty()) j["picture"] = r.render_out;
+    print(j);
+    return 0;
+  }
+  std::printf("%s: %zu episode%s with the rule-based ego (seeds %llu..%llu)\n", sc->name.c_str(), results.size(),
+              results.size() == 1 ? "" : "s", static_cast<unsigned long long>(r.seed),
+              static_cast<unsigned long long>(r.seed + results.size() - 1));
+  if (results.size() <= 20) {
+    for (const auto& e : results)
+      std::printf("  seed %-6llu %-13s %6.1f s  %3ld cars  traffic collisions %ld\n",
+                  static_cast<unsigned long long>(e.seed), sim::to_string(e.outcome), e.time_s, e.vehicles,
+                  e.traffic_collisions);
+  }
+  std::printf("summary: success %d/%zu (%.1f%%)", reached, results.size(), 100.0 * reached / results.size());
+  for (const auto& [k, n] : counts)
+    if (k != "reached_goal") std::printf(", %s %d", k.c_str(), n);
+  if (reached) std::printf(", mean time to goal %.1f s", goal_time / reached);
+  std::printf(", traffic-vs-traffic collisions %ld\n", traffic_collisions);
+  if (!r.render_out.empty()) std::printf("wrote %s\n", r.render_out.c_str());
+  return 0;
+}
+
+int cmd_follow(const std::string& leader_csv, const std::string& idm_spec, const std::string& scheme,
+               double leader_length, const std::string& start, bool json) {
+  const auto leader = app::read_leader_csv(leader_csv);
+  const sim::IdmDriver idm = app::parse_idm_spec(idm_spec);
+  std::optional<std::pair<double, double>> fs;
+  if (!start.empty()) {
+    const auto comma = start.find(',');
+    if (comma == std::string::npos) throw std::runtime_error("--follower-start: expected POSITION,SPEED");
+    try {
+      fs = {std::stod(start.substr(0, comma)), std::stod(start.substr(comma + 1))};
+    } catch (const std::exception&) {
+      throw std::runtime_error("--follower-start: expected POSITION,SPEED as numbers, got \"" + start + "\"");
+    }
+    if (fs->second < 0) throw std::runtime_error("--follower-start: the speed must be >= 0");
+  }
+  const auto rows = app::follow_leader(leader, idm, scheme == "euler" ? sim::UpdateScheme::kEuler : sim::UpdateScheme::kBallistic,
+                                       leader_length, fs);
+  if (json) {
+    nlohmann::json j;
+    j["scheme"] = scheme;
+    j["idm"] = {{"v0", idm.v0_mps}, {"a", idm.a_max_mps2}, {"b", idm.b_mps2}, {"T", idm.T_s},
+                {"s0", idm.s0_m}, {"delta", idm.delta}, {"bmax", idm.emergency_mps2}};
+    j["leader_length_m"] = leader_length;
+    nlohmann::json arr = nlohmann::json::array();
+    for (const auto& r : rows)
+      arr.push_back({{"t", r.t_s}, {"position", r.position_m}, {"speed", r.speed_mps}, {"gap", r.gap_m},
+                     {"acceleration", r.accel_mps2}});
+    j["follower"] = arr;
+    print(j);
+    return 0;
+  }
+  std::printf("t,position,speed,gap,acceleration\n");
+  for (const auto& r : rows)
+    std::printf("%.10g,%.17g,%.17g,%.17g,%.17g\n", r.t_s, r.position_m, r.speed_mps, r.gap_m, r.accel_mps2);
+  return 0;
+}
+
+int cmd_perf_sim(const std::vector<int>& sizes, long steps, bool collisions, bool json) {
+  nlohmann::json arr = nlohmann::json::array();
+  if (!json)
+    std::printf("traffic: 3-lane straight road, IDM + MOBIL, 0.1 s steps, %ld steps, 1 thread, collision checks %s\n",
+                steps, collisions ? "on" : "off");
+  for (int n : sizes) {
+    const app::SimPerf p = app::benchmark_sim(n, steps, collisions, 2024);
+    if (json) {
+      arr.push_back(app::to_json(p));
+    } else {
+      std::printf("  N = %5d on %5.0f m: %9.0f steps/s  %6.2f M vehicle-updates/s  (%.0f ns each)  lane changes %ld, collisions %ld\n",
+                  p.vehicles, p.road_length_m, p.steps_per_s, p.vehicle_updates_per_s / 1e6, p.ns_per_vehicle_update,
+                  p.lane_changes, p.traffic_collisions);
+    }
+  }
+  if (json) print({{"benchmark", "sim"}, {"results", arr}});
   return 0;
 }
 
@@ -107,16 +239,29 @@ int main(int argc, char** argv) {
   render->add_flag("--json", json, "print one JSON document");
   add_render_flags(render, ropts);
 
-  std::uint64_t seed = 0;
-  int episodes = 1;
-  std::string render_out;
-  auto* run = cli.add_subcommand("run", "run a scenario file");
-  run->add_option("scenario", file, "scenario YAML")->required();
-  run->add_option("--seed", seed, "episode seed");
-  run->add_option("--episodes", episodes, "number of episodes")->check(CLI::Range(1, 1000000));
-  run->add_option("--render", render_out, "write a picture of the scene (.svg or .png)");
-  run->add_flag("--json", json, "print one JSON document");
+  RunArgs rargs;
+  auto* run = cli.add_subcommand("run", "run seeded episodes of a scenario file");
+  run->add_option("scenario", rargs.file, "scenario YAML")->required();
+  run->add_option("--seed", rargs.seed, "seed of the first episode (episode k uses seed + k)");
+  run->add_option("--episodes", rargs.episodes, "number of episodes")->check(CLI::Range(1, 1000000));
+  run->add_option("--workers", rargs.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
+  run->add_option("--render", rargs.render_out, "picture of the first episode's last step with trails (.svg/.png)");
+  run->add_option("--frames", rargs.frames_dir, "write PNG frames of the first episode into this folder");
+  run->add_option("--frame-every", rargs.frame_every, "steps between frames")->check(CLI::Range(1, 1000));
+  run->add_option("--execution", rargs.execution, "ego execution model")->check(CLI::IsMember({"bicycle", "target-pose"}));
+  run->add_option("--scheme", rargs.scheme, "IDM update scheme")->check(CLI::IsMember({"ballistic", "euler"}));
+  run->add_flag("--json", rargs.json, "print one JSON document");
   add_render_flags(run, ropts);
+
+  std::string leader_csv, idm_spec, follow_scheme = "ballistic", follower_start;
+  double leader_length = 5.0;
+  auto* follow = cli.add_subcommand("follow", "an IDM follower behind a recorded leader (CSV t,position,speed)");
+  follow->add_option("leader", leader_csv, "leader CSV: t, front-bumper position, speed")->required();
+  follow->add_option("--idm", idm_spec, "v0=..,a=..,b=..,T=..,s0=..,delta=..[,bmax=..] (defaults 13.89,2.6,4.5,1,2.5,4,9)");
+  follow->add_option("--scheme", follow_scheme, "update scheme")->check(CLI::IsMember({"ballistic", "euler"}));
+  follow->add_option("--leader-length", leader_length, "leader length (m)")->check(CLI::Range(0.0, 50.0));
+  follow->add_option("--follower-start", follower_start, "POSITION,SPEED of the follower's front bumper at t0");
+  follow->add_flag("--json", json, "print one JSON document");
 
   auto* perf = cli.add_subcommand("perf", "speed benchmarks");
   perf->require_subcommand(1);
@@ -125,6 +270,14 @@ int main(int argc, char** argv) {
   perf_frenet->add_option("scenario", file, "scenario YAML")->required();
   perf_frenet->add_option("--queries", queries, "number of queries")->check(CLI::Range(1L, 100000000L));
   perf_frenet->add_flag("--json", json, "print one JSON document");
+  std::vector<int> sizes{30, 100, 1000};
+  long sim_steps = 6000;
+  bool no_collisions = false;
+  auto* perf_sim = perf->add_subcommand("sim", "traffic simulation speed (vehicle-updates/s)");
+  perf_sim->add_option("--vehicles", sizes, "vehicle counts")->check(CLI::Range(1, 100000));
+  perf_sim->add_option("--steps", sim_steps, "steps")->check(CLI::Range(1L, 10000000L));
+  perf_sim->add_flag("--no-collisions", no_collisions, "skip the collision checks");
+  perf_sim->add_flag("--json", json, "print one JSON document");
 
   try {
     cli.parse(argc, argv);
@@ -136,7 +289,9 @@ int main(int argc, char** argv) {
   try {
     if (*validate) return cmd_validate(file, json, params);
     if (*render) return cmd_render(file, out, ropts, json);
-    if (*run) return cmd_run(file, seed, episodes, render_out, ropts, json);
+    if (*run) return cmd_run(rargs, ropts);
+    if (*follow) return cmd_follow(leader_csv, idm_spec, follow_scheme, leader_length, follower_start, json);
+    if (*perf_sim) return cmd_perf_sim(sizes, sim_steps, !no_collisions, json);
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);
   } catch (const sim::ConfigError& e) {
     std::cerr << "interplay: error: " << e.what() << "\n";

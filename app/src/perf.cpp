@@ -54,3 +54,69 @@ nlohmann::json to_json(const FrenetPerf& p) {
 }
 
 }  // namespace interplay::app
+
+#include "interplay/sim/lane_graph_builder.hpp"
+#include "interplay/sim/world.hpp"
+
+namespace interplay::app {
+
+SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t seed) {
+  auto sc = std::make_shared<sim::Scenario>();
+  sc->name = "perf-straight";
+  const double length = vehicles >= 500 ? 20000.0 : 2000.0;
+  sim::RoadSpec road;
+  road.id = "road";
+  road.start = {0.0, 0.0};
+  road.lane_widths_m = {3.2, 3.2, 3.2};
+  road.speed_limits_mps = {30.0, 30.0, 30.0};
+  road.segments.push_back({sim::SegmentSpec::Kind::kStraight, length, 0.0, 0.0, {}});
+  sc->network.roads.push_back(road);
+  sc->graph = sim::build_lane_graph(sc->network);
+  sim::WorldOptions opts;
+  opts.collisions = collisions;
+  sim::World world(sc, seed, opts);
+  world.set_recycle(true);
+  // Cars spread evenly over the three lanes, desired speeds 18..30 m/s so that MOBIL has work.
+  const int per_lane = (vehicles + 2) / 3;
+  const double spacing = length / per_lane;
+  int placed = 0;
+  for (int lane = 0; lane < 3 && placed < vehicles; ++lane)
+    for (int k = 0; k < per_lane && placed < vehicles; ++k, ++placed) {
+      sim::IdmDriver idm;
+      idm.v0_mps = 18.0 + 12.0 * ((placed * 7919) % 100) / 99.0;
+      const double s = spacing * (k + 0.5) + lane * spacing / 3.0;
+      world.add_vehicle({static_cast<sim::LaneId>(lane)}, std::min(s, length - 1.0), 0.8 * idm.v0_mps, idm, true);
+    }
+  using Clock = std::chrono::steady_clock;
+  for (int k = 0; k < 50; ++k) world.step();  // settle caches and the first lane changes
+  const auto t0 = Clock::now();
+  for (long k = 0; k < steps; ++k) world.step();
+  const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+  SimPerf p;
+  p.vehicles = static_cast<int>(world.vehicle_count());
+  p.road_length_m = length;
+  p.steps = steps;
+  p.collisions = collisions;
+  p.seconds = secs;
+  p.steps_per_s = static_cast<double>(steps) / secs;
+  p.vehicle_updates_per_s = p.steps_per_s * p.vehicles;
+  p.ns_per_vehicle_update = 1e9 / p.vehicle_updates_per_s;
+  p.lane_changes = world.counters().lane_changes;
+  p.traffic_collisions = world.counters().traffic_collisions;
+  return p;
+}
+
+nlohmann::json to_json(const SimPerf& p) {
+  return {{"vehicles", p.vehicles},
+          {"road_length_m", p.road_length_m},
+          {"steps", p.steps},
+          {"collision_checks", p.collisions},
+          {"seconds", p.seconds},
+          {"steps_per_s", p.steps_per_s},
+          {"vehicle_updates_per_s", p.vehicle_updates_per_s},
+          {"ns_per_vehicle_update", p.ns_per_vehicle_update},
+          {"lane_changes", p.lane_changes},
+          {"traffic_collisions", p.traffic_collisions}};
+}
+
+}  // namespace interplay::app

@@ -21,3 +21,26 @@ FrenetPerf benchmark_frenet(const sim::Scenario& scenario, long queries, std::ui
 nlohmann::json to_json(const FrenetPerf& p);
 
 }  // namespace interplay::app
+
+namespace interplay::app {
+
+struct SimPerf {
+  int vehicles = 0;
+  double road_length_m = 0.0;
+  long steps = 0;
+  bool collisions = true;
+  double seconds = 0.0;
+  double steps_per_s = 0.0;
+  double vehicle_updates_per_s = 0.0;
+  double ns_per_vehicle_update = 0.0;
+  long lane_changes = 0;
+  long traffic_collisions = 0;
+};
+
+/// The traffic benchmark: a 3-lane straight road (2 km, or 20 km from 500 vehicles on),
+/// IDM + MOBIL at 0.1 s, `vehicles` cars held constant (a car leaving the road re-enters at its
+/// start), `steps` steps on one thread.
+SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t seed);
+nlohmann::json to_json(const SimPerf& p);
+
+}  // namespace interplay::app

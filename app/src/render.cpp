@@ -203,6 +203,11 @@ void draw(Painter& p, const sim::Scenario& sc, const RenderOptions& o) {
   p.circle(sc.ego.goal, sc.ego.goal_radius_m, {kEgo.r, kEgo.g, kEgo.b, 0.25}, kEgo);
   p.label(sc.ego.goal + Vec2{sc.ego.goal_radius_m + 0.5, -0.5}, "goal", 12, kEgo);
 
+  for (const Trail& t : o.trails)
+    p.stroke(t.points, t.is_ego ? Rgba{kEgo.r, kEgo.g, kEgo.b, 0.7} : Rgba{kTraffic.r, kTraffic.g, kTraffic.b, 0.55},
+             std::max(1.0, 0.15 * v.k));
+  if (o.plan.size() > 1) p.stroke(o.plan, kEgo, std::max(1.5, 0.3 * v.k));
+
   std::vector<VehicleDraw> vehicles = o.vehicles;
   if (std::none_of(vehicles.begin(), vehicles.end(), [](const VehicleDraw& d) { return d.is_ego; }))
     vehicles.push_back({sc.ego.start, sc.ego.length_m, sc.ego.width_m, true});
@@ -217,10 +222,12 @@ void draw(Painter& p, const sim::Scenario& sc, const RenderOptions& o) {
     const Vec2 front = d.pose.position + f * (0.5 * d.length_m);
     p.fill({front, front - f * 0.9 + l * (0.3 * d.width_m), front - f * 0.9 - l * (0.3 * d.width_m)}, {1, 1, 1, 0.8});
   }
-  p.label(sc.ego.start.position + Vec2{2.0, 2.0}, "ego", 12, kEgo);
+  for (const VehicleDraw& d : vehicles)
+    if (d.is_ego) p.label(d.pose.position + Vec2{2.0, 2.0}, "ego", 12, kEgo);
 
   // Header and scale bar.
   p.text({v.margin, 26}, o.title.empty() ? sc.name : o.title, 18, kText, true);
+  if (!o.subtitle.empty()) p.text({v.margin + 200, 26}, o.subtitle, 13, kText);
   const double bar_m = v.k > 12 ? 10.0 : 20.0;
   const double x0 = v.width() - v.margin - bar_m * v.k, y0 = 24;
   cairo_new_path(p.cr());

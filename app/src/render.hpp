@@ -17,12 +17,21 @@ struct VehicleDraw {
   bool is_ego = false;
 };
 
+/// A path an agent drove.
+struct Trail {
+  std::vector<sim::Vec2> points;
+  bool is_ego = false;
+};
+
 struct RenderOptions {
   bool conflict_zones = false;   ///< shade the conflict s-ranges of junction connectors
   bool lane_names = false;       ///< label every lane
   bool flows = true;             ///< mark where traffic flows enter
   double pixels_per_m = 0.0;     ///< 0: fit the longest side to about 1400 px
   std::vector<VehicleDraw> vehicles;
+  std::vector<Trail> trails;
+  std::vector<sim::Vec2> plan;   ///< the ego's current plan
+  std::string subtitle;          ///< e.g. the step and outcome
   std::string title;             ///< empty: the scenario name
 };
 

@@ -1,7 +1,10 @@
 #pragma once
 // Per-driver parameter distributions as a scenario file declares them.
 
+#include <algorithm>
 #include <string>
+
+#include "interplay/sim/rng.hpp"
 
 namespace interplay::sim {
 
@@ -25,6 +28,15 @@ struct Distribution {
   double highest() const { return kind == Kind::kConstant ? a : max; }
   double mean() const { return kind == Kind::kUniform ? 0.5 * (a + b) : a; }
   std::string describe() const;
+  /// One draw (a normal is clipped to [min, max]).
+  double sample(Rng& rng) const {
+    switch (kind) {
+      case Kind::kConstant: return a;
+      case Kind::kUniform: return rng.uniform(a, b);
+      case Kind::kNormal: return std::clamp(a + b * rng.normal(), min, max);
+    }
+    return a;
+  }
 };
 
 }  // namespace interplay::sim

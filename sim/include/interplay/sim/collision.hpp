@@ -1,0 +1,46 @@
+#pragma once
+// Oriented-box collision checks (Box2D 2.4 narrow phase and dynamic-tree broad phase; Box2D's
+// types stay in the .cpp).
+
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "interplay/sim/geometry.hpp"
+
+namespace interplay::sim {
+
+/// A rectangle in the world plane: centre, heading of its length axis, full length and width.
+struct OrientedBox {
+  Pose2 pose;
+  double length_m = 0.0;
+  double width_m = 0.0;
+};
+
+/// True when the boxes overlap (touching within 1e-5 m counts as overlapping). Box2D keeps a 1 cm
+/// skin around polygons; the boxes are shrunk by it first so that the test is on the true extents.
+bool boxes_overlap(const OrientedBox& a, const OrientedBox& b);
+
+/// A broad phase over many boxes (b2DynamicTree) with the narrow phase above.
+class CollisionIndex {
+ public:
+  CollisionIndex();
+  CollisionIndex(CollisionIndex&&) noexcept;
+  CollisionIndex& operator=(CollisionIndex&&) noexcept;
+  ~CollisionIndex();
+
+  /// Inserts or moves box `key` (keys are small non-negative integers chosen by the caller).
+  void update(std::int32_t key, const OrientedBox& box);
+  void remove(std::int32_t key);
+  /// Keys of boxes that overlap `box` (excluding `self`), in increasing key order.
+  std::vector<std::int32_t> overlapping(const OrientedBox& box, std::int32_t self = -1) const;
+  /// Every overlapping pair (a < b), sorted.
+  std::vector<std::pair<std::int32_t, std::int32_t>> all_pairs() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace interplay::sim

@@ -1,0 +1,48 @@
+#pragma once
+// Intelligent Driver Model: Treiber, Hennecke & Helbing, "Congested traffic states in empirical
+// observations and microscopic simulations", Phys. Rev. E 62 (2000). Free functions over plain
+// values so one formula can be tested without a world.
+
+namespace interplay::sim {
+
+/// One driver's IDM values (drawn at spawn).
+struct IdmDriver {
+  double v0_mps = 13.89;        ///< desired speed
+  double a_max_mps2 = 2.6;      ///< maximum acceleration
+  double b_mps2 = 4.5;          ///< comfortable deceleration
+  double T_s = 1.0;             ///< time headway
+  double s0_m = 2.5;            ///< minimum gap
+  double delta = 4.0;           ///< acceleration exponent
+  double emergency_mps2 = 9.0;  ///< floor of every command (a >= -emergency)
+};
+
+/// Time integration of one step.
+enum class UpdateScheme {
+  kBallistic,  ///< v += a dt, x += v dt + a dt^2 / 2; a car whose speed would turn negative stops inside the step
+  kEuler,      ///< semi-implicit Euler: v += a dt (>= 0), x += v_new dt
+};
+
+/// Free-road term: a_max (1 - (v/v0)^delta) up to v0; above v0 (a lowered limit) the linear
+/// a_max (1 - v/v0), so the car slows without slamming on the brakes.
+double idm_free_acceleration(const IdmDriver& d, double v_mps);
+
+/// The desired gap s* = s0 + max(0, v T + v dv / (2 sqrt(a_max b))).
+double idm_desired_gap(const IdmDriver& d, double v_mps, double dv_mps);
+
+/// IDM with a leader: free term - a_max (s*/s)^2, floored at -emergency. gap_m is bumper to
+/// bumper; dv = v - v_leader (> 0 closing). A gap <= 0 gives -emergency.
+double idm_acceleration(const IdmDriver& d, double v_mps, double gap_m, double dv_mps);
+
+/// Only the interaction part of IDM for a standing obstacle at gap_m (a virtual leader of
+/// length 0), combined with the free term: the same as idm_acceleration(d, v, gap, v).
+inline double idm_stop_at(const IdmDriver& d, double v_mps, double gap_m) { return idm_acceleration(d, v_mps, gap_m, v_mps); }
+
+struct LongitudinalState {
+  double position_m = 0.0;
+  double speed_mps = 0.0;
+};
+
+/// Advances position and speed by dt with acceleration a; never reverses.
+LongitudinalState integrate(UpdateScheme scheme, LongitudinalState x, double a_mps2, double dt_s);
+
+}  // namespace interplay::sim

@@ -1,0 +1,114 @@
+#pragma once
+// The traffic world: IDM car-following, MOBIL lane changes, junction gap acceptance, flows, and
+// an ego that all of them react to. One World is one episode's state; it is single-threaded and
+// deterministic (all draws come from streams derived from its seed).
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "interplay/sim/ego_model.hpp"
+#include "interplay/sim/idm.hpp"
+#include "interplay/sim/scenario.hpp"
+
+namespace interplay::sim {
+
+using AgentId = std::int32_t;
+
+/// What every agent looks like from outside (and what the episode log stores).
+struct AgentState {
+  AgentId id = -1;
+  bool is_ego = false;
+  Pose2 pose;                 ///< centre of the body
+  double speed_mps = 0.0;
+  double accel_mps2 = 0.0;
+  double length_m = 5.0;      ///< body
+  double width_m = 2.0;
+  double collision_length_m = 3.68;  ///< collision box, aligned with the body's front
+  double collision_width_m = 1.47;
+  LaneId lane = kNoLane;      ///< current lane (kNoLane: off every lane)
+  double s_m = 0.0;           ///< front bumper along `lane`
+  double d_m = 0.0;           ///< lateral offset from the lane's centre
+  std::int32_t flow = -1;     ///< the flow it came from (-1: ego)
+};
+
+struct WorldOptions {
+  UpdateScheme scheme = UpdateScheme::kBallistic;
+  double lookahead_m = 150.0;   ///< leaders are searched this far along the route
+  double junction_range_m = 80.0;  ///< foes approaching a conflict are considered this far out
+  bool collisions = true;       ///< run the collision checks each step
+};
+
+/// A flow as drawn for one episode.
+struct FlowRealisation {
+  int flow = 0;                 ///< index into the scenario's flows
+  double rate_vph = 0.0;
+  double begin_s = 0.0;
+};
+
+/// Longitudinal and lateral decision of the rule-based ego driver for one step.
+struct DriverDecision {
+  double accel_mps2 = 0.0;
+  LaneId target_lane = kNoLane;  ///< lane to drive toward (its current lane or a neighbour)
+  bool yielding = false;         ///< stopping for a junction foe
+};
+
+struct WorldCounters {
+  long spawned = 0;
+  long despawned = 0;
+  long lane_changes = 0;
+  long aborted_lane_changes = 0;
+  long traffic_collisions = 0;   ///< distinct traffic-vs-traffic contact pairs seen
+};
+
+class World {
+ public:
+  /// Draws the episode's flows from `seed`; no vehicle exists until step() spawns them.
+  World(std::shared_ptr<const Scenario> scenario, std::uint64_t seed, WorldOptions options = {});
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+  ~World();
+
+  /// Advances traffic by one step (the ego, if any, keeps the state set by set_ego()).
+  void step();
+
+  /// Places the ego at its start (or on a traffic car it takes over); returns its state.
+  AgentState spawn_ego();
+  /// Sets the ego's new state (after its execution model moved it) and re-projects it on lanes.
+  void set_ego(const EgoState& state);
+  bool has_ego() const;
+  EgoState ego_state() const;
+
+  /// The rule-based ego driver's decision (IDM along the route, mandatory lane changes toward
+  /// it, yielding at junctions like minor-road traffic).
+  DriverDecision ego_rule_decision();
+
+  double time_s() const;
+  long step_count() const;
+  const Scenario& scenario() const;
+  const std::vector<FlowRealisation>& flows() const;
+  /// Every active agent (ego included), ordered by id.
+  std::vector<AgentState> agents() const;
+  std::optional<AgentState> agent(AgentId id) const;
+  std::size_t vehicle_count() const;  ///< traffic vehicles, ego excluded
+  /// Ids of traffic vehicles whose collision box overlaps the ego's (after the last step / set_ego).
+  std::vector<AgentId> ego_contacts() const;
+  const WorldCounters& counters() const;
+
+  /// Benchmarks and tests: put a traffic car at (lane, s) with speed and driver values; it follows
+  /// `route` (starting with `lane`); returns its id. Throws std::invalid_argument when it cannot.
+  AgentId add_vehicle(const std::vector<LaneId>& route, double s_front_m, double speed_mps, const IdmDriver& idm,
+                      bool lane_changes = true);
+  /// Benchmarks: keep N vehicles by sending each one that leaves its route back to its start.
+  void set_recycle(bool recycle);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace interplay::sim

@@ -1,0 +1,129 @@
+#include "interplay/sim/episode.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace interplay::sim {
+
+const char* to_string(EpisodeEvent e) {
+  switch (e) {
+    case EpisodeEvent::kReachedGoal: return "reached_goal";
+    case EpisodeEvent::kCollision: return "collision";
+    case EpisodeEvent::kOffRoad: return "off_road";
+    case EpisodeEvent::kTimeout: return "timeout";
+    case EpisodeEvent::kNone: break;
+  }
+  return "none";
+}
+
+namespace {
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= c[i];
+      h *= 1099511628211ull;
+    }
+  }
+  void num(double v) { bytes(&v, sizeof v); }
+  void num(std::int64_t v) { bytes(&v, sizeof v); }
+};
+}  // namespace
+
+std::uint64_t hash_log(const EpisodeLog& log) {
+  Fnv f;
+  f.num(static_cast<std::int64_t>(log.seed));
+  for (const FlowRealisation& r : log.flows) {
+    f.num(static_cast<std::int64_t>(r.flow));
+    f.num(r.rate_vph);
+    f.num(r.begin_s);
+  }
+  for (const EpisodeFrame& fr : log.frames) {
+    f.num(static_cast<std::int64_t>(fr.step));
+    for (const AgentState& a : fr.agents) {
+      f.num(static_cast<std::int64_t>(a.id));
+      f.num(a.pose.position.x);
+      f.num(a.pose.position.y);
+      f.num(a.pose.heading_rad);
+      f.num(a.speed_mps);
+      f.num(a.accel_mps2);
+      f.num(static_cast<std::int64_t>(a.lane));
+      f.num(a.s_m);
+      f.num(a.d_m);
+    }
+  }
+  f.num(static_cast<std::int64_t>(log.outcome));
+  f.num(static_cast<std::int64_t>(log.ego_steps));
+  return f.h;
+}
+
+Episode::Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params)
+    : scenario_(std::move(scenario)), params_(params) {}
+
+void Episode::record(const Trajectory* plan) {
+  EpisodeFrame f;
+  f.step = world_->step_count();
+  f.time_s = world_->time_s();
+  f.ego_present = world_->has_ego();
+  f.agents = world_->agents();
+  if (plan) f.plan = *plan;
+  log_.frames.push_back(std::move(f));
+}
+
+StepResult Episode::reset(std::uint64_t seed) {
+  world_ = std::make_unique<World>(scenario_, seed, params_.world);
+  log_ = EpisodeLog{};
+  log_.seed = seed;
+  log_.scenario = scenario_->name;
+  log_.flows = world_->flows();
+  done_ = false;
+  record(nullptr);
+  // Traffic runs alone for the warm-up, then the ego appears.
+  const double dt = scenario_->simulation.step_s;
+  const long warmup_steps = std::lround(scenario_->ego.start_time_s / dt);
+  for (long k = 0; k < warmup_steps; ++k) {
+    world_->step();
+    record(nullptr);
+  }
+  world_->spawn_ego();
+  log_.frames.back().ego_present = true;
+  log_.frames.back().agents = world_->agents();
+  log_.ego_first_frame = static_cast<long>(log_.frames.size()) - 1;
+  return check_events();
+}
+
+StepResult Episode::step(const Trajectory& plan) {
+  if (done_) return {true, log_.outcome};
+  // Traffic and the ego decide from the same snapshot: traffic moves, then the ego executes.
+  const EgoState before = world_->ego_state();
+  world_->step();
+  world_->set_ego(execute_plan(before, plan, params_.execution, scenario_->simulation.step_s));
+  ++log_.ego_steps;
+  record(&plan);
+  return check_events();
+}
+
+StepResult Episode::check_events() {
+  const EgoState ego = world_->ego_state();
+  const auto contacts = world_->ego_contacts();
+  log_.traffic_collisions = world_->counters().traffic_collisions;
+  EpisodeEvent e = EpisodeEvent::kNone;
+  if (!contacts.empty()) {
+    e = EpisodeEvent::kCollision;
+    log_.collided_with = contacts;
+  } else if (!scenario_->graph.on_road(ego.pose.position, scenario_->simulation.off_road_margin_m)) {
+    e = EpisodeEvent::kOffRoad;
+  } else if (distance(ego.pose.position, scenario_->ego.goal) <= scenario_->ego.goal_radius_m) {
+    e = EpisodeEvent::kReachedGoal;
+  } else if (log_.ego_steps >= scenario_->simulation.episode_steps) {
+    e = EpisodeEvent::kTimeout;
+  }
+  if (e != EpisodeEvent::kNone) {
+    done_ = true;
+    log_.outcome = e;
+  }
+  return {done_, e};
+}
+
+}  // namespace interplay::sim

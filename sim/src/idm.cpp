@@ -1,0 +1,48 @@
+#include "interplay/sim/idm.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace interplay::sim {
+
+namespace {
+double power(double x, double delta) {
+  if (delta == 4.0) {  // the common case, exactly: avoids pow on the hot path
+    const double x2 = x * x;
+    return x2 * x2;
+  }
+  return std::pow(x, delta);
+}
+}  // namespace
+
+double idm_free_acceleration(const IdmDriver& d, double v) {
+  if (d.v0_mps <= 0.0) return -d.b_mps2;
+  if (v <= d.v0_mps) return d.a_max_mps2 * (1.0 - power(v / d.v0_mps, d.delta));
+  return d.a_max_mps2 * (1.0 - v / d.v0_mps);
+}
+
+double idm_desired_gap(const IdmDriver& d, double v, double dv) {
+  return d.s0_m + std::max(0.0, v * d.T_s + v * dv / (2.0 * std::sqrt(d.a_max_mps2 * d.b_mps2)));
+}
+
+double idm_acceleration(const IdmDriver& d, double v, double gap_m, double dv) {
+  if (!(gap_m > 0.0)) return -d.emergency_mps2;
+  const double ratio = idm_desired_gap(d, v, dv) / gap_m;
+  const double a = idm_free_acceleration(d, v) - d.a_max_mps2 * ratio * ratio;
+  return std::max(a, -d.emergency_mps2);
+}
+
+LongitudinalState integrate(UpdateScheme scheme, LongitudinalState x, double a, double dt) {
+  if (scheme == UpdateScheme::kEuler) {
+    const double v = std::max(0.0, x.speed_mps + a * dt);
+    return {x.position_m + v * dt, v};
+  }
+  const double v_end = x.speed_mps + a * dt;
+  if (v_end < 0.0) {
+    // Stops inside the step: distance to standstill v^2 / (2 |a|).
+    return {x.position_m + (a < 0.0 ? -0.5 * x.speed_mps * x.speed_mps / a : 0.0), 0.0};
+  }
+  return {x.position_m + x.speed_mps * dt + 0.5 * a * dt * dt, v_end};
+}
+
+}  // namespace interplay::sim
