@@ -561,10 +561,16 @@ struct World::Impl {
         if (f.lane != cv.foe) continue;
         const double to_end = cv.foe_end + f.length - x.s;
         if (to_end <= 0.0) continue;  // it has cleared the zone
-        const double f_arrive = arrival(f, cv.foe_begin - x.s);
-        if (f_arrive > my_arrive || (f_arrive == my_arrive && f.id > me.id)) continue;  // I am first
         const double f_leave = to_end / std::max(f.v, 1.0);
         if (f_leave + 0.5 < my_arrive) continue;  // gone before I get there
+        if (dist_to_conn_start > 0.0) {
+          // I have not entered the junction: a car in it goes first if I can still stop.
+          if (me.v * me.v > 2.0 * me.drv.idm.emergency_mps2 * std::max(to_zone - 1.0, 0.01)) continue;
+        } else {
+          // Both in the junction: first come, first served (ties to the lower id).
+          const double f_arrive = arrival(f, cv.foe_begin - x.s);
+          if (f_arrive > my_arrive || (f_arrive == my_arrive && f.id > me.id)) continue;
+        }
         gap = std::min(gap, to_zone - 1.0);
       }
     }
@@ -642,9 +648,11 @@ struct World::Impl {
       bool go = v.committed == conn;
       if (!go) {
         go = may_enter(v, vi, conn, dist);
-        // Committed once close to the line, or when it could not stop comfortably anyway.
-        if (go && commit && (dist < v.drv.decision_zone_m || v.v * v.v > 2.0 * d.b_mps2 * std::max(dist - kStopLineBuffer_m, 0.0)))
-          v.committed = conn;
+        // Committed inside the decision zone once it could no longer stop comfortably before the
+        // line (or is at it): from then on it goes, so nobody is stranded in the box. Farther out, or
+        // slow enough to stop, the decision is revised every step.
+        const bool cannot_stop = v.v * v.v > 2.0 * d.b_mps2 * std::max(dist - kStopLineBuffer_m, 0.0);
+        if (go && commit && dist < v.drv.decision_zone_m && (cannot_stop || dist < 1.0)) v.committed = conn;
       }
       if (!go) {
         a = std::min(a, idm_stop_at(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01)));
