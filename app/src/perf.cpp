@@ -71,11 +71,17 @@ SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t s
   road.speed_limits_mps = {30.0, 30.0, 30.0};
   road.segments.push_back({sim::SegmentSpec::Kind::kStraight, length, 0.0, 0.0, {}});
   sc->network.roads.push_back(road);
-  sc->graph = sim::build_lane_graph(sc->network);
+  // Periodic boundary: each lane is its own successor, so N stays constant and cars near the end
+  // see the cars near the start as leaders (the standard closed benchmark road).
+  std::vector<sim::Lane> lanes = sim::build_lane_graph(sc->network).lanes();
+  for (sim::Lane& l : lanes) {
+    l.successors = {l.id};
+    l.predecessors = {l.id};
+  }
+  sc->graph = sim::LaneGraph(std::move(lanes), {});
   sim::WorldOptions opts;
   opts.collisions = collisions;
   sim::World world(sc, seed, opts);
-  world.set_recycle(true);
   // Cars spread evenly over the three lanes, desired speeds 18..30 m/s so that MOBIL has work.
   const int per_lane = (vehicles + 2) / 3;
   const double spacing = length / per_lane;
@@ -85,7 +91,7 @@ SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t s
       sim::IdmDriver idm;
       idm.v0_mps = 18.0 + 12.0 * ((placed * 7919) % 100) / 99.0;
       const double s = spacing * (k + 0.5) + lane * spacing / 3.0;
-      world.add_vehicle({static_cast<sim::LaneId>(lane)}, std::min(s, length - 1.0), 0.8 * idm.v0_mps, idm, true);
+      world.add_vehicle(static_cast<sim::LaneId>(lane), {}, std::min(s, length - 1.0), 0.8 * idm.v0_mps, idm, true);
     }
   using Clock = std::chrono::steady_clock;
   for (int k = 0; k < 50; ++k) world.step();  // settle caches and the first lane changes

@@ -37,9 +37,9 @@ struct SimPerf {
   long traffic_collisions = 0;
 };
 
-/// The traffic benchmark: a 3-lane straight road (2 km, or 20 km from 500 vehicles on),
-/// IDM + MOBIL at 0.1 s, `vehicles` cars held constant (a car leaving the road re-enters at its
-/// start), `steps` steps on one thread.
+/// The traffic benchmark: a 3-lane straight road (2 km, or 20 km from 500 vehicles on) with a
+/// periodic boundary (the end leads to the start), IDM + MOBIL at 0.1 s, `vehicles` cars, `steps`
+/// steps on one thread.
 SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t seed);
 nlohmann::json to_json(const SimPerf& p);
 

@@ -154,6 +154,12 @@ LanePoint LaneGraph::project_on_lane(LaneId id, Vec2 p) const {
   return {id, f.s_m, f.d_m, std::abs(f.d_m) <= 0.5 * l.width_m && f.s_m >= 0.0 && f.s_m <= l.length_m()};
 }
 
+LanePoint LaneGraph::project_on_lane(LaneId id, Vec2 p, double s_hint_m, double window_m) const {
+  const Lane& l = lane(id);
+  const FrenetCoord f = l.centre.project_near(p, s_hint_m, window_m);
+  return {id, f.s_m, f.d_m, std::abs(f.d_m) <= 0.5 * l.width_m && f.s_m >= 0.0 && f.s_m <= l.length_m()};
+}
+
 Pose2 LaneGraph::pose_at(LaneId id, double s_m, double d_m) const {
   const Lane& l = lane(id);
   return {l.centre.position(s_m, d_m, true), l.centre.heading(s_m)};

@@ -34,6 +34,14 @@ Polyline::Polyline(std::vector<Vec2> points, std::optional<double> start_heading
     if (norm(b) < 1e-6) throw std::invalid_argument("a polyline turns back on itself");
     normals_[i] = normalized(b);
   }
+  const auto buckets = static_cast<std::size_t>(s_.back() / kBucketM) + 1;
+  bucket_first_.resize(buckets);
+  std::size_t seg = 0;
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const double sb = static_cast<double>(b) * kBucketM;
+    while (seg + 2 < n && s_[seg + 1] <= sb) ++seg;
+    bucket_first_[b] = static_cast<std::uint32_t>(seg);
+  }
   curvature_.assign(n, 0.0);
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const Vec2 t0 = points_[i] - points_[i - 1];
@@ -48,9 +56,13 @@ Polyline::Polyline(std::vector<Vec2> points, std::optional<double> start_heading
 }
 
 std::size_t Polyline::segment_at(double s_m) const {
-  const auto it = std::upper_bound(s_.begin(), s_.end(), s_m);
-  const auto idx = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - s_.begin()) - 1));
-  return std::min(idx, segment_count() - 1);
+  if (!(s_m > 0.0)) return 0;
+  const std::size_t last = segment_count() - 1;
+  const auto b = static_cast<std::size_t>(s_m / kBucketM);
+  if (b >= bucket_first_.size()) return last;
+  std::size_t i = bucket_first_[b];
+  while (i < last && s_[i + 1] <= s_m) ++i;
+  return i;
 }
 
 Vec2 Polyline::position(double s_m, double d_m, bool extrapolate) const {
@@ -79,7 +91,15 @@ double Polyline::curvature(double s_m) const {
   return curvature_[i] + (curvature_[i + 1] - curvature_[i]) * u;
 }
 
-Pose2 Polyline::pose(double s_m, double d_m) const { return {position(s_m, d_m), heading(s_m)}; }
+Pose2 Polyline::pose(double s_m, double d_m, bool extrapolate) const {
+  if (!extrapolate) s_m = std::clamp(s_m, 0.0, length_m());
+  const std::size_t i = segment_at(s_m);
+  const double u = (s_m - s_[i]) / (s_[i + 1] - s_[i]);
+  const double uc = std::clamp(u, 0.0, 1.0);
+  const Vec2 n_raw = normals_[i] + (normals_[i + 1] - normals_[i]) * uc;
+  const Vec2 n = normalized(n_raw);
+  return {points_[i] + (points_[i + 1] - points_[i]) * u + n * d_m, std::atan2(-n.x, n.y)};
+}
 
 std::optional<FrenetCoord> Polyline::project_on_segment(std::size_t i, Vec2 p, bool extrapolate) const {
   // Find u with (p - P(u)) parallel to N(u), P(u) = p_i + u e, N(u) = n_i + u (n_{i+1} - n_i):
@@ -134,6 +154,17 @@ FrenetCoord Polyline::project(Vec2 p) const {
     if (distance(points_[i], p) < distance(points_[nearest], p)) nearest = i;
   const Vec2 r = p - points_[nearest];
   return {s_[nearest], std::copysign(norm(r), dot(r, normals_[nearest]))};
+}
+
+FrenetCoord Polyline::project_near(Vec2 p, double s_hint_m, double window_m) const {
+  const std::size_t first = segment_at(s_hint_m - window_m);
+  const std::size_t last = segment_at(s_hint_m + window_m);
+  std::optional<FrenetCoord> best;
+  for (std::size_t i = first; i <= last; ++i) {
+    const auto f = project_on_segment(i, p, true);
+    if (f && (!best || std::abs(f->d_m) < std::abs(best->d_m))) best = f;
+  }
+  return best ? *best : project(p);
 }
 
 Aabb Polyline::segment_bounds(std::size_t i) const {

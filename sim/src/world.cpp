@@ -29,7 +29,8 @@ constexpr double kStopLineBuffer_m = 0.5;   // yielding cars stop this far befor
 constexpr double kLookback_m = 100.0;       // followers are searched this far back
 constexpr double kMergeRoom_m = 8.0;
 constexpr double kLaneChangeMinGap_m = 2.0;
-constexpr double kMaxLaneChangeSlope = 0.2;  // lateral / forward speed during a lane change // bumper-to-bumper room a lane change needs on both sides        // a car waiting to merge stops this far before its lane's end
+constexpr double kMaxLaneChangeSlope = 0.2;
+constexpr double kMaxVehicleLength_m = 20.0;  // bounds the scan for cars alongside  // lateral / forward speed during a lane change // bumper-to-bumper room a lane change needs on both sides        // a car waiting to merge stops this far before its lane's end
 
 enum class Rel { kYield, kPriority, kEqual };
 
@@ -74,8 +75,6 @@ struct Vehicle {
   bool yielding = false;
   Pose2 pose;
   double yaw_offset = 0.0;
-  // Recycling (benchmarks): where the car started.
-  double start_s = 0.0, start_v = 0.0;
 };
 
 struct Occ {
@@ -185,6 +184,7 @@ struct World::Impl {
   std::vector<FlowState> flow_state;
   std::vector<Vehicle> veh;  // by slot; inactive slots are reused only after compaction
   std::vector<std::vector<Occ>> occ;
+  std::vector<char> placed_primary, placed_secondary;  // scratch of rebuild_occupancy()
   std::vector<std::vector<ConflictView>> conflicts;  // per lane
   std::vector<std::vector<char>> reach;              // reach[a][b]: b reachable from a
   AgentId next_id = 0;
@@ -192,7 +192,6 @@ struct World::Impl {
   std::vector<LaneId> ego_route;
   LaneId ego_lc_target = kNoLane;  // the rule-based ego's lane change in progress
   EgoState ego_exec;
-  bool recycle = false;
   WorldCounters counters;
   CollisionIndex collisions;
   std::set<std::pair<AgentId, AgentId>> traffic_contacts;  // pairs in contact at the last step
@@ -279,6 +278,10 @@ struct World::Impl {
   }
 
   void sync_route(Vehicle& v) {
+    if (v.route.empty()) {  // free driving: straight on at every branch
+      v.route_pos = -1;
+      return;
+    }
     const auto it = std::find(v.route.begin() + std::max(0, v.route_pos), v.route.end(), v.lane);
     if (it != v.route.end()) {
       v.route_pos = static_cast<int>(it - v.route.begin());
@@ -338,7 +341,7 @@ struct World::Impl {
       if (reach_out > 0.05) {
         const LaneId side = v.d > 0 ? l.left : l.right;
         if (side != kNoLane) {
-          *s_out = g->project_on_lane(side, v.pose.position).s_m + 0.5 * v.length;
+          *s_out = beside(v.lane, v.s - 0.5 * v.length, side, v.pose.position).s_m + 0.5 * v.length;
           return side;
         }
       }
@@ -346,17 +349,40 @@ struct World::Impl {
     return kNoLane;
   }
 
+  // Per-lane lists of the cars on it, sorted by s. They are rebuilt from the previous order (cars
+  // keep their order from step to step), so the insertion sort below is linear, not quadratic.
   void rebuild_occupancy() {
-    for (auto& o : occ) o.clear();
-    for (int i = 0; i < static_cast<int>(veh.size()); ++i) {
-      const Vehicle& v = veh[static_cast<std::size_t>(i)];
-      if (!v.active || v.lane == kNoLane) continue;
-      occ[static_cast<std::size_t>(v.lane)].push_back({v.s, i});
-      double s2 = 0;
-      const LaneId l2 = secondary_lane(v, &s2);
-      if (l2 != kNoLane) occ[static_cast<std::size_t>(l2)].push_back({s2, i});
+    placed_primary.assign(veh.size(), 0);
+    placed_secondary.assign(veh.size(), 0);
+    std::vector<double> s2(veh.size(), 0.0);
+    std::vector<LaneId> l2(veh.size(), kNoLane);
+    for (std::size_t i = 0; i < veh.size(); ++i) {
+      const Vehicle& v = veh[i];
+      if (v.active && v.lane != kNoLane) l2[i] = secondary_lane(v, &s2[i]);
     }
-    // Nearly sorted from the last step: insertion sort is linear then. Ties by slot: deterministic.
+    for (std::size_t L = 0; L < occ.size(); ++L) {
+      auto& o = occ[L];
+      std::size_t w = 0;
+      for (std::size_t k = 0; k < o.size(); ++k) {
+        const auto i = static_cast<std::size_t>(o[k].vi);
+        if (i >= veh.size() || !veh[i].active) continue;
+        if (veh[i].lane == static_cast<LaneId>(L) && !placed_primary[i]) {
+          placed_primary[i] = 1;
+          o[w++] = {veh[i].s, o[k].vi};
+        } else if (l2[i] == static_cast<LaneId>(L) && !placed_secondary[i]) {
+          placed_secondary[i] = 1;
+          o[w++] = {s2[i], o[k].vi};
+        }
+      }
+      o.resize(w);
+    }
+    for (std::size_t i = 0; i < veh.size(); ++i) {
+      const Vehicle& v = veh[i];
+      if (!v.active || v.lane == kNoLane) continue;
+      if (!placed_primary[i]) occ[static_cast<std::size_t>(v.lane)].push_back({v.s, static_cast<int>(i)});
+      if (l2[i] != kNoLane && !placed_secondary[i]) occ[static_cast<std::size_t>(l2[i])].push_back({s2[i], static_cast<int>(i)});
+    }
+    // Ties by slot: deterministic.
     for (auto& o : occ) {
       for (std::size_t k = 1; k < o.size(); ++k) {
         const Occ x = o[k];
@@ -463,6 +489,13 @@ struct World::Impl {
       }
     }
     return best;
+  }
+
+  // Projection of a point of lane `from` at s onto a lane beside it, searched near the same
+  // fraction of its length (lanes side by side have nearly proportional s).
+  LanePoint beside(LaneId from, double s, LaneId to, Vec2 p) const {
+    const double hint = s * lane_len(to) / std::max(lane_len(from), 1e-9);
+    return g->project_on_lane(to, p, hint, 15.0);
   }
 
   // IDM with the car's desired speed on `lane`.
@@ -700,7 +733,7 @@ struct World::Impl {
       const double needed = std::max(v.v * v.drv.lc_duration + 5.0, before_junction ? 25.0 : 0.0);
       if (!mandatory && remaining < needed) continue;
       if (mandatory && remaining < 0.5 * v.v * v.drv.lc_duration + 1.0) continue;
-      const double ts = g->project_on_lane(target, g->lane(v.lane).centre.position(v.s)).s_m;
+      const double ts = beside(v.lane, v.s, target, g->lane(v.lane).centre.position(v.s)).s_m;
       if (ts < v.length || ts > lane_len(target)) continue;
       Vehicle moved = v;
       moved.lane = target;
@@ -753,7 +786,7 @@ struct World::Impl {
 
   void start_lane_change(Vehicle& v, LaneId target, bool mandatory) {
     const Vec2 p = g->lane(v.lane).centre.position(v.s, v.d);
-    const LanePoint tp = g->project_on_lane(target, p);
+    const LanePoint tp = beside(v.lane, v.s, target, p);
     v.lc_from = v.lane;
     v.lc_from_s0 = v.s;
     v.lc_to_s0 = tp.s_m;
@@ -774,7 +807,7 @@ struct World::Impl {
   void abort_lane_change(Vehicle& v) {
     const LaneId back = v.lc_from;
     const Vec2 p = g->lane(v.lane).centre.position(v.s, v.d);
-    const LanePoint bp = g->project_on_lane(back, p);
+    const LanePoint bp = beside(v.lane, v.s, back, p);
     v.lc_from = v.lane;
     v.lc_from_s0 = v.s;
     v.lc_to_s0 = bp.s_m;
@@ -790,10 +823,13 @@ struct World::Impl {
 
   // Any car on `lane` whose body overlaps [s_front - length, s_front] widened by the minimum gap.
   bool side_by_side(int self, LaneId lane, double s_front, double length) const {
-    for (const Occ& x : occ[static_cast<std::size_t>(lane)]) {
-      if (x.vi == self) continue;
-      const Vehicle& u = veh[static_cast<std::size_t>(x.vi)];
-      if (x.s > s_front - length - kLaneChangeMinGap_m && x.s - u.length < s_front + kLaneChangeMinGap_m) return true;
+    const auto& o = occ[static_cast<std::size_t>(lane)];
+    auto it = std::upper_bound(o.begin(), o.end(), s_front - length - kLaneChangeMinGap_m,
+                               [](double s, const Occ& x) { return s < x.s; });
+    for (; it != o.end() && it->s < s_front + kLaneChangeMinGap_m + kMaxVehicleLength_m; ++it) {
+      if (it->vi == self) continue;
+      const Vehicle& u = veh[static_cast<std::size_t>(it->vi)];
+      if (it->s - u.length < s_front + kLaneChangeMinGap_m) return true;
     }
     return false;
   }
@@ -889,9 +925,9 @@ struct World::Impl {
       sc_ += lane_len(v.prev_lane);
       L = v.prev_lane;
     }
-    const Lane& ln = g->lane(L);
-    v.pose.position = ln.centre.position(sc_, v.d, true);
-    v.pose.heading_rad = wrap_angle(ln.centre.heading(sc_) + v.yaw_offset);
+    const Pose2 p = g->lane(L).centre.pose(sc_, v.d, true);
+    v.pose.position = p.position;
+    v.pose.heading_rad = v.yaw_offset == 0.0 ? p.heading_rad : wrap_angle(p.heading_rad + v.yaw_offset);
   }
 
   void advance(Vehicle& v, int vi, double a, double dt) {
@@ -918,25 +954,13 @@ struct World::Impl {
     }
     // Across lane ends along the route.
     while (v.active && v.s > lane_len(v.lane)) {
-      if (at_route_end(v) || v.route_pos < 0) {
-        if (recycle && !v.route.empty()) {
-          v.lane = v.route.front();
-          v.route_pos = 0;
-          v.s = v.start_s;
-          v.v = v.start_v;
-          v.lc_from = kNoLane;
-          v.d = 0;
-          v.yaw_offset = 0;
-          v.prev_lane = kNoLane;
-          v.committed = kNoLane;
-          break;
-        }
+      if (at_route_end(v) || (v.route_pos < 0 && g->next_lane(v.lane) == kNoLane)) {
         v.active = false;
         ++counters.despawned;
         collisions.remove(static_cast<std::int32_t>(vi));
         return;
       }
-      const LaneId next = route_next(v);
+      const LaneId next = route_next(v);  // free driving (route_pos < 0): straight on
       if (next == kNoLane) {  // a lane change was missed: stop at the end (cannot happen with the dead-end leader)
         v.s = lane_len(v.lane);
         v.v = 0.0;
@@ -945,7 +969,7 @@ struct World::Impl {
       v.s -= lane_len(v.lane);
       v.prev_lane = v.lane;
       v.lane = next;
-      ++v.route_pos;
+      if (v.route_pos >= 0) ++v.route_pos;
       if (v.lc_from != kNoLane) {  // a change never crosses a lane end; finish it here
         v.lc_from = kNoLane;
         v.d = 0.0;
@@ -1009,13 +1033,22 @@ struct World::Impl {
     std::vector<Vehicle> kept;
     kept.reserve(veh.size());
     int new_ego = -1;
+    std::vector<int> slot(veh.size(), -1);
     for (std::size_t i = 0; i < veh.size(); ++i) {
       if (!veh[i].active) continue;
       if (static_cast<int>(i) == ego_vi) new_ego = static_cast<int>(kept.size());
+      slot[i] = static_cast<int>(kept.size());
       kept.push_back(std::move(veh[i]));
     }
     veh = std::move(kept);
     ego_vi = new_ego;
+    // Keep the lanes' order with the new slot numbers.
+    for (auto& o : occ) {
+      std::size_t w = 0;
+      for (const Occ& x : o)
+        if (slot[static_cast<std::size_t>(x.vi)] >= 0) o[w++] = {x.s, slot[static_cast<std::size_t>(x.vi)]};
+      o.resize(w);
+    }
     // The broad phase is keyed by slot: rebuild it.
     collisions = CollisionIndex();
   }
@@ -1227,7 +1260,7 @@ DriverDecision World::ego_rule_decision() {
         Vehicle moved = e;
         moved.lane = n;
         moved.route_pos = e.route_pos + 1;
-        const double ts = w.g->project_on_lane(n, e.pose.position).s_m + 0.5 * e.length;
+        const double ts = w.beside(e.lane, e.s, n, e.pose.position).s_m + 0.5 * e.length;
         const Leader lead = w.leader_of(moved, w.ego_vi, n, ts, w.opt.lookahead_m);
         if (lead.vi >= 0 && lead.gap > 0.0) out.accel_mps2 = std::min(out.accel_mps2, w.follow_accel(moved, n, lead));
       }
@@ -1236,7 +1269,7 @@ DriverDecision World::ego_rule_decision() {
   }
   // Changing: follow the leaders of both lanes (not the lane end that made the change necessary).
   const LaneId target = w.ego_lc_target;
-  const double ts = w.g->project_on_lane(target, e.pose.position).s_m + 0.5 * e.length;
+  const double ts = w.beside(e.lane, e.s, target, e.pose.position).s_m + 0.5 * e.length;
   Vehicle moved = e;
   moved.lane = target;
   const auto it = std::find(e.route.begin(), e.route.end(), target);
@@ -1286,36 +1319,34 @@ std::size_t World::vehicle_count() const {
 std::vector<AgentId> World::ego_contacts() const { return impl_->ego_contacts; }
 const WorldCounters& World::counters() const { return impl_->counters; }
 
-AgentId World::add_vehicle(const std::vector<LaneId>& route, double s_front_m, double speed_mps, const IdmDriver& idm,
-                           bool lane_changes) {
+AgentId World::add_vehicle(LaneId lane, const std::vector<LaneId>& route, double s_front_m, double speed_mps,
+                           const IdmDriver& idm, bool lane_changes) {
   Impl& w = *impl_;
-  if (route.empty() || route.front() < 0 || static_cast<std::size_t>(route.front()) >= w.g->lanes().size())
-    throw std::invalid_argument("add_vehicle: the route needs a valid first lane");
-  if (s_front_m < 0 || s_front_m > w.lane_len(route.front()))
-    throw std::invalid_argument("add_vehicle: s is outside the first lane");
+  if (lane < 0 || static_cast<std::size_t>(lane) >= w.g->lanes().size())
+    throw std::invalid_argument("add_vehicle: no such lane");
+  if (s_front_m < 0 || s_front_m > w.lane_len(lane)) throw std::invalid_argument("add_vehicle: s is outside the lane");
+  if (!route.empty() && route.front() != lane) throw std::invalid_argument("add_vehicle: the route must start on the lane");
   Vehicle v;
   v.id = w.next_id++;
   Rng rng(derive_seed(w.seed, 500000 + static_cast<std::uint64_t>(v.id)));
   v.drv = draw_driver(w.sc->traffic.driver, nullptr, rng);
   v.drv.idm = idm;
-  v.drv.speed_factor = idm.v0_mps / w.g->lane(route.front()).speed_limit_mps;
+  v.drv.speed_factor = idm.v0_mps / w.g->lane(lane).speed_limit_mps;
   v.drv.lane_changes = lane_changes;
   v.length = w.sc->traffic.vehicle.length_m;
   v.width = w.sc->traffic.vehicle.width_m;
   v.coll_length = w.sc->traffic.vehicle.collision_length_m;
   v.coll_width = w.sc->traffic.vehicle.collision_width_m;
   v.route = route;
-  v.lane = route.front();
+  v.route_pos = route.empty() ? -1 : 0;
+  v.lane = lane;
   v.s = s_front_m;
   v.v = speed_mps;
-  v.start_s = s_front_m < 50.0 ? s_front_m : v.length;
-  v.start_v = speed_mps;
   v.next_decision = w.t + rng.uniform(0.0, v.drv.lc_period);
   w.update_pose(v, w.sc->simulation.step_s);
   w.veh.push_back(std::move(v));
   return w.veh.back().id;
 }
 
-void World::set_recycle(bool recycle) { impl_->recycle = recycle; }
 
 }  // namespace interplay::sim

@@ -115,6 +115,8 @@ class LaneGraph {
   std::vector<LanePoint> project_all(Vec2 p, double margin_m = 0.0) const;
   /// Projection on one given lane (extended beyond its ends when p lies past them).
   LanePoint project_on_lane(LaneId lane, Vec2 p) const;
+  /// The same searching only near s_hint_m (for lanes beside a known position): O(window).
+  LanePoint project_on_lane(LaneId lane, Vec2 p, double s_hint_m, double window_m = 10.0) const;
   /// Position and heading at (lane, s, d); the heading is the lane's.
   Pose2 pose_at(LaneId lane, double s_m, double d_m = 0.0) const;
   /// True when p lies inside some lane strip widened by margin_m (connectors included).

@@ -1,6 +1,7 @@
 #pragma once
 // A lane centre line: a polyline with arc length and a smooth Frenet frame.
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -40,7 +41,8 @@ class Polyline {
   double heading(double s_m) const;
   /// Signed curvature at s (1/m, > 0 turning left), interpolated between vertices.
   double curvature(double s_m) const;
-  Pose2 pose(double s_m, double d_m = 0.0) const;
+  /// Position and heading at (s, d) with one segment lookup; extrapolate as in position().
+  Pose2 pose(double s_m, double d_m = 0.0, bool extrapolate = false) const;
 
   /// Projection of p restricted to segment i (u in [0, 1], or beyond at the two ends when
   /// extrapolate is set); empty when no foot point exists on that segment.
@@ -48,6 +50,10 @@ class Polyline {
   /// Projection on the whole line: the foot point with the smallest |d|. Points beyond the ends
   /// project onto the extended end segments (s < 0 or s > length).
   FrenetCoord project(Vec2 p) const;
+
+  /// The same restricted to segments within `window_m` of s_hint (falls back to project() when
+  /// none of them has a foot point): O(window) instead of O(length).
+  FrenetCoord project_near(Vec2 p, double s_hint_m, double window_m) const;
 
   Aabb segment_bounds(std::size_t i) const;
   Aabb bounds() const;
@@ -59,6 +65,9 @@ class Polyline {
   std::vector<double> s_;          // cumulative arc length per vertex
   std::vector<Vec2> normals_;      // unit bisector normal per vertex (left side)
   std::vector<double> curvature_;  // per vertex
+  // First segment of each kBucketM-long stretch of s: segment_at() is O(1) on long lanes.
+  static constexpr double kBucketM = 2.0;
+  std::vector<std::uint32_t> bucket_first_;
 };
 
 }  // namespace interplay::sim

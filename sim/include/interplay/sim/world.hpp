@@ -99,12 +99,12 @@ class World {
   std::vector<AgentId> ego_contacts() const;
   const WorldCounters& counters() const;
 
-  /// Benchmarks and tests: put a traffic car at (lane, s) with speed and driver values; it follows
-  /// `route` (starting with `lane`); returns its id. Throws std::invalid_argument when it cannot.
-  AgentId add_vehicle(const std::vector<LaneId>& route, double s_front_m, double speed_mps, const IdmDriver& idm,
-                      bool lane_changes = true);
-  /// Benchmarks: keep N vehicles by sending each one that leaves its route back to its start.
-  void set_recycle(bool recycle);
+  /// Benchmarks and tests: put a traffic car at (lane, s_front) with a speed and IDM values (the
+  /// rest of its driver drawn from the scenario's defaults). It follows `route` (which must start
+  /// with `lane`), or with an empty route drives straight on at every branch and leaves at a dead
+  /// end. Returns its id; throws std::invalid_argument for a lane or s that does not exist.
+  AgentId add_vehicle(LaneId lane, const std::vector<LaneId>& route, double s_front_m, double speed_mps,
+                      const IdmDriver& idm, bool lane_changes = true);
 
  private:
   struct Impl;
