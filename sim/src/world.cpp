@@ -16,6 +16,7 @@
 #include <set>
 
 #include "interplay/sim/collision.hpp"
+#include "interplay/sim/mobil.hpp"
 #include "interplay/sim/rng.hpp"
 
 namespace interplay::sim {
@@ -754,26 +755,24 @@ struct World::Impl {
         a_n = follow_accel(n, n.lane, n_lead);
         a_n_new = follow_accel(n, n.lane, Leader{vi, new_follower.gap, v.v});
       }
-      const double urgency = mandatory ? std::clamp(1.0 - remaining / 100.0, 0.0, 1.0) : 0.0;
-      const double b_safe = v.drv.safe_decel * (mandatory ? 1.0 + (v.drv.mandatory_factor - 1.0) * std::max(urgency, 0.5) : 1.0);
-      if (a_n_new < -b_safe) continue;
+      MobilAccelerations acc{a_c, a_c_new, a_n, a_n_new, 0.0, 0.0};
+      const MobilDriver md{v.drv.politeness, v.drv.threshold, v.drv.bias, v.drv.safe_decel};
+      // Mandatory changes accept up to mandatory_factor x b_safe, growing toward the lane's end.
+      const double urgency = mandatory ? std::clamp(1.0 - remaining / 100.0, 0.5, 1.0) : 0.0;
+      const double b_safe = v.drv.safe_decel * (mandatory ? 1.0 + (v.drv.mandatory_factor - 1.0) * urgency : 1.0);
+      if (!mobil_safe(acc, b_safe)) continue;
       if (a_c_new < -b_safe) continue;  // the changer itself must not need to brake hard
-      double gain = 0.0;
+      double gain = 1e9;                // a mandatory change: only safety counts
       if (!mandatory) {
-        double a_o = 0, a_o_new = 0;
         if (old_follower.vi >= 0) {
           const Vehicle& o = veh[static_cast<std::size_t>(old_follower.vi)];
-          a_o = follow_accel(o, o.lane, Leader{vi, old_follower.gap, v.v});
+          acc.o = follow_accel(o, o.lane, Leader{vi, old_follower.gap, v.v});
           const Leader o_lead = cur_lead.vi >= 0 ? Leader{cur_lead.vi, cur_lead.gap + old_follower.gap + v.length, cur_lead.v}
                                                  : Leader{};
-          a_o_new = follow_accel(o, o.lane, o_lead);
+          acc.o_new = follow_accel(o, o.lane, o_lead);
         }
-        gain = (a_c_new - a_c) + v.drv.politeness * ((a_n_new - a_n) + (a_o_new - a_o));
-        // Keep right: a change to the left must beat the threshold plus the bias, to the right minus it.
-        const double need = v.drv.threshold + (dir > 0 ? v.drv.bias : -v.drv.bias);
-        if (gain <= need) continue;
-      } else {
-        gain = 1e9;  // the route needs it: only safety counts
+        if (!mobil_accept(acc, md, dir)) continue;
+        gain = mobil_gain(acc, md.politeness);
       }
       if (gain > best_gain) {
         best_gain = gain;

@@ -37,6 +37,21 @@ expect_error "render into a missing folder" 1 "$tmp/no/such/dir/x.png" "$bin" re
 expect_error "unknown flag" 2 "--bogus" "$bin" validate "$scenario" --bogus
 expect_error "bad flag value" 2 "--episodes" "$bin" run "$scenario" --episodes -3
 
+printf 't,position,speed\n0,30,10\n0.1,31,10\n0.2,32,10\n' >"$tmp/leader.csv"
+printf 't,position,speed\n0,30,10\n0.1,oops,10\n' >"$tmp/bad_leader.csv"
+expect_error "follow: bad CSV" 1 "bad_leader.csv:3: position: expected a number" "$bin" follow "$tmp/bad_leader.csv"
+expect_error "follow: bad --idm" 1 "unknown key \"vmax\"" "$bin" follow "$tmp/leader.csv" --idm vmax=3
+if ! "$bin" follow "$tmp/leader.csv" --idm v0=15,a=1.5 --scheme euler | head -1 | grep -qx "t,position,speed,gap,acceleration"; then
+  echo "FAIL follow: no CSV header"; fails=$((fails + 1))
+else
+  echo "ok   follow prints its CSV"
+fi
+if ! "$bin" run "$scenario" --episodes 2 --json | grep -q '"success_rate"'; then
+  echo "FAIL run --json"; fails=$((fails + 1))
+else
+  echo "ok   run --json"
+fi
+
 if [ "$fails" -ne 0 ]; then
   echo "$fails failed"
   exit 1

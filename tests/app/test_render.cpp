@@ -49,3 +49,39 @@ TEST_CASE("render rejects an unknown picture format with the file name") {
   const sim::Scenario sc = sim::load_scenario(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "overtake.yaml");
   CHECK_THROWS_WITH(app::render_scenario(sc, {}, "x.gif"), doctest::Contains("x.gif: unknown picture format"));
 }
+
+#include "episodes.hpp"
+
+TEST_CASE("episodes in parallel: identical results and logs for 1 and 2 worker threads") {
+  for (const char* name : {"intersection", "merge", "overtake"}) {
+    auto sc = std::make_shared<const sim::Scenario>(
+        sim::load_scenario(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / (std::string(name) + ".yaml")));
+    std::vector<std::uint64_t> seeds;
+    for (std::uint64_t k = 0; k < 12; ++k) seeds.push_back(100 + k);
+    const auto one = app::run_rule_based(sc, seeds, 1, {});
+    const auto two = app::run_rule_based(sc, seeds, 2, {});
+    REQUIRE(one.size() == two.size());
+    for (std::size_t k = 0; k < one.size(); ++k) {
+      CAPTURE(name);
+      CAPTURE(k);
+      CHECK(one[k].seed == two[k].seed);
+      CHECK(one[k].log_hash == two[k].log_hash);
+      CHECK(one[k].outcome == two[k].outcome);
+      CHECK(one[k].steps == two[k].steps);
+    }
+  }
+}
+
+TEST_CASE("a rendered episode shows vehicles and trails") {
+  auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "intersection.yaml"));
+  sim::EpisodeLog log;
+  app::run_rule_based(sc, {5}, 1, {}, &log, 0);
+  REQUIRE(log.frames.size() > 10);
+  const app::RenderOptions o = app::scene_from_log(log, log.frames.size() - 1, {});
+  CHECK_FALSE(o.vehicles.empty());
+  CHECK_FALSE(o.trails.empty());
+  const fs::path out = fs::temp_directory_path() / "interplay_test_render" / "episode.png";
+  fs::create_directories(out.parent_path());
+  app::render_scenario(*sc, o, out);
+  CHECK(fs::file_size(out) > 5000);
+}

@@ -1,0 +1,105 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+
+#include "interplay/sim/idm.hpp"
+#include "interplay/sim/mobil.hpp"
+
+using namespace interplay::sim;
+
+namespace {
+constexpr double kExact = 1e-12;
+IdmDriver driver(double v0) {
+  IdmDriver d;
+  d.v0_mps = v0;  // a 2.6, b 4.5, T 1, s0 2.5, delta 4, floor 9
+  return d;
+}
+}  // namespace
+
+TEST_CASE("IDM: hand-computed values (Treiber's formula with the max(0, .) clamp)") {
+  const IdmDriver d = driver(15.0);
+  // s* = 2.5 + 10 + 10*2 / (2 sqrt(2.6*4.5)) = 15.4235267...
+  CHECK(idm_desired_gap(d, 10.0, 2.0) == doctest::Approx(15.423526731023431).epsilon(kExact));
+  // a = 2.6 [1 - (10/15)^4 - (15.4235/20)^2]
+  CHECK(idm_acceleration(d, 10.0, 20.0, 2.0) == doctest::Approx(0.5401661037395566).epsilon(kExact));
+  // A fast-receding leader: the dynamic term would be negative; the clamp leaves s* = s0.
+  CHECK(idm_desired_gap(d, 5.0, -20.0) == doctest::Approx(2.5).epsilon(kExact));
+  CHECK(idm_acceleration(d, 5.0, 10.0, -20.0) == doctest::Approx(2.4054012345679014).epsilon(kExact));
+  // Free road at v0: zero; above v0 (a lowered limit) the linear term 2.6 (1 - 20/15).
+  CHECK(idm_free_acceleration(d, 15.0) == doctest::Approx(0.0).epsilon(kExact));
+  CHECK(idm_free_acceleration(d, 20.0) == doctest::Approx(-0.8666666666666665).epsilon(kExact));
+  // No gap, or a hopeless one: the emergency floor.
+  CHECK(idm_acceleration(d, 10.0, 0.0, 0.0) == -9.0);
+  CHECK(idm_acceleration(d, 20.0, 1.0, 20.0) == -9.0);
+  // A standing obstacle is a leader of speed 0.
+  CHECK(idm_stop_at(d, 8.0, 30.0) == idm_acceleration(d, 8.0, 30.0, 8.0));
+}
+
+TEST_CASE("update schemes: ballistic and semi-implicit Euler, never reversing") {
+  LongitudinalState x{100.0, 10.0};
+  auto b = integrate(UpdateScheme::kBallistic, x, 2.0, 0.1);
+  CHECK(b.position_m == doctest::Approx(100.0 + 1.0 + 0.01).epsilon(kExact));
+  CHECK(b.speed_mps == doctest::Approx(10.2).epsilon(kExact));
+  auto e = integrate(UpdateScheme::kEuler, x, 2.0, 0.1);
+  CHECK(e.position_m == doctest::Approx(100.0 + 1.02).epsilon(kExact));
+  CHECK(e.speed_mps == doctest::Approx(10.2).epsilon(kExact));
+  // Stops inside the step: v^2 / (2 |a|) = 0.25 / 18.
+  b = integrate(UpdateScheme::kBallistic, {0.0, 0.5}, -9.0, 0.1);
+  CHECK(b.speed_mps == 0.0);
+  CHECK(b.position_m == doctest::Approx(0.25 / 18.0).epsilon(kExact));
+  e = integrate(UpdateScheme::kEuler, {0.0, 0.5}, -9.0, 0.1);
+  CHECK(e.speed_mps == 0.0);
+  CHECK(e.position_m == 0.0);
+}
+
+TEST_CASE("property sweep: a follower at a secure gap behind a leader that brakes to a stop never collides") {
+  // Grid of speeds and gaps; the leader brakes at b = 4.5 to a standstill (the worst comfortable
+  // case). The follower starts at least at the gap it needs to stop behind the leader at 9 m/s^2.
+  const IdmDriver d = driver(30.0);
+  int cases = 0;
+  for (double vf = 0.0; vf <= 30.0; vf += 2.5)
+    for (double vl = 0.0; vl <= 30.0; vl += 2.5)
+      for (double extra : {0.0, 5.0, 20.0, 60.0}) {
+        const double secure = d.s0_m + std::max(0.0, (vf * vf - vl * vl) / (2.0 * d.emergency_mps2)) + vf * 0.1;
+        for (auto scheme : {UpdateScheme::kBallistic, UpdateScheme::kEuler}) {
+          LongitudinalState f{0.0, vf}, l{secure + extra + 5.0, vl};
+          double min_gap = 1e9, min_a = 0.0;
+          for (int k = 0; k < 600; ++k) {
+            const double gap = l.position_m - 5.0 - f.position_m;
+            min_gap = std::min(min_gap, gap);
+            const double a = idm_acceleration(d, f.speed_mps, gap, f.speed_mps - l.speed_mps);
+            min_a = std::min(min_a, a);
+            f = integrate(scheme, f, a, 0.1);
+            l = integrate(scheme, l, -4.5, 0.1);
+          }
+          CAPTURE(vf);
+          CAPTURE(vl);
+          CAPTURE(extra);
+          CHECK(min_gap > 0.0);
+          CHECK(min_a >= -d.emergency_mps2);
+          ++cases;
+        }
+      }
+  CHECK(cases == 13 * 13 * 4 * 2);
+}
+
+TEST_CASE("MOBIL: hand-computed incentive, safety and keep-right bias") {
+  // c gains 1.0, the new follower loses 0.6, the old follower gains 0.2.
+  const MobilAccelerations a{0.0, 1.0, 0.5, -0.1, -0.5, -0.3};
+  CHECK(mobil_gain(a, 0.5) == doctest::Approx(1.0 + 0.5 * (-0.6 + 0.2)).epsilon(kExact));  // 0.8
+  MobilDriver d{0.5, 0.2, 0.3, 4.0};
+  CHECK(mobil_accept(a, d, +1));   // left: 0.8 > 0.2 + 0.3
+  CHECK(mobil_accept(a, d, -1));   // right: 0.8 > 0.2 - 0.3
+  d.bias_mps2 = 0.7;
+  CHECK_FALSE(mobil_accept(a, d, +1));  // left: 0.8 < 0.9
+  CHECK(mobil_accept(a, d, -1));
+  // Safety: the new follower would have to brake at 4.5 > b_safe = 4.
+  const MobilAccelerations unsafe{0.0, 3.0, 0.0, -4.5, 0.0, 0.0};
+  CHECK_FALSE(mobil_safe(unsafe, 4.0));
+  CHECK_FALSE(mobil_accept(unsafe, MobilDriver{0.0, 0.0, 0.0, 4.0}, -1));
+  CHECK(mobil_safe(unsafe, 5.0));
+  // A selfish driver (p = 0) ignores the others.
+  CHECK(mobil_gain(a, 0.0) == doctest::Approx(1.0).epsilon(kExact));
+}

@@ -1,0 +1,284 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "interplay/sim/collision.hpp"
+#include "interplay/sim/ego_driver.hpp"
+#include "interplay/sim/episode.hpp"
+#include "interplay/sim/observation.hpp"
+#include "test_util.hpp"
+
+using namespace interplay::sim;
+using interplay::test::load;
+
+namespace {
+
+std::shared_ptr<const Scenario> road_scenario(int lanes, double length, const std::string& traffic = "") {
+  const std::string yaml = "name: road\nnetwork:\n  roads:\n    - {id: r, start: {x: 0, y: 0}, heading_deg: 0, lanes: " +
+                           std::to_string(lanes) + ", segments: [{straight: " + std::to_string(length) +
+                           "}]}\n" + traffic + "ego: {start: {x: 5, y: 0}, goal: {x: " + std::to_string(length - 1) +
+                           ", y: 0}}\n";
+  return std::make_shared<const Scenario>(parse_scenario(yaml, "road.yaml"));
+}
+
+IdmDriver idm(double v0) {
+  IdmDriver d;
+  d.v0_mps = v0;
+  return d;
+}
+
+AgentState agent_of(const World& w, AgentId id) {
+  const auto a = w.agent(id);
+  REQUIRE(a.has_value());
+  return *a;
+}
+
+}  // namespace
+
+TEST_CASE("a free car reaches its desired speed; a follower stops about s0 behind a standing car") {
+  const auto sc = road_scenario(1, 2000);
+  World w(sc, 1);
+  const AgentId free = w.add_vehicle(0, {}, 100.0, 0.0, idm(20.0));
+  const AgentId standing = w.add_vehicle(0, {}, 1500.0, 0.0, idm(0.001));
+  const AgentId follower = w.add_vehicle(0, {}, 1200.0, 15.0, idm(20.0));
+  for (int k = 0; k < 600; ++k) w.step();
+  CHECK(agent_of(w, free).speed_mps == doctest::Approx(20.0).epsilon(0.005));
+  for (int k = 0; k < 600; ++k) w.step();
+  const double gap = agent_of(w, standing).s_m - 5.0 - agent_of(w, follower).s_m;
+  CHECK(agent_of(w, follower).speed_mps < 0.1);  // creeping at the leader's 1 mm/s
+  CHECK(gap > 2.4);
+  CHECK(gap < 3.0);
+  CHECK(w.counters().traffic_collisions == 0);
+}
+
+TEST_CASE("MOBIL in the world: a fast car overtakes a slow one with a continuous lane change") {
+  const auto sc = road_scenario(2, 3000);
+  World w(sc, 2);
+  const AgentId slow = w.add_vehicle(0, {}, 200.0, 10.0, idm(10.0));
+  const AgentId fast = w.add_vehicle(0, {}, 120.0, 20.0, idm(25.0));
+  double last_d = 0.0, max_step_d = 0.0;
+  bool was_left = false;
+  for (int k = 0; k < 600; ++k) {
+    w.step();
+    const AgentState f = agent_of(w, fast);
+    const double lateral = f.pose.position.y;  // lane 0 at y = 0, lane 1 at y = 3.2
+    max_step_d = std::max(max_step_d, std::abs(lateral - last_d));
+    last_d = lateral;
+    was_left |= f.lane == 1;
+  }
+  CHECK(was_left);
+  CHECK(agent_of(w, fast).s_m > agent_of(w, slow).s_m + 50.0);
+  CHECK(max_step_d < 0.25);  // about 3.2 m over 3 s: no jumps
+  CHECK(w.counters().lane_changes >= 1);
+  CHECK(w.counters().traffic_collisions == 0);
+}
+
+TEST_CASE("flows: even spacing inserts at the rate; random spacing is a Bernoulli trial each second") {
+  const auto even = road_scenario(1, 2000, "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 720, spacing: even}\n");
+  World w(even, 3);
+  for (int k = 0; k < 601; ++k) w.step();  // t = 60.1 s: insertions at 0, 5, ..., 60
+  CHECK(w.counters().spawned == 13);
+  // 1200 veh/h: p = 1/3 per second; 600 s give 200 +- 11.5 (one standard deviation).
+  const auto random = road_scenario(1, 2000, "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 1200, spacing: random}\n");
+  World r(random, 3);
+  for (int k = 0; k < 6000; ++k) r.step();
+  CHECK(r.counters().spawned > 200 - 40);
+  CHECK(r.counters().spawned < 200 + 40);
+  CHECK(r.counters().traffic_collisions == 0);
+}
+
+TEST_CASE("flow selection: every subset of 1-4 of the 14 intersection routes equally likely") {
+  const auto sc = std::make_shared<const Scenario>(load("intersection"));
+  std::map<std::size_t, int> sizes;
+  const int n = 3000;
+  for (int seed = 0; seed < n; ++seed) {
+    World w(sc, static_cast<std::uint64_t>(seed));
+    sizes[w.flows().size()]++;
+    for (const FlowRealisation& f : w.flows()) {
+      CHECK(f.rate_vph >= 300.0);
+      CHECK(f.rate_vph <= 600.0);
+      CHECK(f.begin_s <= 3.0);
+    }
+  }
+  // P(k) = C(14, k) / 1470: 14, 91, 364, 1001.
+  CHECK(sizes.size() == 4);
+  CHECK(sizes[4] / double(n) == doctest::Approx(1001.0 / 1470).epsilon(0.05));
+  CHECK(sizes[3] / double(n) == doctest::Approx(364.0 / 1470).epsilon(0.12));
+  CHECK(sizes[1] + sizes[2] > 0);
+  // Merge: 2 or 3 of its 3 lanes, the full set with probability 1/4.
+  const auto mg = std::make_shared<const Scenario>(load("merge"));
+  int three = 0;
+  for (int seed = 0; seed < 2000; ++seed) three += World(mg, static_cast<std::uint64_t>(seed)).flows().size() == 3;
+  CHECK(three / 2000.0 == doctest::Approx(0.25).epsilon(0.15));
+}
+
+TEST_CASE("episodes: every scenario runs to completion with zero traffic-vs-traffic collisions") {
+  // The full 1000 episodes per scenario is `interplay run SCENARIO --episodes 1000` (closing note).
+  for (const char* name : {"intersection", "merge", "overtake"}) {
+    const auto sc = std::make_shared<const Scenario>(load(name));
+    long collisions = 0;
+    std::map<EpisodeEvent, int> outcomes;
+    for (std::uint64_t seed = 0; seed < 60; ++seed) {
+      Episode ep(sc);
+      ep.reset(seed);
+      long guard = 0;
+      while (!ep.done() && guard++ < 2000) ep.step(rule_based_plan(ep.world()));
+      CHECK(ep.done());
+      CHECK(ep.log().outcome != EpisodeEvent::kNone);
+      CHECK(ep.log().ego_steps <= sc->simulation.episode_steps);
+      collisions += ep.log().traffic_collisions;
+      outcomes[ep.log().outcome]++;
+    }
+    CAPTURE(name);
+    CHECK(collisions == 0);
+    CHECK(outcomes[EpisodeEvent::kReachedGoal] > 0);
+  }
+}
+
+TEST_CASE("determinism: the same seed gives a bit-identical episode log (golden hashes)") {
+  std::map<std::string, std::uint64_t> hashes;
+  for (const char* name : {"intersection", "merge", "overtake"}) {
+    const auto sc = std::make_shared<const Scenario>(load(name));
+    std::uint64_t first = 0;
+    for (int run = 0; run < 2; ++run) {
+      Episode ep(sc);
+      ep.reset(7);
+      while (!ep.done()) ep.step(rule_based_plan(ep.world()));
+      const std::uint64_t h = hash_log(ep.log());
+      if (run == 0) first = h;
+      else CHECK(h == first);
+    }
+    hashes[name] = first;
+  }
+  // Golden values for this toolchain (Debian 12, g++ 12, x86-64); a change here means the
+  // simulation's behaviour changed: say why in the commit.
+  MESSAGE("golden hashes: intersection " << hashes["intersection"] << ", merge " << hashes["merge"] << ", overtake "
+                                         << hashes["overtake"]);
+  CHECK(hashes["intersection"] == 13941577377029929967ull);
+  CHECK(hashes["merge"] == 18334444162294516598ull);
+  CHECK(hashes["overtake"] == 16181368650429739434ull);
+}
+
+TEST_CASE("the ego takes over a traffic car sitting in the first 5-10 m of its start lane") {
+  const auto sc = std::make_shared<const Scenario>(load("overtake"));
+  int taken = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    Episode ep(sc);
+    ep.reset(seed);
+    const EgoState e = ep.world().ego_state();
+    if (e.speed_mps < 10.5) {
+      ++taken;
+      CHECK(e.pose.position.y == doctest::Approx(96.8).epsilon(1e-3));
+    }
+    // Never an instant collision at appearance.
+    CHECK(ep.world().ego_contacts().empty());
+  }
+  CHECK(taken > 0);
+}
+
+TEST_CASE("observation: the paper's shapes, ego frame, nearest neighbours first, exact-zero padding") {
+  const auto sc = std::make_shared<const Scenario>(load("merge"));
+  Episode ep(sc);
+  ep.reset(3);
+  for (int k = 0; k < 20; ++k) ep.step(rule_based_plan(ep.world()));
+  const std::size_t f = ep.log().frames.size() - 1;
+  Observation obs = observe(ep.log(), f, *sc);
+  CHECK(obs.ego_state.size() == 11 * 5);
+  CHECK(obs.neighbors_state.size() == 5 * 11 * 5);
+  CHECK(obs.ego_map.size() == 3 * 51 * 4);
+  CHECK(obs.neighbors_map.size() == 5 * 3 * 51 * 4);
+  // The ego's current state: at the origin heading +x, x nudged off exact zero.
+  CHECK(obs.ego(10, 0) == Observation::kNudge);
+  CHECK(obs.ego(10, 1) == 0.0f);
+  CHECK(obs.ego(10, 2) == 0.0f);
+  CHECK(obs.ego(10, 3) > 5.0f);
+  // Past states lie behind the ego.
+  CHECK(obs.ego(0, 0) < -5.0f);
+  // Neighbours ordered by distance; empty slots all zero.
+  double last = -1.0;
+  for (int i = 0; i < Observation::kNeighbors; ++i) {
+    if (obs.neighbor_ids[static_cast<std::size_t>(i)] < 0) {
+      for (int t = 0; t < 11; ++t)
+        for (int c = 0; c < 5; ++c) CHECK(obs.neighbor(i, t, c) == 0.0f);
+      continue;
+    }
+    const float x = obs.neighbor(i, 10, 0), y = obs.neighbor(i, 10, 1);
+    CHECK(x != 0.0f);
+    const double d = std::hypot(x, y);
+    CHECK(d >= last - 1e-3);
+    last = d;
+  }
+  // Map padding: a waypoint is padding exactly when its speed limit is 0, and then all zero.
+  for (std::size_t k = 0; k < obs.neighbors_map.size(); k += 4)
+    if (obs.neighbors_map[k + 3] == 0.0f) {
+      CHECK(obs.neighbors_map[k] == 0.0f);
+      CHECK(obs.neighbors_map[k + 1] == 0.0f);
+    }
+  CHECK(obs.ego_map[3] > 0.0f);  // lane 0, waypoint 0 is real
+  CHECK_FALSE(obs.reference_paths.empty());
+}
+
+TEST_CASE("collision boxes: Box2D's 1 cm skin is compensated") {
+  const OrientedBox a{{{0.0, 0.0}, 0.0}, 4.0, 2.0};
+  OrientedBox b = a;
+  b.pose.position.x = 4.005;  // 5 mm apart
+  CHECK_FALSE(boxes_overlap(a, b));
+  b.pose.position.x = 3.995;  // 5 mm overlap
+  CHECK(boxes_overlap(a, b));
+  b.pose.position = {0.0, 2.005};
+  CHECK_FALSE(boxes_overlap(a, b));
+  b.pose.position = {0.0, 1.995};
+  CHECK(boxes_overlap(a, b));
+  // Far from the origin (a 20 km road) the test keeps its precision.
+  OrientedBox c{{{20000.0, 50.0}, 0.3}, 4.0, 2.0}, e = c;
+  e.pose.position = c.pose.position + unit_from_heading(0.3) * 4.01;
+  CHECK_FALSE(boxes_overlap(c, e));
+  e.pose.position = c.pose.position + unit_from_heading(0.3) * 3.99;
+  CHECK(boxes_overlap(c, e));
+  // The broad phase finds exactly the narrow-phase pairs.
+  CollisionIndex index;
+  index.update(0, a);
+  index.update(1, OrientedBox{{{3.9, 0.5}, 0.2}, 4.0, 2.0});
+  index.update(2, OrientedBox{{{30.0, 0.0}, 0.0}, 4.0, 2.0});
+  index.update(3, OrientedBox{{{33.0, 1.0}, 1.0}, 4.0, 2.0});
+  const auto pairs = index.all_pairs();
+  REQUIRE(pairs.size() == 2);
+  CHECK(pairs[0] == std::pair<std::int32_t, std::int32_t>{0, 1});
+  CHECK(pairs[1] == std::pair<std::int32_t, std::int32_t>{2, 3});
+}
+
+TEST_CASE("ego execution: target pose caps the move at 2.8 m; the bicycle tracks a plan within its limits") {
+  EgoState ego{{{0.0, 0.0}, 0.0}, 10.0, 0.0, 0.0, 0.0};
+  Trajectory far;
+  far.points.push_back({5.0, 0.0, 0.1, 30.0, 0.0});
+  EgoExecutionParams p;
+  p.mode = EgoExecutionParams::Mode::kTargetPose;
+  EgoState next = execute_plan(ego, far, p, 0.1);
+  CHECK(next.pose.position.x == doctest::Approx(2.8));
+  CHECK(next.pose.heading_rad == doctest::Approx(0.1));
+  // Bicycle on an arc of radius 30 m at 10 m/s: the path is followed within 0.3 m.
+  p.mode = EgoExecutionParams::Mode::kBicycle;
+  const double R = 30.0, v = 10.0;
+  auto arc_point = [&](double s) {
+    return TrajectoryPoint{R * std::sin(s / R), R * (1 - std::cos(s / R)), s / R, v, 0.0};
+  };
+  double worst = 0.0, travelled = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    Trajectory plan;
+    const double s0 = travelled;
+    for (int i = 1; i <= 30; ++i) plan.points.push_back(arc_point(s0 + v * 0.1 * i));
+    const EgoState before = ego;
+    ego = execute_plan(ego, plan, p, 0.1);
+    travelled += 0.5 * (before.speed_mps + ego.speed_mps) * 0.1;
+    worst = std::max(worst, std::abs(distance(ego.pose.position, Vec2{0.0, R}) - R));
+    CHECK(std::abs(ego.steer_rad) <= p.max_steer_rad + 1e-12);
+    CHECK(std::abs(ego.steer_rad - before.steer_rad) <= p.max_steer_rate_rps * 0.1 + 1e-12);
+  }
+  CHECK(worst < 0.3);
+  CHECK(ego.speed_mps == doctest::Approx(10.0).epsilon(0.01));
+  // An empty plan brakes.
+  const EgoState stop = execute_plan(ego, Trajectory{}, p, 0.1);
+  CHECK(stop.speed_mps < ego.speed_mps);
+}
