@@ -649,7 +649,12 @@ struct World::Impl {
           // The end of the route is an exit (the car leaves the world there); anything else
           // without a way on is a standing obstacle at the lane end.
           const bool route_end = pos >= 0 && pos + 1 == static_cast<int>(v.route.size());
-          const bool change_pending = pos >= 0 && !route_end;  // the route goes on in a neighbour lane
+          // The route goes on in a neighbour lane. Where this lane continues, the car may go on
+          // and re-plan past its end; only a true dead end is an obstacle.
+          const bool change_pending = pos >= 0 && !route_end;
+          bool into_junction = false;
+          for (LaneId n : g->lane(L).successors) into_junction |= g->lane(n).is_connector();
+          if (change_pending && !g->lane(L).successors.empty() && !into_junction) break;
           if (change_pending && pos == v.route_pos) {
             // A lane that ends where the route changes lanes (an acceleration lane): keep speed for
             // the merge and brake late, at the deceleration the remaining distance needs, so urgency
@@ -959,16 +964,23 @@ struct World::Impl {
         collisions.remove(static_cast<std::int32_t>(vi));
         return;
       }
-      const LaneId next = route_next(v);  // free driving (route_pos < 0): straight on
-      if (next == kNoLane) {  // a lane change was missed: stop at the end (cannot happen with the dead-end leader)
-        v.s = lane_len(v.lane);
-        v.v = 0.0;
-        break;
+      LaneId next = route_next(v);  // free driving (route_pos < 0): straight on
+      bool replan = false;
+      if (next == kNoLane) {
+        // The route wanted a lane change here that did not happen: go straight on and re-plan.
+        next = g->next_lane(v.lane);
+        replan = true;
+        if (next == kNoLane) {  // a dead end (the obstacle there makes this unreachable in practice)
+          v.s = lane_len(v.lane);
+          v.v = 0.0;
+          break;
+        }
       }
       v.s -= lane_len(v.lane);
       v.prev_lane = v.lane;
       v.lane = next;
-      if (v.route_pos >= 0) ++v.route_pos;
+      if (replan) sync_route(v);
+      else if (v.route_pos >= 0) ++v.route_pos;
       if (v.lc_from != kNoLane) {  // a change never crosses a lane end; finish it here
         v.lc_from = kNoLane;
         v.d = 0.0;
@@ -1199,8 +1211,17 @@ AgentState World::spawn_ego() {
     w.veh[static_cast<std::size_t>(taken)].active = false;
     w.compact();
   }
-  w.ego_exec = EgoState{e.pose, e.v, 0.0, 0.0, 0.0};
   w.project_ego(e);
+  // Like any insertion, the ego does not appear faster than it could stop behind the car ahead
+  // (a slow car a few metres in front of the start would otherwise make the first step a crash).
+  if (taken < 0 && e.lane != kNoLane) {
+    const Leader lead = w.leader_of(e, -1, e.lane, e.s, w.opt.lookahead_m);
+    if (lead.vi >= 0) {
+      const double room = std::max(0.0, lead.gap - e.drv.idm.s0_m);
+      e.v = std::min(e.v, lead.v + std::sqrt(2.0 * e.drv.idm.b_mps2 * room));
+    }
+  }
+  w.ego_exec = EgoState{e.pose, e.v, 0.0, 0.0, 0.0};
   w.veh.push_back(std::move(e));
   w.ego_vi = static_cast<int>(w.veh.size()) - 1;
   if (w.opt.collisions) w.check_collisions();

@@ -157,7 +157,7 @@ TEST_CASE("determinism: the same seed gives a bit-identical episode log (golden 
   MESSAGE("golden hashes: intersection " << hashes["intersection"] << ", merge " << hashes["merge"] << ", overtake "
                                          << hashes["overtake"]);
   CHECK(hashes["intersection"] == 13941577377029929967ull);
-  CHECK(hashes["merge"] == 18334444162294516598ull);
+  CHECK(hashes["merge"] == 12726312777226403870ull);
   CHECK(hashes["overtake"] == 16181368650429739434ull);
 }
 
