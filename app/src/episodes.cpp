@@ -2,23 +2,92 @@
 
 #include <atomic>
 #include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
 #include <thread>
 
+#include "interplay/predictor/cvtr.hpp"
 #include "interplay/sim/ego_driver.hpp"
 
 namespace interplay::app {
 
-std::vector<EpisodeSummary> run_rule_based(std::shared_ptr<const sim::Scenario> scenario,
-                                           const std::vector<std::uint64_t>& seeds, int workers,
-                                           const sim::EpisodeParams& params, sim::EpisodeLog* keep_log,
-                                           std::size_t keep_index) {
+std::unique_ptr<sim::Predictor> make_predictor(const std::string& name) {
+  if (name == "cvtr") return std::make_unique<predictor::CvtrPredictor>();
+  throw std::runtime_error("unknown predictor \"" + name + "\": expected cvtr");
+}
+
+namespace {
+
+std::string describe_end(const sim::EpisodeLog& log, const sim::Scenario& sc) {
+  std::ostringstream o;
+  o << sim::to_string(log.outcome);
+  if (log.frames.empty()) return o.str();
+  const auto& last = log.frames.back().agents;
+  const auto ego = std::find_if(last.begin(), last.end(), [](const sim::AgentState& a) { return a.is_ego; });
+  if (ego == last.end()) return o.str();
+  if (log.outcome == sim::EpisodeEvent::kCollision && !log.collided_with.empty()) {
+    const auto other = std::find_if(last.begin(), last.end(), [&](const sim::AgentState& a) { return a.id == log.collided_with.front(); });
+    if (other != last.end()) {
+      const sim::Vec2 rel = sim::to_ego_frame(ego->pose, other->pose.position);
+      o << " with car " << other->id << (rel.x > 1.0 ? " ahead" : rel.x < -1.0 ? " behind" : " alongside");
+    }
+  }
+  o << " on " << (ego->lane >= 0 ? sc.graph.lane(ego->lane).name : std::string("no lane")) << " at "
+    << static_cast<int>(ego->speed_mps * 10) / 10.0 << " m/s";
+  return o.str();
+}
+
+PlanTrace trace_of(const planner::PlanResult& r, const sim::Observation& obs) {
+  PlanTrace t;
+  for (const planner::Candidate& c : r.candidates) {
+    std::vector<sim::Vec2> line;
+    for (const auto& q : c.trajectory.points) line.push_back({q.x_m, q.y_m});
+    t.candidates.push_back(line);
+  }
+  if (r.chosen >= 0) t.chosen = t.candidates[static_cast<std::size_t>(r.chosen)];
+  const double c = std::cos(obs.frame.heading_rad), s = std::sin(obs.frame.heading_rad);
+  for (int a = 0; a < sim::Prediction::kAgents; ++a) {
+    if (!r.prediction.valid[static_cast<std::size_t>(a)] || r.chosen < 0) continue;
+    const float* f = r.prediction.at(r.chosen, a);
+    std::vector<sim::Vec2> line;
+    for (int k = 0; k < sim::Prediction::kSteps; ++k)
+      line.push_back({obs.frame.position.x + c * f[3 * k] - s * f[3 * k + 1], obs.frame.position.y + s * f[3 * k] + c * f[3 * k + 1]});
+    t.predictions.push_back(line);
+  }
+  return t;
+}
+
+}  // namespace
+
+std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> scenario,
+                                         const std::vector<std::uint64_t>& seeds, int workers,
+                                         const sim::EpisodeParams& params, const DriverSpec& driver,
+                                         sim::EpisodeLog* keep_log, std::size_t keep_index, PlanTrace* keep_trace,
+                                         const std::function<void(std::size_t)>& progress) {
   std::vector<EpisodeSummary> out(seeds.size());
   std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  if (driver.kind == DriverSpec::Kind::kPlanner) (void)make_predictor(driver.predictor);  // fail before threads start
   auto work = [&] {
+    std::unique_ptr<sim::Predictor> predictor;
+    if (driver.kind == DriverSpec::Kind::kPlanner) predictor = make_predictor(driver.predictor);
     for (std::size_t k = next++; k < seeds.size(); k = next++) {
       sim::Episode ep(scenario, params);
       ep.reset(seeds[k]);
-      while (!ep.done()) ep.step(sim::rule_based_plan(ep.world()));
+      if (driver.kind == DriverSpec::Kind::kRuleBased) {
+        while (!ep.done()) ep.step(sim::rule_based_plan(ep.world()));
+      } else {
+        // The exploration switch has its own stream, derived from the episode's seed.
+        sim::Rng rng(sim::derive_seed(seeds[k], 0x504C414E));
+        PlanTrace last;
+        const bool keep = keep_trace && k == keep_index;
+        planner::drive_episode(ep, *predictor, driver.closed_loop, rng, [&](const planner::PlanResult& r, const sim::Observation& o) {
+          if (keep) last = trace_of(r, o);
+        });
+        if (keep) *keep_trace = std::move(last);
+      }
       const sim::EpisodeLog& log = ep.log();
       EpisodeSummary& s = out[k];
       s.seed = seeds[k];
@@ -28,7 +97,13 @@ std::vector<EpisodeSummary> run_rule_based(std::shared_ptr<const sim::Scenario> 
       s.traffic_collisions = log.traffic_collisions;
       s.vehicles = ep.world().counters().spawned;
       s.log_hash = sim::hash_log(log);
+      s.reason = describe_end(log, *scenario);
       if (keep_log && k == keep_index) *keep_log = log;  // written by exactly one worker
+      if (progress) {
+        const std::size_t n = ++done;
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(n);
+      }
     }
   };
   workers = std::max(1, std::min<int>(workers, static_cast<int>(seeds.size())));
@@ -37,6 +112,21 @@ std::vector<EpisodeSummary> run_rule_based(std::shared_ptr<const sim::Scenario> 
   work();
   for (auto& th : pool) th.join();
   return out;
+}
+
+std::vector<EpisodeSummary> run_rule_based(std::shared_ptr<const sim::Scenario> scenario,
+                                           const std::vector<std::uint64_t>& seeds, int workers,
+                                           const sim::EpisodeParams& params, sim::EpisodeLog* keep_log,
+                                           std::size_t keep_index) {
+  DriverSpec d;
+  d.kind = DriverSpec::Kind::kRuleBased;
+  return run_episodes(std::move(scenario), seeds, workers, params, d, keep_log, keep_index);
+}
+
+void add_plan_trace(const PlanTrace& t, RenderOptions& o) {
+  o.candidates = t.candidates;
+  if (!t.chosen.empty()) o.plan = t.chosen;
+  o.predictions = t.predictions;
 }
 
 RenderOptions scene_from_log(const sim::EpisodeLog& log, std::size_t frame, RenderOptions o) {
@@ -55,7 +145,7 @@ RenderOptions scene_from_log(const sim::EpisodeLog& log, std::size_t frame, Rend
   for (const sim::AgentState& a : log.frames[frame].agents)
     o.vehicles.push_back({a.pose, a.length_m, a.width_m, a.is_ego});
   const sim::EpisodeFrame& f = log.frames[frame];
-  if (f.ego_present && !f.plan.points.empty()) {
+  if (f.ego_present && !f.plan.points.empty() && o.plan.empty()) {
     for (const sim::TrajectoryPoint& q : f.plan.points) o.plan.push_back({q.x_m, q.y_m});
   }
   return o;

@@ -7,10 +7,30 @@
 #include <memory>
 #include <vector>
 
+#include "interplay/planner/closed_loop.hpp"
 #include "interplay/sim/episode.hpp"
 #include "render.hpp"
 
 namespace interplay::app {
+
+/// Who drives the ego: the rule-based baseline, or the planner with a predictor.
+struct DriverSpec {
+  enum class Kind { kRuleBased, kPlanner };
+  Kind kind = Kind::kPlanner;
+  std::string predictor = "cvtr";    ///< planner: which predictor (see make_predictor)
+  planner::ClosedLoopParams closed_loop;
+  std::string label() const { return kind == Kind::kRuleBased ? "rule-based" : "planner + " + predictor; }
+};
+
+/// A predictor by name ("cvtr"); throws std::runtime_error naming the choices for anything else.
+std::unique_ptr<sim::Predictor> make_predictor(const std::string& name);
+
+/// The last planning cycle of an episode, for pictures.
+struct PlanTrace {
+  std::vector<std::vector<sim::Vec2>> candidates;
+  std::vector<sim::Vec2> chosen;
+  std::vector<std::vector<sim::Vec2>> predictions;  ///< per valid neighbour (world frame)
+};
 
 struct EpisodeSummary {
   std::uint64_t seed = 0;
@@ -20,14 +40,27 @@ struct EpisodeSummary {
   long traffic_collisions = 0;
   long vehicles = 0;         ///< traffic cars that appeared
   std::uint64_t log_hash = 0;
+  std::string reason;        ///< why it ended, in words
 };
 
-/// Runs one episode per seed with the rule-based ego. `keep_log` (optional) receives the full log
-/// of the episode with index `keep_index`.
+/// Runs one episode per seed. `keep_log` / `keep_trace` (optional) receive the full log and the
+/// last planning cycle of the episode with index `keep_index`. `progress` (optional) is called
+/// after each finished episode with the count so far (from worker threads, serialised).
+std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> scenario,
+                                         const std::vector<std::uint64_t>& seeds, int workers,
+                                         const sim::EpisodeParams& params, const DriverSpec& driver,
+                                         sim::EpisodeLog* keep_log = nullptr, std::size_t keep_index = 0,
+                                         PlanTrace* keep_trace = nullptr,
+                                         const std::function<void(std::size_t)>& progress = {});
+
+/// Rule-based shorthand (tests, baselines).
 std::vector<EpisodeSummary> run_rule_based(std::shared_ptr<const sim::Scenario> scenario,
                                            const std::vector<std::uint64_t>& seeds, int workers,
                                            const sim::EpisodeParams& params, sim::EpisodeLog* keep_log = nullptr,
                                            std::size_t keep_index = 0);
+
+/// Adds a planning cycle (candidates grey, chosen plan red, predictions orange) to a picture.
+void add_plan_trace(const PlanTrace& trace, RenderOptions& options);
 
 /// The final frame of a log as vehicles to draw, with every agent's trail.
 RenderOptions scene_from_log(const sim::EpisodeLog& log, std::size_t frame, RenderOptions base);

@@ -11,7 +11,17 @@
 
 #include "interplay/sim/config_error.hpp"
 #include "interplay/sim/scenario.hpp"
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "bench.hpp"
 #include "episodes.hpp"
+#include "interplay/planner/candidates.hpp"
+#include "interplay/planner/cost.hpp"
+#include "interplay/sim/ego_driver.hpp"
+#include "interplay/sim/observation.hpp"
 #include "follow.hpp"
 #include "interplay/sim/rng.hpp"
 #include "perf.hpp"
@@ -55,6 +65,9 @@ struct RunArgs {
   int frame_every = 5;
   std::string execution = "bicycle";
   std::string scheme = "ballistic";
+  std::string driver = "planner";
+  std::string predictor = "cvtr";
+  int replan_every = 5;
   bool json = false;
 };
 
@@ -73,12 +86,19 @@ int cmd_run(const RunArgs& r, app::RenderOptions opts) {
   std::vector<std::uint64_t> seeds;
   for (int k = 0; k < r.episodes; ++k) seeds.push_back(r.seed + static_cast<std::uint64_t>(k));
   sim::EpisodeLog first;
-  const auto results = app::run_rule_based(sc, seeds, r.workers > 0 ? r.workers : default_workers(),
-                                           episode_params(r), &first, 0);
+  app::PlanTrace trace;
+  app::DriverSpec driver;
+  driver.kind = r.driver == "rule" ? app::DriverSpec::Kind::kRuleBased : app::DriverSpec::Kind::kPlanner;
+  driver.predictor = r.predictor;
+  driver.closed_loop.replan_every = r.replan_every;
+  const auto results = app::run_episodes(sc, seeds, r.workers > 0 ? r.workers : default_workers(), episode_params(r),
+                                         driver, &first, 0, &trace);
   if (!r.render_out.empty()) {
-    app::RenderOptions o = app::scene_from_log(first, first.frames.size() - 1, opts);
+    app::RenderOptions base = opts;
+    app::add_plan_trace(trace, base);
+    app::RenderOptions o = app::scene_from_log(first, first.frames.size() - 1, base);
     o.subtitle = "seed " + std::to_string(first.seed) + ", " + sim::to_string(first.outcome) + " after " +
-                 std::to_string(first.ego_steps) + " steps (rule-based ego)";
+                 std::to_string(first.ego_steps) + " steps (" + driver.label() + ")";
     app::render_scenario(*sc, o, r.render_out);
   }
   if (!r.frames_dir.empty()) {
@@ -105,12 +125,12 @@ int cmd_run(const RunArgs& r, app::RenderOptions opts) {
   if (r.json) {
     nlohmann::json j;
     j["scenario"] = sc->name;
-    j["driver"] = "rule-based";
+    j["driver"] = driver.label();
     nlohmann::json eps = nlohmann::json::array();
     for (const auto& e : results)
       eps.push_back({{"seed", e.seed}, {"outcome", sim::to_string(e.outcome)}, {"steps", e.steps}, {"time_s", e.time_s},
                      {"traffic_collisions", e.traffic_collisions}, {"vehicles", e.vehicles},
-                     {"log_hash", e.log_hash}});
+                     {"log_hash", e.log_hash}, {"reason", e.reason}});
     j["episodes"] = eps;
     j["summary"] = {{"episodes", results.size()}, {"outcomes", counts},
                     {"success_rate", static_cast<double>(reached) / results.size()},
@@ -120,14 +140,13 @@ int cmd_run(const RunArgs& r, app::RenderOptions opts) {
     print(j);
     return 0;
   }
-  std::printf("%s: %zu episode%s with the rule-based ego (seeds %llu..%llu)\n", sc->name.c_str(), results.size(),
-              results.size() == 1 ? "" : "s", static_cast<unsigned long long>(r.seed),
+  std::printf("%s: %zu episode%s, %s (seeds %llu..%llu)\n", sc->name.c_str(), results.size(),
+              results.size() == 1 ? "" : "s", driver.label().c_str(), static_cast<unsigned long long>(r.seed),
               static_cast<unsigned long long>(r.seed + results.size() - 1));
   if (results.size() <= 20) {
     for (const auto& e : results)
-      std::printf("  seed %-6llu %-13s %6.1f s  %3ld cars  traffic collisions %ld\n",
-                  static_cast<unsigned long long>(e.seed), sim::to_string(e.outcome), e.time_s, e.vehicles,
-                  e.traffic_collisions);
+      std::printf("  seed %-6llu %-13s %6.1f s  %3ld cars  %s\n", static_cast<unsigned long long>(e.seed),
+                  sim::to_string(e.outcome), e.time_s, e.vehicles, e.reason.c_str());
   }
   std::printf("summary: success %d/%zu (%.1f%%)", reached, results.size(), 100.0 * reached / results.size());
   for (const auto& [k, n] : counts)
@@ -172,6 +191,121 @@ int cmd_follow(const std::string& leader_csv, const std::string& idm_spec, const
   std::printf("t,position,speed,gap,acceleration\n");
   for (const auto& r : rows)
     std::printf("%.10g,%.17g,%.17g,%.17g,%.17g\n", r.t_s, r.position_m, r.speed_mps, r.gap_m, r.accel_mps2);
+  return 0;
+}
+
+int write_bench(const app::BenchResult& result, const std::string& out_dir, bool json) {
+  if (!out_dir.empty()) {
+    std::filesystem::create_directories(out_dir);
+    std::ofstream(std::filesystem::path(out_dir) / "bench.md") << app::table_markdown(result);
+    std::ofstream(std::filesystem::path(out_dir) / "episodes.csv") << app::episodes_csv(result);
+    std::ofstream(std::filesystem::path(out_dir) / "bench.json") << app::to_json(result).dump(2) << "\n";
+  }
+  if (json) {
+    print(app::to_json(result));
+    return 0;
+  }
+  std::printf("%s", app::table_markdown(result).c_str());
+  std::map<std::string, int> failures;
+  for (const auto& e : result.episodes)
+    if (e.outcome != "reached_goal") ++failures[e.scenario + ": " + e.outcome];
+  if (!failures.empty()) {
+    std::printf("\nfailures:");
+    for (const auto& [k, n] : failures) std::printf(" %s x%d;", k.c_str(), n);
+    std::printf("\n");
+  }
+  if (!out_dir.empty()) std::printf("wrote %s/bench.md, episodes.csv, bench.json\n", out_dir.c_str());
+  return 0;
+}
+
+int cmd_bench(app::BenchConfig cfg, const std::string& seeds, const std::string& shard, const std::string& out_dir,
+              bool json) {
+  if (cfg.scenario_files.empty())
+    for (const char* f : {"scenarios/intersection.yaml", "scenarios/merge.yaml", "scenarios/overtake.yaml"})
+      cfg.scenario_files.push_back(f);
+  cfg.seeds = app::parse_seed_list(seeds);
+  std::tie(cfg.shard_index, cfg.shard_count) = app::parse_shard(shard);
+  if (cfg.workers <= 0) cfg.workers = default_workers();
+  for (const auto& m : cfg.methods) (void)app::make_predictor(m);  // an unknown method fails now
+  const bool tty = isatty(2);
+  const auto result = app::run_bench(cfg, [&](std::size_t done, std::size_t total) {
+    if (tty) std::fprintf(stderr, "\r[bench] %zu/%zu episodes", done, total);
+  });
+  if (tty) std::fprintf(stderr, "\n");
+  return write_bench(result, out_dir, json);
+}
+
+int cmd_bench_merge(const std::vector<std::string>& files, const std::string& out_dir, bool json) {
+  std::vector<app::BenchResult> parts;
+  for (const std::string& f : files) {
+    std::ifstream in(f);
+    if (!in) throw std::runtime_error(f + ": cannot open the bench result");
+    nlohmann::json j;
+    try {
+      in >> j;
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(f + ": not valid JSON: " + e.what());
+    }
+    parts.push_back(app::bench_from_json(j, f));
+  }
+  return write_bench(app::merge_bench(parts), out_dir, json);
+}
+
+int cmd_perf_plan(const std::string& file, int cycles, bool json) {
+  auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(file));
+  // Observations from a real episode (the rule-based ego drives), one planning cycle on each.
+  sim::Episode ep(sc);
+  ep.reset(1);
+  std::vector<sim::Observation> obs;
+  std::vector<sim::EgoState> egos;
+  while (!ep.done() && static_cast<int>(obs.size()) < 60) {
+    ep.step(sim::rule_based_plan(ep.world()));
+    obs.push_back(sim::observe(ep.log(), ep.log().frames.size() - 1, *sc));
+    egos.push_back(ep.world().ego_state());
+  }
+  auto predictor = app::make_predictor("cvtr");
+  planner::PlannerParams params;
+  sim::Rng rng(1);
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> gen_us, pred_us, cost_us, total_us;
+  int candidates = 0;
+  for (int c = 0; c < cycles; ++c) {
+    const std::size_t k = static_cast<std::size_t>(c) % obs.size();
+    const auto t0 = Clock::now();
+    const auto cands = planner::generate_candidates(obs[k], egos[k], sc->graph, params.sampling);
+    const auto t1 = Clock::now();
+    const auto pred = predictor->predict(obs[k], planner::to_plan_batch(cands, obs[k].frame));
+    const auto t2 = Clock::now();
+    const auto changes = planner::lane_changes_to_goal(obs[k], sc->graph, sc->ego.goal_lane);
+    double sink = 0.0;
+    for (int i = 0; i < static_cast<int>(cands.size()); ++i)
+      sink += planner::evaluate(cands[static_cast<std::size_t>(i)], i, pred, obs[k].frame,
+                                changes[static_cast<std::size_t>(cands[static_cast<std::size_t>(i)].path)], params.cost).total;
+    const auto t3 = Clock::now();
+    (void)sink;
+    candidates = static_cast<int>(cands.size());
+    gen_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    pred_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+    cost_us.push_back(std::chrono::duration<double, std::micro>(t3 - t2).count());
+    total_us.push_back(std::chrono::duration<double, std::micro>(t3 - t0).count());
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  auto p95 = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, v.size() * 95 / 100)];
+  };
+  if (json) {
+    print({{"benchmark", "plan"}, {"scenario", sc->name}, {"predictor", "cvtr"}, {"cycles", cycles},
+           {"candidates", candidates}, {"median_us", {{"generate", median(gen_us)}, {"predict", median(pred_us)},
+           {"cost", median(cost_us)}, {"total", median(total_us)}}}, {"p95_total_us", p95(total_us)}});
+  } else {
+    std::printf("planning cycle on %s with CVTR, %d candidates, %d cycles, 1 thread\n", sc->name.c_str(), candidates, cycles);
+    std::printf("  median: candidates %.1f us, prediction %.1f us, cost %.1f us, total %.1f us (p95 %.1f us)\n",
+                median(gen_us), median(pred_us), median(cost_us), median(total_us), p95(total_us));
+  }
   return 0;
 }
 
@@ -250,8 +384,30 @@ int main(int argc, char** argv) {
   run->add_option("--frame-every", rargs.frame_every, "steps between frames")->check(CLI::Range(1, 1000));
   run->add_option("--execution", rargs.execution, "ego execution model")->check(CLI::IsMember({"bicycle", "target-pose"}));
   run->add_option("--scheme", rargs.scheme, "IDM update scheme")->check(CLI::IsMember({"ballistic", "euler"}));
+  run->add_option("--driver", rargs.driver, "who drives the ego")->check(CLI::IsMember({"planner", "rule"}));
+  run->add_option("--predictor", rargs.predictor, "the planner's predictor")->check(CLI::IsMember({"cvtr"}));
+  run->add_option("--replan-every", rargs.replan_every, "steps between plans")->check(CLI::Range(1, 30));
   run->add_flag("--json", rargs.json, "print one JSON document");
   add_render_flags(run, ropts);
+
+  app::BenchConfig bcfg;
+  std::string bench_seeds = "0-49", bench_shard = "0/1", bench_out;
+  auto* bench = cli.add_subcommand("bench", "scenarios x methods x seeded flows, the paper's table");
+  bench->add_option("scenarios", bcfg.scenario_files, "scenario files (default: the three paper scenarios)");
+  bench->add_option("--predictor", bcfg.methods, "methods (predictors driving the planner)")->check(CLI::IsMember({"cvtr"}));
+  bench->add_option("--seeds", bench_seeds, "traffic-flow seeds, e.g. 0-49 or 1,5,9");
+  bench->add_option("--workers", bcfg.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
+  bench->add_option("--shard", bench_shard, "run only shard i of n (i/n); combine with bench-merge");
+  bench->add_option("--replan-every", bcfg.replan_every, "steps between plans")->check(CLI::Range(1, 30));
+  bench->add_option("-o,--out", bench_out, "folder for bench.md, episodes.csv, bench.json");
+  bench->add_flag("--json", json, "print one JSON document");
+
+  std::vector<std::string> merge_files;
+  std::string merge_out;
+  auto* bench_merge = cli.add_subcommand("bench-merge", "combine bench shards (bench.json files) exactly");
+  bench_merge->add_option("results", merge_files, "bench.json of each shard")->required();
+  bench_merge->add_option("-o,--out", merge_out, "folder for the combined bench.md, episodes.csv, bench.json");
+  bench_merge->add_flag("--json", json, "print one JSON document");
 
   std::string leader_csv, idm_spec, follow_scheme = "ballistic", follower_start;
   double leader_length = 5.0;
@@ -273,6 +429,11 @@ int main(int argc, char** argv) {
   std::vector<int> sizes{30, 100, 1000};
   long sim_steps = 6000;
   bool no_collisions = false;
+  int plan_cycles = 2000;
+  auto* perf_plan = perf->add_subcommand("plan", "planning-cycle time with CVTR");
+  perf_plan->add_option("scenario", file, "scenario YAML")->required();
+  perf_plan->add_option("--cycles", plan_cycles, "planning cycles")->check(CLI::Range(1, 1000000));
+  perf_plan->add_flag("--json", json, "print one JSON document");
   auto* perf_sim = perf->add_subcommand("sim", "traffic simulation speed (vehicle-updates/s)");
   perf_sim->add_option("--vehicles", sizes, "vehicle counts")->check(CLI::Range(1, 100000));
   perf_sim->add_option("--steps", sim_steps, "steps")->check(CLI::Range(1L, 10000000L));
@@ -292,6 +453,9 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(rargs, ropts);
     if (*follow) return cmd_follow(leader_csv, idm_spec, follow_scheme, leader_length, follower_start, json);
     if (*perf_sim) return cmd_perf_sim(sizes, sim_steps, !no_collisions, json);
+    if (*perf_plan) return cmd_perf_plan(file, plan_cycles, json);
+    if (*bench) return cmd_bench(bcfg, bench_seeds, bench_shard, bench_out, json);
+    if (*bench_merge) return cmd_bench_merge(merge_files, merge_out, json);
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);
   } catch (const sim::ConfigError& e) {
     std::cerr << "interplay: error: " << e.what() << "\n";

@@ -206,6 +206,10 @@ void draw(Painter& p, const sim::Scenario& sc, const RenderOptions& o) {
   for (const Trail& t : o.trails)
     p.stroke(t.points, t.is_ego ? Rgba{kEgo.r, kEgo.g, kEgo.b, 0.7} : Rgba{kTraffic.r, kTraffic.g, kTraffic.b, 0.55},
              std::max(1.0, 0.15 * v.k));
+  for (const auto& c : o.candidates)
+    if (c.size() > 1) p.stroke(c, {0.35, 0.35, 0.35, 0.55}, 1.0);
+  for (const auto& f : o.predictions)
+    if (f.size() > 1) p.stroke(f, kTraffic, std::max(1.5, 0.25 * v.k), 0.5 * v.k);
   if (o.plan.size() > 1) p.stroke(o.plan, kEgo, std::max(1.5, 0.3 * v.k));
 
   std::vector<VehicleDraw> vehicles = o.vehicles;

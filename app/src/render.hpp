@@ -31,6 +31,8 @@ struct RenderOptions {
   std::vector<VehicleDraw> vehicles;
   std::vector<Trail> trails;
   std::vector<sim::Vec2> plan;   ///< the ego's current plan
+  std::vector<std::vector<sim::Vec2>> candidates;   ///< the planner's other candidates
+  std::vector<std::vector<sim::Vec2>> predictions;  ///< predicted futures of the agents
   std::string subtitle;          ///< e.g. the step and outcome
   std::string title;             ///< empty: the scenario name
 };

@@ -1,0 +1,232 @@
+#include "bench.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "interplay/sim/scenario.hpp"
+
+namespace interplay::app {
+
+std::vector<std::uint64_t> parse_seed_list(const std::string& text) {
+  std::vector<std::uint64_t> out;
+  std::stringstream ss(text);
+  std::string item;
+  auto number = [&](const std::string& s) -> std::uint64_t {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos)
+      throw std::runtime_error("--seeds: expected numbers and ranges like 0-49 or 1,5,9, got \"" + text + "\"");
+    return std::stoull(s);
+  };
+  while (std::getline(ss, item, ',')) {
+    const auto dash = item.find('-');
+    if (dash == std::string::npos) {
+      out.push_back(number(item));
+    } else {
+      const std::uint64_t a = number(item.substr(0, dash)), b = number(item.substr(dash + 1));
+      if (b < a || b - a > 10000000) throw std::runtime_error("--seeds: bad range \"" + item + "\"");
+      for (std::uint64_t s = a; s <= b; ++s) out.push_back(s);
+    }
+  }
+  if (out.empty()) throw std::runtime_error("--seeds: no seeds in \"" + text + "\"");
+  std::set<std::uint64_t> unique(out.begin(), out.end());
+  if (unique.size() != out.size()) throw std::runtime_error("--seeds: a seed is listed twice in \"" + text + "\"");
+  return out;
+}
+
+std::pair<int, int> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  try {
+    if (slash != std::string::npos) {
+      const int i = std::stoi(text.substr(0, slash)), n = std::stoi(text.substr(slash + 1));
+      if (n >= 1 && i >= 0 && i < n) return {i, n};
+    }
+  } catch (const std::exception&) {
+  }
+  throw std::runtime_error("--shard: expected i/n with 0 <= i < n, got \"" + text + "\"");
+}
+
+namespace {
+
+std::string method_label(const std::string& m) {
+  if (m == "cvtr") return "w/ CVTR";
+  return m;
+}
+
+void sort_episodes(BenchResult& r) {
+  std::map<std::string, int> sc, me;
+  for (std::size_t k = 0; k < r.scenario_names.size(); ++k) sc[r.scenario_names[k]] = static_cast<int>(k);
+  for (std::size_t k = 0; k < r.config.methods.size(); ++k) me[r.config.methods[k]] = static_cast<int>(k);
+  std::sort(r.episodes.begin(), r.episodes.end(), [&](const BenchEpisode& a, const BenchEpisode& b) {
+    return std::tie(sc[a.scenario], me[a.method], a.seed) < std::tie(sc[b.scenario], me[b.method], b.seed);
+  });
+}
+
+}  // namespace
+
+BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size_t, std::size_t)>& progress) {
+  BenchResult r;
+  r.config = cfg;
+  std::vector<std::shared_ptr<const sim::Scenario>> scenarios;
+  for (const std::string& f : cfg.scenario_files) {
+    scenarios.push_back(std::make_shared<const sim::Scenario>(sim::load_scenario(f)));
+    r.scenario_names.push_back(scenarios.back()->name);
+  }
+  // Jobs in a fixed order; a shard takes every n-th.
+  const std::size_t per_group = cfg.seeds.size();
+  std::size_t total = 0, finished = 0;
+  std::vector<std::vector<std::uint64_t>> group_seeds;
+  for (std::size_t s = 0; s < scenarios.size(); ++s)
+    for (std::size_t m = 0; m < cfg.methods.size(); ++m) {
+      std::vector<std::uint64_t> mine;
+      for (std::size_t k = 0; k < per_group; ++k) {
+        const std::size_t job = (s * cfg.methods.size() + m) * per_group + k;
+        if (static_cast<int>(job % static_cast<std::size_t>(cfg.shard_count)) == cfg.shard_index) mine.push_back(cfg.seeds[k]);
+      }
+      total += mine.size();
+      group_seeds.push_back(mine);
+    }
+  for (std::size_t s = 0; s < scenarios.size(); ++s)
+    for (std::size_t m = 0; m < cfg.methods.size(); ++m) {
+      const auto& seeds = group_seeds[s * cfg.methods.size() + m];
+      if (seeds.empty()) continue;
+      DriverSpec d;
+      d.kind = DriverSpec::Kind::kPlanner;
+      d.predictor = cfg.methods[m];
+      d.closed_loop.replan_every = cfg.replan_every;
+      const std::size_t base = finished;
+      const auto res = run_episodes(scenarios[s], seeds, cfg.workers, {}, d, nullptr, 0, nullptr, [&](std::size_t n) {
+        if (progress) progress(base + n, total);
+      });
+      finished += seeds.size();
+      for (const EpisodeSummary& e : res)
+        r.episodes.push_back({r.scenario_names[s], cfg.methods[m], e.seed, sim::to_string(e.outcome), e.time_s, e.steps,
+                              e.reason, e.log_hash});
+    }
+  sort_episodes(r);
+  return r;
+}
+
+std::string table_markdown(const BenchResult& r) {
+  std::ostringstream o;
+  o << "| Method |";
+  for (const auto& s : r.scenario_names) o << " " << s << " success | collision | time to goal (s) |";
+  o << " Overall success |\n|---|";
+  for (std::size_t k = 0; k < r.scenario_names.size(); ++k) o << "---|---|---|";
+  o << "---|\n";
+  char buf[64];
+  for (const std::string& m : r.config.methods) {
+    o << "| " << method_label(m) << " |";
+    int all = 0, all_ok = 0;
+    for (const std::string& s : r.scenario_names) {
+      int n = 0, ok = 0, col = 0;
+      double t = 0.0;
+      for (const BenchEpisode& e : r.episodes)
+        if (e.scenario == s && e.method == m) {
+          ++n;
+          if (e.outcome == "reached_goal") {
+            ++ok;
+            t += e.time_s;
+          }
+          col += e.outcome == "collision";
+        }
+      all += n;
+      all_ok += ok;
+      if (n == 0) {
+        o << " - | - | - |";
+        continue;
+      }
+      std::snprintf(buf, sizeof buf, " %.1f%% | %.1f%% |", 100.0 * ok / n, 100.0 * col / n);
+      o << buf;
+      if (ok) std::snprintf(buf, sizeof buf, " %.2f |", t / ok);
+      else std::snprintf(buf, sizeof buf, " - |");
+      o << buf;
+    }
+    if (all) std::snprintf(buf, sizeof buf, " %.1f%% |\n", 100.0 * all_ok / all);
+    else std::snprintf(buf, sizeof buf, " - |\n");
+    o << buf;
+  }
+  return o.str();
+}
+
+std::string episodes_csv(const BenchResult& r) {
+  std::ostringstream o;
+  o << "scenario,method,seed,outcome,time_s,steps,reason,log_hash\n";
+  for (const BenchEpisode& e : r.episodes)
+    o << e.scenario << "," << e.method << "," << e.seed << "," << e.outcome << "," << e.time_s << "," << e.steps << ",\""
+      << e.reason << "\"," << e.log_hash << "\n";
+  return o.str();
+}
+
+nlohmann::json to_json(const BenchResult& r) {
+  nlohmann::json j;
+  j["format"] = "interplay-bench-1";
+  j["config"] = {{"scenario_files", r.config.scenario_files}, {"methods", r.config.methods},
+                 {"seeds", r.config.seeds},                  {"shard", {r.config.shard_index, r.config.shard_count}},
+                 {"replan_every", r.config.replan_every}};
+  j["scenarios"] = r.scenario_names;
+  nlohmann::json eps = nlohmann::json::array();
+  for (const BenchEpisode& e : r.episodes)
+    eps.push_back({{"scenario", e.scenario}, {"method", e.method}, {"seed", e.seed}, {"outcome", e.outcome},
+                   {"time_s", e.time_s}, {"steps", e.steps}, {"reason", e.reason}, {"log_hash", e.log_hash}});
+  j["episodes"] = eps;
+  j["table_markdown"] = table_markdown(r);
+  return j;
+}
+
+BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) {
+  try {
+    if (j.value("format", "") != "interplay-bench-1")
+      throw std::runtime_error("not an interplay bench result (expected format interplay-bench-1)");
+    BenchResult r;
+    const auto& c = j.at("config");
+    r.config.scenario_files = c.at("scenario_files").get<std::vector<std::string>>();
+    r.config.methods = c.at("methods").get<std::vector<std::string>>();
+    r.config.seeds = c.at("seeds").get<std::vector<std::uint64_t>>();
+    r.config.shard_index = c.at("shard").at(0).get<int>();
+    r.config.shard_count = c.at("shard").at(1).get<int>();
+    r.config.replan_every = c.at("replan_every").get<int>();
+    r.scenario_names = j.at("scenarios").get<std::vector<std::string>>();
+    for (const auto& e : j.at("episodes"))
+      r.episodes.push_back({e.at("scenario").get<std::string>(), e.at("method").get<std::string>(),
+                            e.at("seed").get<std::uint64_t>(), e.at("outcome").get<std::string>(),
+                            e.at("time_s").get<double>(), e.at("steps").get<long>(), e.at("reason").get<std::string>(),
+                            e.at("log_hash").get<std::uint64_t>()});
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(source + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(source + ": " + e.what());
+  }
+}
+
+BenchResult merge_bench(const std::vector<BenchResult>& parts) {
+  if (parts.empty()) throw std::runtime_error("bench-merge: no results given");
+  BenchResult r = parts.front();
+  r.episodes.clear();
+  r.config.shard_index = 0;
+  r.config.shard_count = 1;
+  std::set<std::tuple<std::string, std::string, std::uint64_t>> seen;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const BenchResult& p = parts[k];
+    if (p.config.methods != r.config.methods || p.config.seeds != r.config.seeds || p.scenario_names != r.scenario_names ||
+        p.config.replan_every != r.config.replan_every)
+      throw std::runtime_error("bench-merge: part " + std::to_string(k + 1) + " is from a different benchmark configuration");
+    for (const BenchEpisode& e : p.episodes) {
+      if (!seen.insert({e.scenario, e.method, e.seed}).second)
+        throw std::runtime_error("bench-merge: episode " + e.scenario + "/" + e.method + "/" + std::to_string(e.seed) +
+                                 " appears in two parts");
+      r.episodes.push_back(e);
+    }
+  }
+  const std::size_t expected = r.scenario_names.size() * r.config.methods.size() * r.config.seeds.size();
+  if (r.episodes.size() != expected)
+    throw std::runtime_error("bench-merge: " + std::to_string(r.episodes.size()) + " episodes, expected " +
+                             std::to_string(expected) + " (a shard is missing)");
+  sort_episodes(r);
+  return r;
+}
+
+}  // namespace interplay::app

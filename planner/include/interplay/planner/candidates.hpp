@@ -1,0 +1,34 @@
+#pragma once
+// Candidate trajectories: per reference path and longitudinal target, a cubic speed profile and a
+// quintic lateral move in the path's Frenet frame, converted to 30 Cartesian points at 0.1 s.
+
+#include <vector>
+
+#include "interplay/planner/params.hpp"
+#include "interplay/sim/ego_model.hpp"
+#include "interplay/sim/lane_graph.hpp"
+#include "interplay/sim/observation.hpp"
+#include "interplay/sim/prediction.hpp"
+#include "interplay/sim/trajectory.hpp"
+
+namespace interplay::planner {
+
+struct Candidate {
+  sim::Trajectory trajectory;      ///< world frame
+  int path = -1;                   ///< index into the observation's reference paths
+  double accel_option_mps2 = 0.0;  ///< the sampled acceleration (0 for emergency braking)
+  double target_speed_mps = 0.0;
+  bool emergency = false;
+  // Per step, for the cost: longitudinal jerk, lateral acceleration, speed limit, and how far past
+  // the end of its reference path the point lies (0 while on it).
+  std::vector<double> jerk_mps3, lateral_accel_mps2, speed_limit_mps, beyond_path_m;
+};
+
+/// Every candidate of one planning cycle (the emergency braking trajectory last).
+std::vector<Candidate> generate_candidates(const sim::Observation& observation, const sim::EgoState& ego,
+                                           const sim::LaneGraph& graph, const SamplingParams& params);
+
+/// The candidates' plans in the ego frame (the predictor's input), K x 30 x 5.
+sim::PlanBatch to_plan_batch(const std::vector<Candidate>& candidates, const sim::Pose2& ego_frame);
+
+}  // namespace interplay::planner

@@ -1,0 +1,25 @@
+#pragma once
+// One planning cycle: candidates, one batched prediction, cost, choice.
+
+#include <vector>
+
+#include "interplay/planner/cost.hpp"
+#include "interplay/sim/rng.hpp"
+
+namespace interplay::planner {
+
+struct PlanResult {
+  std::vector<Candidate> candidates;
+  std::vector<CostBreakdown> costs;  ///< per candidate
+  sim::Prediction prediction;        ///< what the predictor said (ego frame)
+  int chosen = -1;                   ///< index into candidates
+  bool explored = false;             ///< the safety terms were off in this cycle
+  bool emergency = false;            ///< every candidate collided: emergency braking
+  const sim::Trajectory& plan() const { return candidates[static_cast<std::size_t>(chosen)].trajectory; }
+};
+
+/// Plans from an observation. `rng` draws the exploration switch (used only when epsilon > 0).
+PlanResult plan(const sim::Observation& observation, const sim::EgoState& ego, const sim::Scenario& scenario,
+                sim::Predictor& predictor, const PlannerParams& params, sim::Rng& rng);
+
+}  // namespace interplay::planner

@@ -1,0 +1,38 @@
+#include "interplay/planner/planner.hpp"
+
+#include <limits>
+
+namespace interplay::planner {
+
+PlanResult plan(const sim::Observation& obs, const sim::EgoState& ego, const sim::Scenario& sc,
+                sim::Predictor& predictor, const PlannerParams& params, sim::Rng& rng) {
+  PlanResult r;
+  r.candidates = generate_candidates(obs, ego, sc.graph, params.sampling);
+  if (r.candidates.empty()) return r;
+  // One predictor call for every candidate of the cycle.
+  r.prediction = predictor.predict(obs, to_plan_batch(r.candidates, obs.frame));
+  r.explored = params.exploration_epsilon > 0.0 && rng.bernoulli(params.exploration_epsilon);
+  const std::vector<int> changes = lane_changes_to_goal(obs, sc.graph, sc.ego.goal_lane);
+  double best = std::numeric_limits<double>::infinity();
+  bool all_collide = true;
+  const int n = static_cast<int>(r.candidates.size());
+  r.costs.resize(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const Candidate& c = r.candidates[static_cast<std::size_t>(k)];
+    r.costs[static_cast<std::size_t>(k)] =
+        evaluate(c, k, r.prediction, obs.frame, changes[static_cast<std::size_t>(c.path)], params.cost, !r.explored);
+    if (c.emergency) continue;  // chosen only when everything else collides
+    all_collide &= r.costs[static_cast<std::size_t>(k)].collision > 0.0;
+    if (r.costs[static_cast<std::size_t>(k)].total < best) {
+      best = r.costs[static_cast<std::size_t>(k)].total;
+      r.chosen = k;
+    }
+  }
+  if ((all_collide && !r.explored) || r.chosen < 0) {
+    r.chosen = n - 1;
+    r.emergency = true;
+  }
+  return r;
+}
+
+}  // namespace interplay::planner
