@@ -11,6 +11,8 @@ endfunction()
 set(INTERPLAY_TEST_LIBS interplay_sim)
 interplay_test(test_sim sim/main.cpp sim/test_polyline.cpp sim/test_lane_graph.cpp sim/test_scenario_errors.cpp
   sim/test_idm.cpp sim/test_world.cpp sim/test_reactive.cpp)
+set(INTERPLAY_TEST_LIBS interplay_planner interplay_predictor)
+interplay_test(test_planner planner/main.cpp planner/test_planner.cpp)
 set(INTERPLAY_TEST_LIBS interplay_app)
 interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_errors.sh $<TARGET_FILE:interplay>)

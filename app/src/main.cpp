@@ -276,11 +276,11 @@ int cmd_perf_plan(const std::string& file, int cycles, bool json) {
     const auto t1 = Clock::now();
     const auto pred = predictor->predict(obs[k], planner::to_plan_batch(cands, obs[k].frame));
     const auto t2 = Clock::now();
-    const auto changes = planner::lane_changes_to_goal(obs[k], sc->graph, sc->ego.goal_lane);
+    const auto goals = planner::path_goals(obs[k], sc->graph, sc->ego.goal_lane);
     double sink = 0.0;
     for (int i = 0; i < static_cast<int>(cands.size()); ++i)
       sink += planner::evaluate(cands[static_cast<std::size_t>(i)], i, pred, obs[k].frame,
-                                changes[static_cast<std::size_t>(cands[static_cast<std::size_t>(i)].path)], params.cost).total;
+                                goals[static_cast<std::size_t>(cands[static_cast<std::size_t>(i)].path)], params.cost).total;
     const auto t3 = Clock::now();
     (void)sink;
     candidates = static_cast<int>(cands.size());

@@ -25,8 +25,8 @@ sim::Pose2 to_world(const sim::Pose2& frame, const float* xyh) {
 }
 }  // namespace
 
-std::vector<int> lane_changes_to_goal(const sim::Observation& obs, const sim::LaneGraph& graph, sim::LaneId goal) {
-  std::vector<int> out;
+std::vector<PathGoal> path_goals(const sim::Observation& obs, const sim::LaneGraph& graph, sim::LaneId goal) {
+  std::vector<PathGoal> out;
   for (const sim::ReferencePath& path : obs.reference_paths) {
     // Walk the path's lanes; the fewest lane changes from any of them to the goal lane.
     int best = 1 << 20;
@@ -40,18 +40,20 @@ std::vector<int> lane_changes_to_goal(const sim::Observation& obs, const sim::La
       }
       best = std::min(best, changes);
     }
-    out.push_back(best == (1 << 20) ? 4 : best);  // unreachable: as bad as four changes
+    out.push_back({best == (1 << 20) ? 4 : best, path.lanes.back() == goal});  // unreachable: as bad as four changes
   }
   return out;
 }
 
-CostBreakdown evaluate(const Candidate& c, int k, const sim::Prediction& pred, const sim::Pose2& frame, int lane_changes,
+CostBreakdown evaluate(const Candidate& c, int k, const sim::Prediction& pred, const sim::Pose2& frame, const PathGoal& goal,
                        const CostParams& p, bool safety) {
   CostBreakdown b;
   const auto& pts = c.trajectory.points;
+  // Metres planned past the end of a path that does not end at the goal (a dead end).
   double beyond = 0.0;
-  for (double x : c.beyond_path_m) beyond = std::max(beyond, x);
-  b.target = lane_changes * p.lane_change_distance_m + beyond;
+  if (!goal.ends_at_goal)
+    for (double x : c.beyond_path_m) beyond = std::max(beyond, x);
+  b.target = goal.lane_changes * p.lane_change_distance_m + beyond;
   double spd = 0.0;
   for (std::size_t t = 0; t < pts.size(); ++t) spd += std::abs(pts[t].speed_mps - c.speed_limit_mps[t]);
   b.speed = pts.empty() ? 0.0 : spd / static_cast<double>(pts.size());

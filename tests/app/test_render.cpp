@@ -85,3 +85,38 @@ TEST_CASE("a rendered episode shows vehicles and trails") {
   app::render_scenario(*sc, o, out);
   CHECK(fs::file_size(out) > 5000);
 }
+
+#include "bench.hpp"
+
+TEST_CASE("bench: the same table for 1 and 2 workers, and shards merge exactly") {
+  app::BenchConfig cfg;
+  for (const char* f : {"intersection", "merge", "overtake"})
+    cfg.scenario_files.push_back((fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / (std::string(f) + ".yaml")).string());
+  cfg.seeds = app::parse_seed_list("0-3,10");
+  cfg.workers = 1;
+  const app::BenchResult one = app::run_bench(cfg);
+  cfg.workers = 2;
+  const app::BenchResult two = app::run_bench(cfg);
+  CHECK(app::table_markdown(one) == app::table_markdown(two));
+  CHECK(app::to_json(one).dump() == app::to_json(two).dump());
+  CHECK(one.episodes.size() == 15);
+  // Shards 0/2 and 1/2, through JSON and back, merge into the same result.
+  std::vector<app::BenchResult> parts;
+  for (int i = 0; i < 2; ++i) {
+    app::BenchConfig s = cfg;
+    s.shard_index = i;
+    s.shard_count = 2;
+    parts.push_back(app::bench_from_json(app::to_json(app::run_bench(s)), "shard"));
+  }
+  const app::BenchResult merged = app::merge_bench(parts);
+  CHECK(app::to_json(merged)["episodes"] == app::to_json(one)["episodes"]);
+  CHECK(app::table_markdown(merged) == app::table_markdown(one));
+  CHECK_THROWS_WITH(app::merge_bench({parts[0]}), doctest::Contains("a shard is missing"));
+  CHECK_THROWS_WITH(app::merge_bench({parts[0], parts[0]}), doctest::Contains("appears in two parts"));
+  CHECK_THROWS_WITH(app::parse_seed_list("0-x"), doctest::Contains("--seeds"));
+  CHECK_THROWS_WITH(app::parse_shard("2/2"), doctest::Contains("--shard"));
+  // The table names the method and every scenario.
+  const std::string t = app::table_markdown(one);
+  CHECK(t.find("w/ CVTR") != std::string::npos);
+  CHECK(t.find("overtake success") != std::string::npos);
+}

@@ -19,13 +19,17 @@ struct CostBreakdown {
   double total = 0.0;               ///< weighted sum
 };
 
-/// Lane changes needed from each reference path's lane to reach the goal lane (route-based).
-std::vector<int> lane_changes_to_goal(const sim::Observation& observation, const sim::LaneGraph& graph,
-                                      sim::LaneId goal_lane);
+
+/// What the target feature needs to know about a candidate's reference path.
+struct PathGoal {
+  int lane_changes = 0;       ///< still needed from this path to the goal lane
+  bool ends_at_goal = false;  ///< the path's last lane is the goal lane (driving to its end is the mission)
+};
+std::vector<PathGoal> path_goals(const sim::Observation& observation, const sim::LaneGraph& graph, sim::LaneId goal_lane);
 
 /// Features of one candidate against predicted futures (world frame boxes from ego-frame
 /// predictions). `safety` false zeroes the three safety weights (exploration).
 CostBreakdown evaluate(const Candidate& candidate, int candidate_index, const sim::Prediction& prediction,
-                       const sim::Pose2& ego_frame, int lane_changes, const CostParams& params, bool safety = true);
+                       const sim::Pose2& ego_frame, const PathGoal& goal, const CostParams& params, bool safety = true);
 
 }  // namespace interplay::planner

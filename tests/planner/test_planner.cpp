@@ -1,0 +1,210 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "interplay/planner/candidates.hpp"
+#include "interplay/planner/cost.hpp"
+#include "interplay/planner/planner.hpp"
+#include "interplay/predictor/cvtr.hpp"
+#include "interplay/sim/lane_graph_builder.hpp"
+#include "interplay/sim/polynomial.hpp"
+
+using namespace interplay;
+using sim::Polynomial1d;
+
+namespace {
+
+constexpr double kTol = 1e-9;
+
+// A one-road scenario built in code: `lanes` lanes, one arc of radius R (or straight when R = 0).
+sim::Scenario road(int lanes, double radius, double angle_deg, double length) {
+  sim::Scenario sc;
+  sim::RoadSpec r;
+  r.id = "r";
+  r.start = {0, 0};
+  r.lane_widths_m.assign(static_cast<std::size_t>(lanes), 3.2);
+  r.speed_limits_mps.assign(static_cast<std::size_t>(lanes), 13.89);
+  if (radius > 0) r.segments.push_back({sim::SegmentSpec::Kind::kArc, 0, radius, sim::deg_to_rad(angle_deg), {}});
+  else r.segments.push_back({sim::SegmentSpec::Kind::kStraight, length, 0, 0, {}});
+  sc.network.roads.push_back(r);
+  sc.graph = sim::build_lane_graph(sc.network);
+  sc.ego.goal_lane = 0;
+  sc.ego.route = {0};
+  return sc;
+}
+
+// An observation with only the ego's reference paths and the ego frame set.
+sim::Observation observation_on(const sim::Scenario& sc, const sim::Pose2& ego, std::vector<sim::LaneId> lanes) {
+  sim::Observation obs;
+  obs.frame = ego;
+  for (sim::LaneId l : lanes) {
+    const double s = sc.graph.project_on_lane(l, ego.position).s_m;
+    obs.reference_paths.push_back(sim::build_reference_path(sc.graph, l, s, 5.0, 120.0));
+  }
+  return obs;
+}
+
+// A prediction where agent 0 follows `path(t)` (ego frame) for every candidate.
+sim::Prediction one_agent(int candidates, const std::function<sim::Pose2(double)>& path) {
+  sim::Prediction p;
+  p.candidates = candidates;
+  p.shared = true;
+  p.data.assign(5 * 30 * 3, 0.0f);
+  p.valid[0] = true;
+  for (int t = 0; t < 30; ++t) {
+    const sim::Pose2 q = path((t + 1) * 0.1);
+    p.data[static_cast<std::size_t>(3 * t)] = static_cast<float>(q.position.x);
+    p.data[static_cast<std::size_t>(3 * t + 1)] = static_cast<float>(q.position.y);
+    p.data[static_cast<std::size_t>(3 * t + 2)] = static_cast<float>(q.heading_rad);
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("polynomials meet their boundary conditions") {
+  const Polynomial1d q = Polynomial1d::quintic(1.5, -0.4, 0.3, 0.0, 0.0, 0.0, 2.5);
+  CHECK(q.position(0) == doctest::Approx(1.5).epsilon(kTol));
+  CHECK(q.velocity(0) == doctest::Approx(-0.4).epsilon(kTol));
+  CHECK(q.acceleration(0) == doctest::Approx(0.3).epsilon(kTol));
+  CHECK(std::abs(q.position(2.5)) < 1e-9);
+  CHECK(std::abs(q.velocity(2.5)) < 1e-9);
+  CHECK(std::abs(q.acceleration(2.5)) < 1e-9);
+  const Polynomial1d c = Polynomial1d::cubic_speed(0.0, 10.0, 1.0, 4.0, 3.0);
+  CHECK(c.velocity(0) == doctest::Approx(10.0).epsilon(kTol));
+  CHECK(c.acceleration(0) == doctest::Approx(1.0).epsilon(kTol));
+  CHECK(c.velocity(3.0) == doctest::Approx(4.0).epsilon(kTol));
+  CHECK(std::abs(c.acceleration(3.0)) < 1e-9);
+  CHECK(c.velocity(5.0) == doctest::Approx(4.0).epsilon(kTol));  // then constant
+  const Polynomial1d k = Polynomial1d::quartic_velocity(0.0, 8.0, -2.0, 2.0, -2.0, 3.0);
+  CHECK(k.velocity(3.0) == doctest::Approx(2.0).epsilon(kTol));
+  CHECK(k.jerk(1.0) == doctest::Approx(0.0).epsilon(kTol));  // constant deceleration: no jerk
+}
+
+TEST_CASE("candidates: 7 per reference path plus emergency braking; on a curved lane they stay on it") {
+  const sim::Scenario sc = road(2, 60.0, 90.0, 0.0);
+  const sim::Pose2 start = sc.graph.pose_at(0, 10.0);
+  const sim::EgoState ego{start, 10.0, 0.0, 0.0, 0.0};
+  const sim::Observation obs = observation_on(sc, start, {0, 1});
+  planner::SamplingParams p;
+  const auto cands = planner::generate_candidates(obs, ego, sc.graph, p);
+  REQUIRE(cands.size() == 2 * 7 + 1);
+  CHECK(cands.back().emergency);
+  // The accel-0 candidate on the ego's own lane: every point on the lane's arc (radius 60 about
+  // the arc centre), 1 m apart at 10 m/s.
+  const planner::Candidate& keep = cands[3];
+  CHECK(keep.path == 0);
+  CHECK(keep.accel_option_mps2 == 0.0);
+  const sim::Vec2 centre{0.0, 60.0};
+  for (std::size_t t = 0; t < keep.trajectory.points.size(); ++t) {
+    const auto& q = keep.trajectory.points[t];
+    CHECK(sim::distance({q.x_m, q.y_m}, centre) == doctest::Approx(60.0).epsilon(1e-5));
+    CHECK(q.speed_mps == doctest::Approx(10.0).epsilon(1e-9));
+    if (t > 0) {
+      const auto& r = keep.trajectory.points[t - 1];
+      CHECK(sim::distance({q.x_m, q.y_m}, {r.x_m, r.y_m}) == doctest::Approx(1.0).epsilon(1e-3));
+    }
+  }
+  // A candidate on the neighbour lane ends there (3.2 m to the left), heading along the arc.
+  const auto& end = cands[7 + 3].trajectory.points.back();
+  CHECK(sim::distance({end.x_m, end.y_m}, centre) == doctest::Approx(60.0 - 3.2).epsilon(1e-3));
+  // Target speeds clipped to [0, limit].
+  for (const auto& c : cands)
+    for (const auto& q : c.trajectory.points) {
+      CHECK(q.speed_mps >= 0.0);
+      CHECK(q.speed_mps <= 13.89 + 1e-9);
+    }
+  // Emergency braking: constant deceleration, so zero jerk.
+  for (double j : cands.back().jerk_mps3) CHECK(j == doctest::Approx(0.0).epsilon(1e-9));
+}
+
+TEST_CASE("cost features on hand-built cases") {
+  const sim::Scenario sc = road(1, 0.0, 0.0, 300.0);
+  const sim::Pose2 start{{20.0, 0.0}, 0.0};
+  const sim::EgoState ego{start, 10.0, 0.0, 0.0, 0.0};
+  const sim::Observation obs = observation_on(sc, start, {0});
+  const auto cands = planner::generate_candidates(obs, ego, sc.graph, {});
+  const planner::Candidate& cruise = cands[3];  // accel option 0 at 10 m/s: constant speed
+  planner::CostParams p;
+  const planner::PathGoal goal{0, true};
+  // A head-on car in the ego's lane collides.
+  const auto head_on = one_agent(static_cast<int>(cands.size()), [](double t) { return sim::Pose2{{40.0 - 10.0 * t, 0.0}, M_PI}; });
+  const planner::CostBreakdown hit = planner::evaluate(cruise, 3, head_on, obs.frame, goal, p);
+  CHECK(hit.collision == 1.0);
+  CHECK(hit.time_to_collision > 0.0);
+  CHECK(hit.distance_to_agents > 0.0);
+  // A far car costs nothing for safety.
+  const auto far = one_agent(static_cast<int>(cands.size()), [](double t) { return sim::Pose2{{200.0 + 10.0 * t, 50.0}, 0.0}; });
+  const planner::CostBreakdown safe = planner::evaluate(cruise, 3, far, obs.frame, goal, p);
+  CHECK(safe.collision == 0.0);
+  CHECK(safe.distance_to_agents == 0.0);
+  CHECK(safe.time_to_collision == 0.0);
+  // Constant speed: no jerk; speed deviation = limit - 10.
+  CHECK(safe.jerk == doctest::Approx(0.0).epsilon(1e-9));
+  CHECK(safe.speed == doctest::Approx(13.89 - 10.0).epsilon(1e-6));
+  CHECK(safe.lateral_accel == doctest::Approx(0.0).epsilon(1e-9));
+  // A slower car ahead in the lane: a time to collision below the threshold.
+  const auto slow = one_agent(static_cast<int>(cands.size()), [](double t) { return sim::Pose2{{18.0 + 2.0 * t, 0.0}, 0.0}; });
+  const planner::CostBreakdown close = planner::evaluate(cruise, 3, slow, obs.frame, goal, p);
+  CHECK(close.time_to_collision > 0.5);
+  // Lane changes still needed count 3.2 m each; exploration drops the safety terms from the total.
+  const planner::CostBreakdown off = planner::evaluate(cruise, 3, head_on, obs.frame, {2, true}, p, false);
+  CHECK(off.target == doctest::Approx(6.4));
+  CHECK(off.total == doctest::Approx(off.target + 0.5 * off.speed + 0.1 * off.jerk + 0.1 * off.lateral_accel));
+}
+
+TEST_CASE("CVTR: an agent on a constant turn stays on its circle") {
+  sim::Observation obs;
+  const double R = 20.0, v = 8.0, w = v / R;
+  // Neighbour 0 drives counter-clockwise on a circle of radius R about (0, R), ego frame.
+  for (int t = 0; t < 11; ++t) {
+    const double th = w * (t - 10) * 0.1;
+    obs.neighbor(0, t, 0) = static_cast<float>(R * std::sin(th) + 5.0);
+    obs.neighbor(0, t, 1) = static_cast<float>(R - R * std::cos(th));
+    obs.neighbor(0, t, 2) = static_cast<float>(th);
+    obs.neighbor(0, t, 3) = static_cast<float>(v * std::cos(th));
+    obs.neighbor(0, t, 4) = static_cast<float>(v * std::sin(th));
+  }
+  sim::PlanBatch plans;
+  plans.count = 3;
+  predictor::CvtrPredictor cvtr;
+  const sim::Prediction p = cvtr.predict(obs, plans);
+  CHECK(p.valid[0]);
+  CHECK_FALSE(p.valid[1]);
+  for (int k = 0; k < 30; ++k) {
+    const float* f = p.at(2, 0) + 3 * k;
+    CHECK(std::hypot(f[0] - 5.0, f[1] - R) == doctest::Approx(R).epsilon(1e-4));
+    CHECK(f[2] == doctest::Approx(w * (k + 1) * 0.1).epsilon(1e-4));
+  }
+}
+
+TEST_CASE("the planner avoids a collision it predicts, and brakes when every candidate collides") {
+  const sim::Scenario sc = road(2, 0.0, 0.0, 300.0);
+  const sim::Pose2 start{{20.0, 0.0}, 0.0};
+  const sim::EgoState ego{start, 10.0, 0.0, 0.0, 0.0};
+  sim::Observation obs = observation_on(sc, start, {0, 1});
+  // A standing car 15 m ahead in the ego's lane (as history: 11 identical states).
+  for (int t = 0; t < 11; ++t) {
+    obs.neighbor(0, t, 0) = 15.0f;
+    obs.neighbor(0, t, 2) = 0.0f;
+  }
+  obs.neighbor_ids[0] = 7;
+  predictor::CvtrPredictor cvtr;
+  sim::Rng rng(1);
+  planner::PlannerParams params;
+  const planner::PlanResult r = planner::plan(obs, ego, sc, cvtr, params, rng);
+  REQUIRE(r.chosen >= 0);
+  CHECK(r.costs[static_cast<std::size_t>(r.chosen)].collision == 0.0);
+  CHECK_FALSE(r.emergency);
+  CHECK(r.costs.size() == r.candidates.size());
+  // A wall of standing cars across both lanes right in front: only emergency braking is left.
+  for (int i = 0; i < 2; ++i)
+    for (int t = 0; t < 11; ++t) {
+      obs.neighbor(i, t, 0) = 4.5f;
+      obs.neighbor(i, t, 1) = 3.2f * static_cast<float>(i);
+    }
+  const planner::PlanResult wall = planner::plan(obs, ego, sc, cvtr, params, rng);
+  CHECK(wall.emergency);
+  CHECK(wall.candidates[static_cast<std::size_t>(wall.chosen)].emergency);
+}
