@@ -63,7 +63,7 @@ PlanTrace trace_of(const planner::PlanResult& r, const sim::Observation& obs) {
 std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> scenario,
                                          const std::vector<std::uint64_t>& seeds, int workers,
                                          const sim::EpisodeParams& params, const DriverSpec& driver,
-                                         sim::EpisodeLog* keep_log, std::size_t keep_index, PlanTrace* keep_trace,
+                                         sim::EpisodeLog* keep_log, std::size_t keep_index, std::vector<PlanTrace>* keep_traces,
                                          const std::function<void(std::size_t)>& progress) {
   std::vector<EpisodeSummary> out(seeds.size());
   std::atomic<std::size_t> next{0};
@@ -81,12 +81,14 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
       } else {
         // The exploration switch has its own stream, derived from the episode's seed.
         sim::Rng rng(sim::derive_seed(seeds[k], 0x504C414E));
-        PlanTrace last;
-        const bool keep = keep_trace && k == keep_index;
+        std::vector<PlanTrace> traces;
+        const bool keep = keep_traces && k == keep_index;
         planner::drive_episode(ep, *predictor, driver.closed_loop, rng, [&](const planner::PlanResult& r, const sim::Observation& o) {
-          if (keep) last = trace_of(r, o);
+          if (!keep) return;
+          traces.push_back(trace_of(r, o));
+          traces.back().frame = ep.log().frames.size() - 1;
         });
-        if (keep) *keep_trace = std::move(last);
+        if (keep) *keep_traces = std::move(traces);
       }
       const sim::EpisodeLog& log = ep.log();
       EpisodeSummary& s = out[k];

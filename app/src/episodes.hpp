@@ -27,6 +27,7 @@ std::unique_ptr<sim::Predictor> make_predictor(const std::string& name);
 
 /// The last planning cycle of an episode, for pictures.
 struct PlanTrace {
+  std::size_t frame = 0;  ///< log frame the plan was made at
   std::vector<std::vector<sim::Vec2>> candidates;
   std::vector<sim::Vec2> chosen;
   std::vector<std::vector<sim::Vec2>> predictions;  ///< per valid neighbour (world frame)
@@ -43,14 +44,14 @@ struct EpisodeSummary {
   std::string reason;        ///< why it ended, in words
 };
 
-/// Runs one episode per seed. `keep_log` / `keep_trace` (optional) receive the full log and the
-/// last planning cycle of the episode with index `keep_index`. `progress` (optional) is called
+/// Runs one episode per seed. `keep_log` / `keep_traces` (optional) receive the full log and every
+/// planning cycle of the episode with index `keep_index`. `progress` (optional) is called
 /// after each finished episode with the count so far (from worker threads, serialised).
 std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> scenario,
                                          const std::vector<std::uint64_t>& seeds, int workers,
                                          const sim::EpisodeParams& params, const DriverSpec& driver,
                                          sim::EpisodeLog* keep_log = nullptr, std::size_t keep_index = 0,
-                                         PlanTrace* keep_trace = nullptr,
+                                         std::vector<PlanTrace>* keep_traces = nullptr,
                                          const std::function<void(std::size_t)>& progress = {});
 
 /// Rule-based shorthand (tests, baselines).

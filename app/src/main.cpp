@@ -68,6 +68,7 @@ struct RunArgs {
   std::string driver = "planner";
   std::string predictor = "cvtr";
   int replan_every = 5;
+  long render_at = -1;
   bool json = false;
 };
 
@@ -86,19 +87,30 @@ int cmd_run(const RunArgs& r, app::RenderOptions opts) {
   std::vector<std::uint64_t> seeds;
   for (int k = 0; k < r.episodes; ++k) seeds.push_back(r.seed + static_cast<std::uint64_t>(k));
   sim::EpisodeLog first;
-  app::PlanTrace trace;
+  std::vector<app::PlanTrace> traces;
   app::DriverSpec driver;
   driver.kind = r.driver == "rule" ? app::DriverSpec::Kind::kRuleBased : app::DriverSpec::Kind::kPlanner;
   driver.predictor = r.predictor;
   driver.closed_loop.replan_every = r.replan_every;
   const auto results = app::run_episodes(sc, seeds, r.workers > 0 ? r.workers : default_workers(), episode_params(r),
-                                         driver, &first, 0, &trace);
+                                         driver, &first, 0, &traces);
+  // The frame to draw: `--at` ego steps after its appearance, or the last one.
+  auto frame_at = [&](long step) {
+    const long f = first.ego_first_frame + std::max(0L, step);
+    return static_cast<std::size_t>(std::min<long>(f, static_cast<long>(first.frames.size()) - 1));
+  };
+  auto with_trace = [&](std::size_t frame, app::RenderOptions base) {
+    const app::PlanTrace* best = nullptr;
+    for (const auto& t : traces)
+      if (t.frame <= frame) best = &t;
+    if (best) app::add_plan_trace(*best, base);
+    return base;
+  };
   if (!r.render_out.empty()) {
-    app::RenderOptions base = opts;
-    app::add_plan_trace(trace, base);
-    app::RenderOptions o = app::scene_from_log(first, first.frames.size() - 1, base);
-    o.subtitle = "seed " + std::to_string(first.seed) + ", " + sim::to_string(first.outcome) + " after " +
-                 std::to_string(first.ego_steps) + " steps (" + driver.label() + ")";
+    const std::size_t frame = r.render_at >= 0 ? frame_at(r.render_at) : first.frames.size() - 1;
+    app::RenderOptions o = app::scene_from_log(first, frame, with_trace(frame, opts));
+    o.subtitle = "seed " + std::to_string(first.seed) + ", step " + std::to_string(frame - first.ego_first_frame) + ": " +
+                 sim::to_string(first.outcome) + " after " + std::to_string(first.ego_steps) + " steps (" + driver.label() + ")";
     app::render_scenario(*sc, o, r.render_out);
   }
   if (!r.frames_dir.empty()) {
@@ -106,7 +118,7 @@ int cmd_run(const RunArgs& r, app::RenderOptions opts) {
     int n = 0;
     for (std::size_t k = static_cast<std::size_t>(std::max(0L, first.ego_first_frame)); k < first.frames.size();
          k += static_cast<std::size_t>(r.frame_every)) {
-      app::RenderOptions o = app::scene_from_log(first, k, opts);
+      app::RenderOptions o = app::scene_from_log(first, k, with_trace(k, opts));
       o.subtitle = "seed " + std::to_string(first.seed) + ", t = " + std::to_string(first.frames[k].time_s).substr(0, 5) + " s";
       char name[32];
       std::snprintf(name, sizeof name, "frame_%05d.png", n++);
@@ -380,6 +392,7 @@ int main(int argc, char** argv) {
   run->add_option("--episodes", rargs.episodes, "number of episodes")->check(CLI::Range(1, 1000000));
   run->add_option("--workers", rargs.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
   run->add_option("--render", rargs.render_out, "picture of the first episode's last step with trails (.svg/.png)");
+  run->add_option("--at", rargs.render_at, "draw this step (since the ego appeared) instead of the last")->check(CLI::Range(0L, 100000L));
   run->add_option("--frames", rargs.frames_dir, "write PNG frames of the first episode into this folder");
   run->add_option("--frame-every", rargs.frame_every, "steps between frames")->check(CLI::Range(1, 1000));
   run->add_option("--execution", rargs.execution, "ego execution model")->check(CLI::IsMember({"bicycle", "target-pose"}));

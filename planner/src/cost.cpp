@@ -26,21 +26,20 @@ sim::Pose2 to_world(const sim::Pose2& frame, const float* xyh) {
 }  // namespace
 
 std::vector<PathGoal> path_goals(const sim::Observation& obs, const sim::LaneGraph& graph, sim::LaneId goal) {
+  // From where the path leads (its last lane): the lane changes still needed to reach the goal
+  // lane; -1 when it cannot be reached (a wrong branch through a junction).
   std::vector<PathGoal> out;
   for (const sim::ReferencePath& path : obs.reference_paths) {
-    // Walk the path's lanes; the fewest lane changes from any of them to the goal lane.
-    int best = 1 << 20;
-    for (sim::LaneId l : path.lanes) {
-      const auto route = graph.shortest_route(l, goal);
-      if (route.empty()) continue;
-      int changes = 0;
+    const auto route = graph.shortest_route(path.lanes.back(), goal);
+    int changes = -1;
+    if (!route.empty()) {
+      changes = 0;
       for (std::size_t k = 0; k + 1 < route.size(); ++k) {
         const auto& succ = graph.lane(route[k]).successors;
         changes += std::find(succ.begin(), succ.end(), route[k + 1]) == succ.end();
       }
-      best = std::min(best, changes);
     }
-    out.push_back({best == (1 << 20) ? 4 : best, path.lanes.back() == goal});  // unreachable: as bad as four changes
+    out.push_back({changes, path.lanes.back() == goal});
   }
   return out;
 }
@@ -53,7 +52,7 @@ CostBreakdown evaluate(const Candidate& c, int k, const sim::Prediction& pred, c
   double beyond = 0.0;
   if (!goal.ends_at_goal)
     for (double x : c.beyond_path_m) beyond = std::max(beyond, x);
-  b.target = goal.lane_changes * p.lane_change_distance_m + beyond;
+  b.target = (goal.lane_changes < 0 ? p.unreachable_goal_m : goal.lane_changes * p.lane_change_distance_m) + beyond;
   double spd = 0.0;
   for (std::size_t t = 0; t < pts.size(); ++t) spd += std::abs(pts[t].speed_mps - c.speed_limit_mps[t]);
   b.speed = pts.empty() ? 0.0 : spd / static_cast<double>(pts.size());

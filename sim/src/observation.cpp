@@ -95,6 +95,19 @@ Observation observe(const EpisodeLog& log, std::size_t frame, const Scenario& sc
       const double s = g.project_on_lane(id, ego.pose.position).s_m;
       obs.reference_paths.push_back(build_reference_path(g, id, s, 5.0, reference_ahead_m, &sc.ego.route));
     }
+    // Approaching a junction: the other branches through it are candidates too.
+    const double s_own = g.project_on_lane(ego.lane, ego.pose.position).s_m;
+    if (l.successors.size() > 1 && l.length_m() - s_own < reference_ahead_m) {
+      const LaneId taken = obs.reference_paths[static_cast<std::size_t>(std::find(lanes.begin(), lanes.end(), ego.lane) - lanes.begin())]
+                               .lanes.size() > 1
+                               ? obs.reference_paths[static_cast<std::size_t>(std::find(lanes.begin(), lanes.end(), ego.lane) - lanes.begin())].lanes[1]
+                               : kNoLane;
+      for (LaneId branch : l.successors) {
+        if (branch == taken) continue;
+        const std::vector<LaneId> via{ego.lane, branch};
+        obs.reference_paths.push_back(build_reference_path(g, ego.lane, s_own, 5.0, reference_ahead_m, &via));
+      }
+    }
   }
   return obs;
 }

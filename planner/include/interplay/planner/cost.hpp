@@ -22,7 +22,7 @@ struct CostBreakdown {
 
 /// What the target feature needs to know about a candidate's reference path.
 struct PathGoal {
-  int lane_changes = 0;       ///< still needed from this path to the goal lane
+  int lane_changes = 0;       ///< still needed from this path to the goal lane (-1: unreachable)
   bool ends_at_goal = false;  ///< the path's last lane is the goal lane (driving to its end is the mission)
 };
 std::vector<PathGoal> path_goals(const sim::Observation& observation, const sim::LaneGraph& graph, sim::LaneId goal_lane);

@@ -31,6 +31,7 @@ struct CostWeights {
 struct CostParams {
   CostWeights weights;
   double lane_change_distance_m = 3.2;  ///< f_target: lateral metres per lane change still needed
+  double unreachable_goal_m = 50.0;     ///< f_target of a path from which the goal cannot be reached (a wrong branch)
   double proximity_radius_m = 6.0;      ///< f_d2a: agents farther than this (centre to centre) cost 0
   double ttc_threshold_s = 3.0;         ///< f_ttc: times to collision below this cost (threshold - ttc)
   double ego_length_m = 3.68;
