@@ -31,15 +31,7 @@ std::vector<PathGoal> path_goals(const sim::Observation& obs, const sim::LaneGra
   std::vector<PathGoal> out;
   for (const sim::ReferencePath& path : obs.reference_paths) {
     const auto route = graph.shortest_route(path.lanes.back(), goal);
-    int changes = -1;
-    if (!route.empty()) {
-      changes = 0;
-      for (std::size_t k = 0; k + 1 < route.size(); ++k) {
-        const auto& succ = graph.lane(route[k]).successors;
-        changes += std::find(succ.begin(), succ.end(), route[k + 1]) == succ.end();
-      }
-    }
-    out.push_back({changes, path.lanes.back() == goal});
+    out.push_back({route.empty() ? -1 : graph.lane_changes(route), path.lanes.back() == goal});
   }
   return out;
 }

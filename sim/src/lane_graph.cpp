@@ -213,6 +213,15 @@ std::vector<LaneId> LaneGraph::shortest_route(LaneId from, LaneId to, double lan
   return route;
 }
 
+int LaneGraph::lane_changes(const std::vector<LaneId>& route) const {
+  int changes = 0;
+  for (std::size_t k = 0; k + 1 < route.size(); ++k) {
+    const auto& succ = lane(route[k]).successors;
+    changes += std::find(succ.begin(), succ.end(), route[k + 1]) == succ.end();
+  }
+  return changes;
+}
+
 double LaneGraph::route_distance_m(const std::vector<LaneId>& route, const LanePoint& from,
                                    const LanePoint& to) const {
   if (route.empty()) return 0.0;

@@ -303,11 +303,7 @@ struct World::Impl {
         if (cand.road != g->lane(dest).road) continue;
         std::vector<LaneId> r = g->shortest_route(v.lane, cand.id);
         if (r.empty()) continue;
-        int changes = 0;
-        for (std::size_t k = 0; k + 1 < r.size(); ++k) {
-          const auto& succ = g->lane(r[k]).successors;
-          changes += std::find(succ.begin(), succ.end(), r[k + 1]) == succ.end();
-        }
+        const int changes = g->lane_changes(r);
         if (changes < best_changes || (changes == best_changes && r.size() < best.size())) {
           best = std::move(r);
           best_changes = changes;

@@ -125,6 +125,8 @@ class LaneGraph {
   /// Shortest lane sequence from `from` to `to` (consecutive lanes are successors or lane-change
   /// neighbours); a lane change costs `lane_change_cost_m`. Empty when unreachable.
   std::vector<LaneId> shortest_route(LaneId from, LaneId to, double lane_change_cost_m = 10.0) const;
+  /// Lane changes along a route (consecutive lanes that are neighbours rather than successors).
+  int lane_changes(const std::vector<LaneId>& route) const;
   /// Distance driven along `route` from `from` (on its first lane) to `to` (on its last lane):
   /// successor steps add the rest of the lane, lane changes carry s across by projection.
   double route_distance_m(const std::vector<LaneId>& route, const LanePoint& from, const LanePoint& to) const;
