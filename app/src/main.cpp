@@ -19,6 +19,7 @@
 #include "bench.hpp"
 #include "episodes.hpp"
 #include "interplay/planner/candidates.hpp"
+#include "interplay/predictor/neural.hpp"
 #include "interplay/planner/cost.hpp"
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/observation.hpp"
@@ -321,6 +322,25 @@ int cmd_perf_plan(const std::string& file, int cycles, bool json) {
   return 0;
 }
 
+int cmd_check_parity(const std::string& weights, const std::vector<std::string>& cases, bool json) {
+  bool all_ok = true;
+  nlohmann::json arr = nlohmann::json::array();
+  for (const std::string& c : cases) {
+    const predictor::ParityReport r = predictor::check_parity(weights, c);
+    all_ok &= r.ok();
+    nlohmann::json jt = nlohmann::json::array();
+    if (!json) std::printf("%s (batch %d): %s\n", c.c_str(), r.batch, r.ok() ? "OK" : "FAILED");
+    for (const auto& t : r.tensors) {
+      jt.push_back({{"tensor", t.name}, {"max_abs_error", t.max_abs_error}, {"tolerance", t.tolerance}, {"ok", t.ok()}});
+      if (!json)
+        std::printf("  %-28s max |error| %.3g %s\n", t.name.c_str(), t.max_abs_error, t.ok() ? "" : "  ABOVE TOLERANCE");
+    }
+    arr.push_back({{"case", c}, {"batch", r.batch}, {"ok", r.ok()}, {"tensors", jt}});
+  }
+  if (json) print({{"weights", weights}, {"ok", all_ok}, {"cases", arr}});
+  return all_ok ? 0 : 3;
+}
+
 int cmd_perf_sim(const std::vector<int>& sizes, long steps, bool collisions, bool json) {
   nlohmann::json arr = nlohmann::json::array();
   if (!json)
@@ -415,6 +435,13 @@ int main(int argc, char** argv) {
   bench->add_option("-o,--out", bench_out, "folder for bench.md, episodes.csv, bench.json");
   bench->add_flag("--json", json, "print one JSON document");
 
+  std::string parity_weights;
+  std::vector<std::string> parity_cases;
+  auto* parity = cli.add_subcommand("check-parity", "compare the LibTorch predictor with reference test vectors");
+  parity->add_option("--weights", parity_weights, "reference weights.json")->required();
+  parity->add_option("cases", parity_cases, "case folders (manifest.json + .bin tensors)")->required();
+  parity->add_flag("--json", json, "print one JSON document");
+
   std::vector<std::string> merge_files;
   std::string merge_out;
   auto* bench_merge = cli.add_subcommand("bench-merge", "combine bench shards (bench.json files) exactly");
@@ -469,6 +496,7 @@ int main(int argc, char** argv) {
     if (*perf_plan) return cmd_perf_plan(file, plan_cycles, json);
     if (*bench) return cmd_bench(bcfg, bench_seeds, bench_shard, bench_out, json);
     if (*bench_merge) return cmd_bench_merge(merge_files, merge_out, json);
+    if (*parity) return cmd_check_parity(parity_weights, parity_cases, json);
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);
   } catch (const sim::ConfigError& e) {
     std::cerr << "interplay: error: " << e.what() << "\n";

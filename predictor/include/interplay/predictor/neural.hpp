@@ -1,0 +1,64 @@
+#pragma once
+// The interaction-aware neural predictor (LibTorch behind a pimpl: no torch header here).
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "interplay/sim/prediction.hpp"
+
+namespace interplay::predictor {
+
+/// Max absolute error of one tensor against the reference.
+struct TensorCheck {
+  std::string name;
+  double max_abs_error = 0.0;
+  double tolerance = 0.0;
+  bool ok() const { return max_abs_error <= tolerance; }
+};
+
+struct ParityReport {
+  std::string case_dir;
+  int batch = 0;
+  std::vector<TensorCheck> tensors;
+  bool ok() const;
+};
+
+/// Loads reference weights (weights.json + its .bin) and runs one reference case directory
+/// (manifest.json + .bin tensors), comparing the prediction and every intermediate. Throws
+/// std::runtime_error naming the file and the problem for missing, truncated or mismatched files.
+ParityReport check_parity(const std::filesystem::path& weights_json, const std::filesystem::path& case_dir);
+
+struct NeuralOptions {
+  int threads = 1;  ///< torch intra-op threads, set explicitly
+  std::string device = "cpu";
+};
+
+class NeuralPredictor final : public sim::Predictor {
+ public:
+  /// From the reference export (weights.json); the variant (with or without interaction) is read
+  /// from the tensors it holds.
+  static std::unique_ptr<NeuralPredictor> from_reference(const std::filesystem::path& weights_json, NeuralOptions options = {});
+  /// From interplay's own checkpoint (configuration + weights + checksum).
+  static std::unique_ptr<NeuralPredictor> load(const std::filesystem::path& checkpoint, NeuralOptions options = {});
+  /// A freshly initialised model (seeded), for training.
+  static std::unique_ptr<NeuralPredictor> create(bool use_interaction, std::uint64_t seed, NeuralOptions options = {});
+  ~NeuralPredictor() override;
+
+  /// Encodes the scene once and decodes all candidates x agents in one batch.
+  sim::Prediction predict(const sim::Observation& observation, const sim::PlanBatch& plans) override;
+  std::string name() const override;
+  bool use_interaction() const;
+  /// Writes the checkpoint atomically (temporary file + rename).
+  void save(const std::filesystem::path& checkpoint) const;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  explicit NeuralPredictor(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace interplay::predictor

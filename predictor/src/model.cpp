@@ -1,0 +1,135 @@
+#include "model.hpp"
+
+#include <cmath>
+
+namespace interplay::predictor {
+
+namespace nn = torch::nn;
+using torch::Tensor;
+
+PositionalEncodingImpl::PositionalEncodingImpl(int64_t length, int64_t dim, double dropout) {
+  // The reference's table: pe[pos, 2i] = sin(pos / 10000^(2i/d)), pe[pos, 2i+1] = cos(...).
+  Tensor table = torch::zeros({length, dim});
+  const Tensor position = torch::arange(length, torch::kFloat).unsqueeze(1);
+  const Tensor div = torch::exp(torch::arange(0, dim, 2, torch::kFloat) * (-std::log(10000.0) / static_cast<double>(dim)));
+  table.index_put_({torch::indexing::Slice(), torch::indexing::Slice(0, torch::indexing::None, 2)}, torch::sin(position * div));
+  table.index_put_({torch::indexing::Slice(), torch::indexing::Slice(1, torch::indexing::None, 2)}, torch::cos(position * div));
+  pe = register_buffer("pe", table.unsqueeze(0));
+  drop = register_module("drop", nn::Dropout(dropout));
+}
+
+Tensor PositionalEncodingImpl::forward(const Tensor& x) { return drop(x + pe); }
+
+AttentionBlockImpl::AttentionBlockImpl(const std::string& attention_name, const ModelConfig& c) {
+  attention = register_module(attention_name, nn::MultiheadAttention(nn::MultiheadAttentionOptions(c.dim, c.heads).dropout(c.dropout)));
+  ffn = register_module("ffn", nn::Sequential(nn::LayerNorm(nn::LayerNormOptions({c.dim})), nn::Linear(c.dim, c.ffn_dim),
+                                              nn::ReLU(), nn::Dropout(c.dropout), nn::Linear(c.ffn_dim, c.dim),
+                                              nn::LayerNorm(nn::LayerNormOptions({c.dim}))));
+}
+
+Tensor AttentionBlockImpl::forward(const Tensor& query, const Tensor& key, const Tensor& key_padding_mask) {
+  // LibTorch's attention is sequence-first; the reference is batch-first.
+  const Tensor q = query.transpose(0, 1), k = key.transpose(0, 1);
+  const Tensor out = std::get<0>(attention(q, k, k, key_padding_mask, /*need_weights=*/false));
+  return ffn->forward(out.transpose(0, 1));
+}
+
+AgentEncoderImpl::AgentEncoderImpl(const ModelConfig& c) {
+  position = register_module("position", nn::Sequential(nn::Linear(5, 64), nn::ReLU(), nn::Linear(64, c.dim)));
+  encode = register_module("encode", PositionalEncoding(c.history, c.dim, c.dropout));
+  history_block = register_module("history", AttentionBlock("self_attention", c));
+}
+
+Tensor AgentEncoderImpl::forward(const Tensor& x) {
+  // History steps are padding where x == 0 exactly; the current step never is.
+  Tensor mask = x.select(-1, 0).eq(0);
+  mask.select(-1, mask.size(-1) - 1).fill_(false);
+  const Tensor e = encode(position->forward(x));
+  return history_block(e, e, mask).select(1, -1);
+}
+
+PredictorNetImpl::PredictorNetImpl(const ModelConfig& c) : config(c) {
+  ego_net = register_module("ego_net", AgentEncoder(c));
+  neighbor_net = register_module("neighbor_net", AgentEncoder(c));
+  map_net = register_module("map_net", std::make_shared<nn::Module>());
+  map_waypoint = map_net->register_module("waypoint", nn::Sequential(nn::Linear(4, 64), nn::ReLU(), nn::Linear(64, c.dim)));
+  agent_map_holder = register_module("agent_map", std::make_shared<nn::Module>());
+  map_position = agent_map_holder->register_module("position_encode", PositionalEncoding(c.waypoints, c.dim, c.dropout));
+  lane_block = agent_map_holder->register_module("lane", AttentionBlock("cross_attention", c));
+  map_block = agent_map_holder->register_module("map", AttentionBlock("cross_attention", c));
+  agent_agent_holder = register_module("agent_agent", std::make_shared<nn::Module>());
+  interaction_1 = agent_agent_holder->register_module("interaction_1", AttentionBlock("self_attention", c));
+  interaction_2 = agent_agent_holder->register_module("interaction_2", AttentionBlock("self_attention", c));
+  gate = register_module("gate", nn::Sequential(nn::Linear(2 * c.dim, 64), nn::ReLU(), nn::Linear(64, 1)));
+  decoder = register_module("decoder", std::make_shared<nn::Module>());
+  cell = decoder->register_module("cell", nn::GRUCell(nn::GRUCellOptions(c.use_interaction ? c.dim : 3, c.hidden)));
+  if (c.use_interaction) {
+    plan_input = decoder->register_module("plan_input", nn::Linear(3, c.dim));
+    state_input = decoder->register_module("state_input", nn::Linear(3, c.dim));
+  }
+  decode_head = decoder->register_module("decode", nn::Sequential(nn::Dropout(c.dropout), nn::Linear(c.hidden, 64), nn::ELU(),
+                                                                  nn::Linear(64, 3)));
+}
+
+Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbors_state, const Tensor& ego_map,
+                                 const Tensor& neighbors_map) {
+  (void)ego_map;  // the reference encodes it and never uses it: skipping it changes nothing
+  Encoded e;
+  const int64_t B = neighbors_state.size(0), N = neighbors_state.size(1), L = neighbors_map.size(2),
+                W = neighbors_map.size(3), D = config.dim;
+  e.encoded_ego = ego_net(ego_state);
+  e.encoded_neighbors = neighbor_net(neighbors_state.reshape({B * N, config.history, 5})).reshape({B, N, D});
+  e.current_state = neighbors_state.select(2, config.history - 1);
+
+  // Agent-agent: the ego (never masked) and the neighbours (absent where the current x == 0).
+  Tensor agents = torch::cat({e.encoded_ego.unsqueeze(1), e.encoded_neighbors}, 1);
+  Tensor agent_mask = torch::cat({torch::zeros({B, 1}, torch::kBool), e.current_state.select(-1, 0).eq(0)}, 1);
+  const Tensor o1 = interaction_1(agents, agents, agent_mask);
+  const Tensor x2 = agents + o1;
+  e.agent_agent = interaction_2(x2, x2, agent_mask);
+
+  // Agent-map: per neighbour and lane, cross-attention over the waypoints, then over the lanes.
+  e.encoded_neighbor_map = map_waypoint->forward(neighbors_map);
+  Tensor wp_mask = neighbors_map.select(-1, 3).eq(0);  // (B, N, L, W)
+  wp_mask.select(-1, 0).fill_(false);
+  Tensor lane_mask = wp_mask.select(-1, 10).clone();  // a lane with < 11 real waypoints is ignored
+  lane_mask.select(-1, 0).fill_(false);
+  const Tensor query = e.agent_agent.narrow(1, 1, N).unsqueeze(2).expand({B, N, L, D}).reshape({B * N * L, 1, D});
+  const Tensor keys = map_position(e.encoded_neighbor_map.reshape({B * N * L, W, D}));
+  const Tensor lanes = lane_block(query, keys, wp_mask.reshape({B * N * L, W})).reshape({B * N, L, D});
+  e.agent_map = map_block(e.agent_agent.narrow(1, 1, N).reshape({B * N, 1, D}), lanes, lane_mask.reshape({B * N, L}))
+                    .reshape({B, N, D});
+
+  e.gate = torch::sigmoid(gate->forward(torch::cat({e.encoded_ego.unsqueeze(1).expand({B, N, D}), e.encoded_neighbors}, -1)));
+  e.decoder_init_hidden = torch::cat({e.agent_map, e.encoded_neighbors, e.agent_agent.narrow(1, 1, N)}, -1);
+  return e;
+}
+
+Tensor PredictorNetImpl::decode(const Encoded& e, const Tensor& plan) {
+  const int64_t B = e.decoder_init_hidden.size(0), N = e.decoder_init_hidden.size(1);
+  Tensor h = e.decoder_init_hidden.reshape({B * N, config.hidden});
+  Tensor s = e.current_state.narrow(-1, 0, 3).reshape({B * N, 3});
+  const Tensor g = e.gate.reshape({B * N, 1});
+  std::vector<Tensor> out;
+  out.reserve(static_cast<std::size_t>(config.future));
+  for (int64_t t = 0; t < config.future; ++t) {
+    Tensor in;
+    if (config.use_interaction) {
+      const Tensor p = plan.select(1, t).narrow(-1, 0, 3).unsqueeze(1).expand({B, N, 3}).reshape({B * N, 3});
+      in = state_input(s) + plan_input(p) * g;
+    } else {
+      in = s;
+    }
+    h = cell(in, h);
+    s = decode_head->forward(h) + s;
+    out.push_back(s);
+  }
+  return torch::stack(out, 1).reshape({B, N, config.future, 3});
+}
+
+Tensor PredictorNetImpl::forward(const Tensor& ego_state, const Tensor& neighbors_state, const Tensor& ego_map,
+                                 const Tensor& neighbors_map, const Tensor& plan) {
+  return decode(encode(ego_state, neighbors_state, ego_map, neighbors_map), plan);
+}
+
+}  // namespace interplay::predictor

@@ -1,0 +1,93 @@
+#pragma once
+// The paper's interaction-aware predictor (Huang et al. 2023, Section III-B) as LibTorch modules
+// whose parameter names and shapes are those of the authors' PyTorch state_dict
+// (../shared/reference/params.txt), so its weights map 1:1. Private to predictor/.
+
+#include <torch/torch.h>
+
+namespace interplay::predictor {
+
+/// Sizes of the model (the paper's; kept as values so checkpoints can carry them).
+struct ModelConfig {
+  bool use_interaction = true;
+  int64_t dim = 128;
+  int64_t heads = 8;
+  int64_t ffn_dim = 512;
+  int64_t hidden = 384;  ///< GRU hidden = 3 x dim
+  int64_t history = 11;
+  int64_t waypoints = 51;
+  int64_t future = 30;
+  double dropout = 0.1;
+};
+
+/// Sin/cos positional encoding table (buffer `pe`, shape (1, length, dim)) plus dropout.
+struct PositionalEncodingImpl : torch::nn::Module {
+  PositionalEncodingImpl(int64_t length, int64_t dim, double dropout);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor pe;
+  torch::nn::Dropout drop{nullptr};
+};
+TORCH_MODULE(PositionalEncoding);
+
+/// Attention then the feed-forward stack LN -> Linear -> ReLU -> Dropout -> Linear -> LN, with no
+/// residual connection (the reference's SelfTransformer / CrossTransformer).
+struct AttentionBlockImpl : torch::nn::Module {
+  AttentionBlockImpl(const std::string& attention_name, const ModelConfig& c);
+  /// Batch-first (B, L, E) tensors; `key_padding_mask` (B, S) true where a key is ignored.
+  torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& key_padding_mask);
+  torch::nn::MultiheadAttention attention{nullptr};
+  torch::nn::Sequential ffn{nullptr};
+};
+TORCH_MODULE(AttentionBlock);
+
+/// Agent history encoder: MLP 5 -> 64 -> 128, positional encoding, one self-attention block; the
+/// last step's feature.
+struct AgentEncoderImpl : torch::nn::Module {
+  explicit AgentEncoderImpl(const ModelConfig& c);
+  torch::Tensor forward(const torch::Tensor& history);  ///< (B, 11, 5) -> (B, 128)
+  torch::nn::Sequential position{nullptr};
+  PositionalEncoding encode{nullptr};
+  AttentionBlock history_block{nullptr};
+};
+TORCH_MODULE(AgentEncoder);
+
+/// Intermediate tensors of one forward pass (the reference's names).
+struct Encoded {
+  torch::Tensor encoded_ego;           ///< (B, 128)
+  torch::Tensor encoded_neighbors;     ///< (B, 5, 128)
+  torch::Tensor encoded_neighbor_map;  ///< (B, 5, 3, 51, 128)
+  torch::Tensor agent_agent;           ///< (B, 6, 128)
+  torch::Tensor agent_map;             ///< (B, 5, 128)
+  torch::Tensor gate;                  ///< (B, 5, 1)
+  torch::Tensor decoder_init_hidden;   ///< (B, 5, 384)
+  torch::Tensor current_state;         ///< (B, 5, 5): neighbours' last history row
+};
+
+struct PredictorNetImpl : torch::nn::Module {
+  explicit PredictorNetImpl(const ModelConfig& c);
+
+  /// Everything that does not depend on the plan.
+  Encoded encode(const torch::Tensor& ego_state, const torch::Tensor& neighbors_state, const torch::Tensor& ego_map,
+                 const torch::Tensor& neighbors_map);
+  /// The reference decoder: (B, 5, 30, 3) from an encoding and plans (B, 30, 5).
+  torch::Tensor decode(const Encoded& e, const torch::Tensor& plan);
+  /// Full forward pass, as the reference: (B, 5, 30, 3).
+  torch::Tensor forward(const torch::Tensor& ego_state, const torch::Tensor& neighbors_state, const torch::Tensor& ego_map,
+                        const torch::Tensor& neighbors_map, const torch::Tensor& plan);
+
+  ModelConfig config;
+  // Holders that only give the reference's names to the modules below them.
+  std::shared_ptr<torch::nn::Module> map_net, agent_map_holder, agent_agent_holder, decoder;
+  AgentEncoder ego_net{nullptr}, neighbor_net{nullptr};
+  torch::nn::Sequential map_waypoint{nullptr};
+  PositionalEncoding map_position{nullptr};
+  AttentionBlock lane_block{nullptr}, map_block{nullptr};
+  AttentionBlock interaction_1{nullptr}, interaction_2{nullptr};
+  torch::nn::Sequential gate{nullptr};
+  torch::nn::GRUCell cell{nullptr};
+  torch::nn::Linear plan_input{nullptr}, state_input{nullptr};
+  torch::nn::Sequential decode_head{nullptr};
+};
+TORCH_MODULE(PredictorNet);
+
+}  // namespace interplay::predictor
