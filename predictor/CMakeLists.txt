@@ -1,6 +1,10 @@
 # Predictors (paper Section III-B): CVTR and the LibTorch interaction-aware model. LibTorch is
 # found here only; no public header of this folder includes it.
 find_package(Torch REQUIRED)
-add_library(interplay_predictor src/cvtr.cpp src/model.cpp src/neural.cpp)
+find_package(Eigen3 REQUIRED NO_MODULE)
+add_library(interplay_predictor src/benchmark.cpp src/cvtr.cpp src/gemm_avx512.cpp src/model.cpp src/neural.cpp)
+# Only this file is built for AVX-512; it runs only where the CPU reports it (gemm.hpp).
+set_source_files_properties(src/gemm_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;-mfma;-O3;-Wno-maybe-uninitialized")
+# (GCC 12 warns falsely inside its own avx512 intrinsics headers as Eigen instantiates them.)
 target_include_directories(interplay_predictor PUBLIC include PRIVATE src)
-target_link_libraries(interplay_predictor PUBLIC interplay_sim PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json interplay_warnings)
+target_link_libraries(interplay_predictor PUBLIC interplay_sim PRIVATE ${TORCH_LIBRARIES} Eigen3::Eigen nlohmann_json::nlohmann_json interplay_warnings)

@@ -11,6 +11,7 @@
 
 #include "interplay/sim/config_error.hpp"
 #include "interplay/sim/scenario.hpp"
+#include <malloc.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -19,6 +20,7 @@
 #include "bench.hpp"
 #include "episodes.hpp"
 #include "interplay/planner/candidates.hpp"
+#include "interplay/predictor/benchmark.hpp"
 #include "interplay/predictor/neural.hpp"
 #include "interplay/planner/cost.hpp"
 #include "interplay/sim/ego_driver.hpp"
@@ -341,6 +343,26 @@ int cmd_check_parity(const std::string& weights, const std::vector<std::string>&
   return all_ok ? 0 : 3;
 }
 
+int cmd_perf_predictor(const std::string& model, int threads, int candidates, int repeats, bool json) {
+  const predictor::PredictorPerf p = predictor::benchmark_predictor(model, threads, candidates, repeats, 7);
+  if (json) {
+    print({{"benchmark", "predictor"}, {"threads", p.threads}, {"candidates", p.candidates}, {"agents", p.agents},
+           {"planning_cycle_ms", p.planning_cycle_ms}, {"planning_cycle_gflops", p.planning_cycle_gflops},
+           {"reference_pattern_ms", p.reference_pattern_ms}, {"batched_forward_ms", p.batched_forward_ms},
+           {"training_step_b32_ms", p.training_step_ms}, {"training_gflops", p.training_gflops}});
+    return 0;
+  }
+  std::printf("neural predictor, paper-size model, %d thread%s, K = %d candidates x %d agents (median)\n", p.threads,
+              p.threads == 1 ? "" : "s", p.candidates, p.agents);
+  std::printf("  planning cycle (encode once, one batched folded decode): %7.2f ms  (%.1f GFLOP/s)\n", p.planning_cycle_ms,
+              p.planning_cycle_gflops);
+  std::printf("  reference pattern (%d separate B = 1 forwards):          %7.2f ms\n", p.candidates, p.reference_pattern_ms);
+  std::printf("  one full forward with B = %d:                            %7.2f ms\n", p.candidates, p.batched_forward_ms);
+  std::printf("  training step, B = 32 (forward, loss, backward, clip, Adam): %7.2f ms  (%.1f GFLOP/s)\n", p.training_step_ms,
+              p.training_gflops);
+  return 0;
+}
+
 int cmd_perf_sim(const std::vector<int>& sizes, long steps, bool collisions, bool json) {
   nlohmann::json arr = nlohmann::json::array();
   if (!json)
@@ -387,6 +409,11 @@ void add_render_flags(CLI::App* c, app::RenderOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed memory mapped: LibTorch allocates and frees tensors of a few MB every step, and
+  // glibc's default returns them to the kernel, paying a page fault per page on each reuse
+  // (measured as a fifth of the predictor's time).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App cli{"interplay: interaction-aware prediction and planning for autonomous driving"};
   cli.require_subcommand(1);
   bool json = false;
@@ -474,6 +501,14 @@ int main(int argc, char** argv) {
   perf_plan->add_option("scenario", file, "scenario YAML")->required();
   perf_plan->add_option("--cycles", plan_cycles, "planning cycles")->check(CLI::Range(1, 1000000));
   perf_plan->add_flag("--json", json, "print one JSON document");
+  std::string perf_model;
+  int perf_threads = 1, perf_candidates = 21, perf_repeats = 20;
+  auto* perf_pred = perf->add_subcommand("predictor", "neural predictor speed: planning cycle and training step");
+  perf_pred->add_option("--model", perf_model, "checkpoint or reference weights.json (default: random weights)");
+  perf_pred->add_option("--threads", perf_threads, "torch threads")->check(CLI::Range(1, 64));
+  perf_pred->add_option("--candidates", perf_candidates, "candidates per cycle")->check(CLI::Range(1, 200));
+  perf_pred->add_option("--repeats", perf_repeats, "timed repeats")->check(CLI::Range(1, 1000));
+  perf_pred->add_flag("--json", json, "print one JSON document");
   auto* perf_sim = perf->add_subcommand("sim", "traffic simulation speed (vehicle-updates/s)");
   perf_sim->add_option("--vehicles", sizes, "vehicle counts")->check(CLI::Range(1, 100000));
   perf_sim->add_option("--steps", sim_steps, "steps")->check(CLI::Range(1L, 10000000L));
@@ -494,6 +529,7 @@ int main(int argc, char** argv) {
     if (*follow) return cmd_follow(leader_csv, idm_spec, follow_scheme, leader_length, follower_start, json);
     if (*perf_sim) return cmd_perf_sim(sizes, sim_steps, !no_collisions, json);
     if (*perf_plan) return cmd_perf_plan(file, plan_cycles, json);
+    if (*perf_pred) return cmd_perf_predictor(perf_model, perf_threads, perf_candidates, perf_repeats, json);
     if (*bench) return cmd_bench(bcfg, bench_seeds, bench_shard, bench_out, json);
     if (*bench_merge) return cmd_bench_merge(merge_files, merge_out, json);
     if (*parity) return cmd_check_parity(parity_weights, parity_cases, json);

@@ -90,4 +90,8 @@ struct PredictorNetImpl : torch::nn::Module {
 };
 TORCH_MODULE(PredictorNet);
 
+class NeuralPredictor;
+/// The module inside a NeuralPredictor (benchmarks and training; private to the torch side).
+PredictorNet& net_of(NeuralPredictor& predictor);
+
 }  // namespace interplay::predictor

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "gemm.hpp"
 #include "model.hpp"
 
 namespace interplay::predictor {
@@ -181,45 +182,68 @@ struct NeuralPredictor::Impl {
   }
 
   // Decodes K plans for the given agents of one encoded scene (B = 1): (K, n, 30, 3).
+  // Rows are candidate-major (k * n + agent). Per step the work is one GEMM for the hidden state
+  // plus a few fused element-wise passes; everything that does not depend on the step is done
+  // once before the loop.
   Tensor fast_decode(const Encoded& e, const Tensor& idx, const Tensor& plans) {
     if (!folded) fold();
     const int64_t K = plans.size(0), n = idx.size(0), H = config.hidden, T = config.future;
     const int64_t R = K * n;
-    Tensor h = e.decoder_init_hidden[0].index_select(0, idx).repeat({K, 1});    // (R, H), candidate-major
+    const Tensor h0 = e.decoder_init_hidden[0].index_select(0, idx);  // (n, H)
     Tensor s = e.current_state[0].index_select(0, idx).narrow(-1, 0, 3).repeat({K, 1});  // (R, 3)
-    Tensor plan_term;  // (K, T, 3H): (W_ih B) p + W_ih b for every candidate and step, one GEMM
-    Tensor g;
+    // The plan's part of the GRU input for every candidate and step in one GEMM:
+    // W_ih B p_t + W_ih b, (T, K, 3H); per step it is scaled by each agent's gate.
+    Tensor plan_term, g;
     if (config.use_interaction) {
-      plan_term = torch::matmul(plans.narrow(-1, 0, 3), w_plan) + c_plan;
-      g = e.gate[0].index_select(0, idx).repeat({K, 1});  // (R, 1)
+      g = e.gate[0].index_select(0, idx).reshape({1, n, 1});
+      plan_term = (torch::matmul(plans.narrow(-1, 0, 3), w_plan) + c_plan).transpose(0, 1).contiguous();
     }
     const auto& head = *net->decode_head;
     const auto lin1 = head[1]->as<torch::nn::Linear>(), lin2 = head[3]->as<torch::nn::Linear>();
-    const Tensor w1t = lin1->weight.t(), w2t = lin2->weight.t();
-    std::vector<Tensor> out;
-    out.reserve(static_cast<std::size_t>(T));
+    const Tensor w1t = lin1->weight.t().contiguous(), w2t = lin2->weight.t().contiguous();
+    Tensor out = torch::empty({R, T, 3});
+    // Step 0: every candidate of an agent starts from the same hidden state, so its hidden GEMM is
+    // done once per agent.
+    Tensor gh = torch::addmm(b_hh, h0, w_hh_t).repeat({K, 1});
+    Tensor h = h0.repeat({K, 1});
+    const bool fast_gemm = avx512_available();
     for (int64_t t = 0; t < T; ++t) {
+      if (t > 0) {
+        if (fast_gemm) {
+          gh = torch::empty({R, 3 * H});
+          const Tensor hc = h.contiguous();
+          gemm_bias_avx512(hc.data_ptr<float>(), R, H, w_hh_t.data_ptr<float>(), 3 * H, b_hh.data_ptr<float>(),
+                           gh.data_ptr<float>());
+        } else {
+          gh = torch::addmm(b_hh, h, w_hh_t);
+        }
+      }
       Tensor gi;
       if (config.use_interaction) {
-        const Tensor pt = plan_term.select(1, t).unsqueeze(1).expand({K, n, 3 * H}).reshape({R, 3 * H});
-        gi = torch::addmm(c_state, s, w_state).addcmul_(pt, g);
+        gi = torch::addmm(c_state, s, w_state);
+        gi.view({K, n, 3 * H}).addcmul_(plan_term[t].unsqueeze(1), g);
       } else {
         gi = torch::addmm(b_ih, s, w_ih_t);
       }
-      const Tensor gh = torch::addmm(b_hh, h, w_hh_t);
-      const auto gi3 = gi.chunk(3, 1), gh3 = gh.chunk(3, 1);
-      const Tensor r = torch::sigmoid(gi3[0] + gh3[0]);
-      const Tensor z = torch::sigmoid(gi3[1] + gh3[1]);
-      const Tensor nn_ = torch::tanh(gi3[2] + r * gh3[2]);
-      h = nn_ + z * (h - nn_);  // (1 - z) n + z h
-      s = torch::addmm(lin2->bias, torch::elu(torch::addmm(lin1->bias, h, w1t)), w2t) + s;
-      out.push_back(s);
+      // In place on the GEMM outputs: r, z = sigmoid(gi + gh); n = tanh(gi_n + r gh_n);
+      // h = (1 - z) n + z h = lerp(n, h, z).
+      Tensor rz = gi.narrow(1, 0, 2 * H).add_(gh.narrow(1, 0, 2 * H)).sigmoid_();
+      Tensor n_gate = gi.narrow(1, 2 * H, H).addcmul_(rz.narrow(1, 0, H), gh.narrow(1, 2 * H, H)).tanh_();
+      h = torch::lerp(n_gate, h, rz.narrow(1, H, H));
+      Tensor e1 = torch::addmm(lin1->bias, h, w1t);
+      s = torch::addmm(s + lin2->bias, torch::elu_(e1), w2t);
+      out.select(1, t).copy_(s);
     }
-    return torch::stack(out, 1).reshape({K, n, T, 3});
+    return out.reshape({K, n, T, 3});
   }
 };
 
 NeuralPredictor::NeuralPredictor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+PredictorNet& net_of(NeuralPredictor& p) {
+  p.impl().folded = false;  // the caller may change the weights
+  return p.impl().net;
+}
 NeuralPredictor::~NeuralPredictor() = default;
 
 std::unique_ptr<NeuralPredictor> NeuralPredictor::from_reference(const fs::path& weights_json, NeuralOptions options) {
