@@ -13,6 +13,8 @@ interplay_test(test_sim sim/main.cpp sim/test_polyline.cpp sim/test_lane_graph.c
   sim/test_idm.cpp sim/test_world.cpp sim/test_reactive.cpp)
 set(INTERPLAY_TEST_LIBS interplay_planner interplay_predictor)
 interplay_test(test_planner planner/main.cpp planner/test_planner.cpp)
+set(INTERPLAY_TEST_LIBS interplay_predictor)
+interplay_test(test_predictor predictor/main.cpp predictor/test_neural.cpp)
 set(INTERPLAY_TEST_LIBS interplay_app)
 interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_errors.sh $<TARGET_FILE:interplay>)
