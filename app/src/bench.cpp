@@ -50,11 +50,6 @@ std::pair<int, int> parse_shard(const std::string& text) {
 
 namespace {
 
-std::string method_label(const std::string& m) {
-  if (m == "cvtr") return "w/ CVTR";
-  return m;
-}
-
 void sort_episodes(BenchResult& r) {
   std::map<std::string, int> sc, me;
   for (std::size_t k = 0; k < r.scenario_names.size(); ++k) sc[r.scenario_names[k]] = static_cast<int>(k);

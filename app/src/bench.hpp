@@ -14,7 +14,7 @@ namespace interplay::app {
 
 struct BenchConfig {
   std::vector<std::string> scenario_files;
-  std::vector<std::string> methods{"cvtr"};  ///< predictor names (each drives the planner)
+  std::vector<std::string> methods{"cvtr"};  ///< method strings ("cvtr", "neural:FILE"), each drives the planner
   std::vector<std::uint64_t> seeds;          ///< traffic-flow seeds, the same for every scenario
   int workers = 1;
   int shard_index = 0, shard_count = 1;      ///< this process runs jobs j with j % count == index

@@ -7,14 +7,32 @@
 #include <stdexcept>
 #include <thread>
 
+#include <filesystem>
+
 #include "interplay/predictor/cvtr.hpp"
+#include "interplay/predictor/neural.hpp"
 #include "interplay/sim/ego_driver.hpp"
 
 namespace interplay::app {
 
-std::unique_ptr<sim::Predictor> make_predictor(const std::string& name) {
-  if (name == "cvtr") return std::make_unique<predictor::CvtrPredictor>();
-  throw std::runtime_error("unknown predictor \"" + name + "\": expected cvtr");
+std::unique_ptr<sim::Predictor> make_predictor(const std::string& method, const std::string& device) {
+  if (method == "cvtr") return std::make_unique<predictor::CvtrPredictor>();
+  if (method.rfind("neural:", 0) == 0) {
+    const std::string file = method.substr(7);
+    predictor::NeuralOptions o;
+    o.device = device;
+    if (file.size() > 5 && file.substr(file.size() - 5) == ".json") return predictor::NeuralPredictor::from_reference(file, o);
+    return predictor::NeuralPredictor::load(file, o);
+  }
+  throw std::runtime_error("unknown predictor \"" + method + "\": expected cvtr or neural (with --model FILE)");
+}
+
+std::string DriverSpec::label() const { return kind == Kind::kRuleBased ? "rule-based" : "planner " + method_label(predictor); }
+
+std::string method_label(const std::string& m) {
+  if (m == "cvtr") return "w/ CVTR";
+  if (m.rfind("neural:", 0) == 0) return "neural (" + std::filesystem::path(m.substr(7)).filename().string() + ")";
+  return m;
 }
 
 namespace {
@@ -69,10 +87,10 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
-  if (driver.kind == DriverSpec::Kind::kPlanner) (void)make_predictor(driver.predictor);  // fail before threads start
+  if (driver.kind == DriverSpec::Kind::kPlanner) (void)make_predictor(driver.predictor, driver.device);  // fail before threads start
   auto work = [&] {
     std::unique_ptr<sim::Predictor> predictor;
-    if (driver.kind == DriverSpec::Kind::kPlanner) predictor = make_predictor(driver.predictor);
+    if (driver.kind == DriverSpec::Kind::kPlanner) predictor = make_predictor(driver.predictor, driver.device);
     for (std::size_t k = next++; k < seeds.size(); k = next++) {
       sim::Episode ep(scenario, params);
       ep.reset(seeds[k]);

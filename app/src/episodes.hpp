@@ -17,13 +17,18 @@ namespace interplay::app {
 struct DriverSpec {
   enum class Kind { kRuleBased, kPlanner };
   Kind kind = Kind::kPlanner;
-  std::string predictor = "cvtr";    ///< planner: which predictor (see make_predictor)
+  std::string predictor = "cvtr";    ///< planner: a method string (see make_predictor)
   planner::ClosedLoopParams closed_loop;
-  std::string label() const { return kind == Kind::kRuleBased ? "rule-based" : "planner + " + predictor; }
+  std::string device = "cpu";
+  std::string label() const;
 };
 
-/// A predictor by name ("cvtr"); throws std::runtime_error naming the choices for anything else.
-std::unique_ptr<sim::Predictor> make_predictor(const std::string& name);
+/// A predictor from a method string: "cvtr", or "neural:FILE" (an interplay checkpoint or the
+/// reference's weights.json). `device` is "cpu" (or "cuda" where LibTorch has it). Throws
+/// std::runtime_error naming the problem.
+std::unique_ptr<sim::Predictor> make_predictor(const std::string& method, const std::string& device = "cpu");
+/// "w/ CVTR", "neural (model.ipred)".
+std::string method_label(const std::string& method);
 
 /// The last planning cycle of an episode, for pictures.
 struct PlanTrace {

@@ -71,6 +71,8 @@ struct RunArgs {
   std::string driver = "planner";
   std::string predictor = "cvtr";
   int replan_every = 5;
+  std::string model;
+  std::string device = "cpu";
   long render_at = -1;
   bool json = false;
 };
@@ -93,7 +95,9 @@ int cmd_run(const RunArgs& r, app::RenderOptions opts) {
   std::vector<app::PlanTrace> traces;
   app::DriverSpec driver;
   driver.kind = r.driver == "rule" ? app::DriverSpec::Kind::kRuleBased : app::DriverSpec::Kind::kPlanner;
-  driver.predictor = r.predictor;
+  driver.predictor = r.predictor == "neural" ? "neural:" + r.model : r.predictor;
+  driver.device = r.device;
+  if (r.predictor == "neural" && r.model.empty()) throw std::runtime_error("--predictor neural needs --model FILE");
   driver.closed_loop.replan_every = r.replan_every;
   const auto results = app::run_episodes(sc, seeds, r.workers > 0 ? r.workers : default_workers(), episode_params(r),
                                          driver, &first, 0, &traces);
@@ -445,16 +449,23 @@ int main(int argc, char** argv) {
   run->add_option("--execution", rargs.execution, "ego execution model")->check(CLI::IsMember({"bicycle", "target-pose"}));
   run->add_option("--scheme", rargs.scheme, "IDM update scheme")->check(CLI::IsMember({"ballistic", "euler"}));
   run->add_option("--driver", rargs.driver, "who drives the ego")->check(CLI::IsMember({"planner", "rule"}));
-  run->add_option("--predictor", rargs.predictor, "the planner's predictor")->check(CLI::IsMember({"cvtr"}));
+  run->add_option("--predictor", rargs.predictor, "the planner's predictor")->check(CLI::IsMember({"cvtr", "neural"}));
+  run->add_option("--model", rargs.model, "neural: a checkpoint (.ipred) or reference weights (.json)");
+  run->add_option("--device", rargs.device, "neural: cpu (or cuda where LibTorch has it)");
   run->add_option("--replan-every", rargs.replan_every, "steps between plans")->check(CLI::Range(1, 30));
   run->add_flag("--json", rargs.json, "print one JSON document");
   add_render_flags(run, ropts);
 
   app::BenchConfig bcfg;
+  bcfg.methods.clear();
   std::string bench_seeds = "0-49", bench_shard = "0/1", bench_out;
   auto* bench = cli.add_subcommand("bench", "scenarios x methods x seeded flows, the paper's table");
   bench->add_option("scenarios", bcfg.scenario_files, "scenario files (default: the three paper scenarios)");
-  bench->add_option("--predictor", bcfg.methods, "methods (predictors driving the planner)")->check(CLI::IsMember({"cvtr"}));
+  std::vector<std::string> bench_methods;
+  std::vector<std::string> bench_models;
+  bench->add_option("--predictor", bench_methods, "methods: cvtr and/or neural (each --model is one neural method)")
+      ->check(CLI::IsMember({"cvtr", "neural"}));
+  bench->add_option("--model", bench_models, "checkpoints (.ipred) or reference weights (.json), one method each");
   bench->add_option("--seeds", bench_seeds, "traffic-flow seeds, e.g. 0-49 or 1,5,9");
   bench->add_option("--workers", bcfg.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
   bench->add_option("--shard", bench_shard, "run only shard i of n (i/n); combine with bench-merge");
@@ -530,7 +541,18 @@ int main(int argc, char** argv) {
     if (*perf_sim) return cmd_perf_sim(sizes, sim_steps, !no_collisions, json);
     if (*perf_plan) return cmd_perf_plan(file, plan_cycles, json);
     if (*perf_pred) return cmd_perf_predictor(perf_model, perf_threads, perf_candidates, perf_repeats, json);
-    if (*bench) return cmd_bench(bcfg, bench_seeds, bench_shard, bench_out, json);
+    if (*bench) {
+      // Methods in the order given: cvtr, then one neural method per model.
+      std::vector<std::string> methods;
+      if (bench_methods.empty() && bench_models.empty()) bench_methods = {"cvtr"};
+      for (const auto& m : bench_methods)
+        if (m == "cvtr" && std::find(methods.begin(), methods.end(), "cvtr") == methods.end()) methods.push_back("cvtr");
+      const bool neural = std::find(bench_methods.begin(), bench_methods.end(), "neural") != bench_methods.end();
+      if (neural && bench_models.empty()) throw std::runtime_error("--predictor neural needs --model FILE");
+      for (const auto& f : bench_models) methods.push_back("neural:" + f);
+      bcfg.methods = methods;
+      return cmd_bench(bcfg, bench_seeds, bench_shard, bench_out, json);
+    }
     if (*bench_merge) return cmd_bench_merge(merge_files, merge_out, json);
     if (*parity) return cmd_check_parity(parity_weights, parity_cases, json);
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);

@@ -155,6 +155,12 @@ struct NeuralPredictor::Impl {
   bool folded = false;
 
   void init(const ModelConfig& c, NeuralOptions o) {
+    if (o.device != "cpu") {
+      if (o.device == "cuda" && !torch::cuda::is_available())
+        throw std::runtime_error("--device cuda: this LibTorch build has no CUDA (Debian's libtorch is CPU-only); use --device cpu");
+      if (o.device != "cuda") throw std::runtime_error("--device " + o.device + ": expected cpu or cuda");
+      throw std::runtime_error("--device cuda: the planning path runs on the CPU only in this version");
+    }
     config = c;
     options = o;
     torch::set_num_threads(std::max(1, o.threads));
