@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "interplay/sim/scenario.hpp"
 
@@ -92,7 +93,8 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
       d.predictor = cfg.methods[m];
       d.closed_loop.replan_every = cfg.replan_every;
       const std::size_t base = finished;
-      const auto res = run_episodes(scenarios[s], seeds, cfg.workers, {}, d, nullptr, 0, nullptr, [&](std::size_t n) {
+      const int workers = cfg.workers > 0 ? cfg.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      const auto res = run_episodes(scenarios[s], seeds, workers, {}, d, nullptr, 0, nullptr, [&](std::size_t n) {
         if (progress) progress(base + n, total);
       });
       finished += seeds.size();

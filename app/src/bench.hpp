@@ -16,7 +16,7 @@ struct BenchConfig {
   std::vector<std::string> scenario_files;
   std::vector<std::string> methods{"cvtr"};  ///< method strings ("cvtr", "neural:FILE"), each drives the planner
   std::vector<std::uint64_t> seeds;          ///< traffic-flow seeds, the same for every scenario
-  int workers = 1;
+  int workers = 0;                           ///< 0: every core
   int shard_index = 0, shard_count = 1;      ///< this process runs jobs j with j % count == index
   int replan_every = 5;
 };
