@@ -17,7 +17,11 @@
 #include <chrono>
 #include <fstream>
 
+#include <atomic>
+#include <csignal>
+
 #include "bench.hpp"
+#include "interplay/learn/online.hpp"
 #include "episodes.hpp"
 #include "interplay/planner/candidates.hpp"
 #include "interplay/predictor/benchmark.hpp"
@@ -367,6 +371,40 @@ int cmd_perf_predictor(const std::string& model, int threads, int candidates, in
   return 0;
 }
 
+// Ctrl-C during training: the loop polls this between episodes, saves and returns. A signal handler
+// can only reach a global; it is the app's, not a library's.
+std::atomic<bool> g_stop_training{false};
+extern "C" void on_sigint(int) { g_stop_training.store(true); }
+
+int cmd_train(const learn::TrainConfig& cfg, const std::string& out, bool json) {
+  std::signal(SIGINT, on_sigint);
+  const bool tty = isatty(2);
+  const auto start = std::chrono::steady_clock::now();
+  nlohmann::json reports = nlohmann::json::array();
+  learn::run_training(cfg, out, [&](const learn::EpisodeReport& r) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double eta = elapsed / r.episode * (cfg.episodes - r.episode);
+    if (json) {
+      reports.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"outcome", r.outcome}, {"epsilon", r.epsilon},
+                         {"success_rate", r.success_rate}, {"gradient_steps", r.gradient_steps}, {"loss", r.loss},
+                         {"ade", r.ade}, {"fde", r.fde}, {"seconds", r.seconds}});
+    } else if (tty || r.episode % 10 == 0 || r.episode == cfg.episodes) {
+      std::fprintf(stderr, "%s[train] episode %d/%d %-12s %-12s eps %.2f success(60) %.2f steps %ld loss %.4f ADE %.2f FDE %.2f  %.1f s/ep, ETA %.0f min%s",
+                   tty ? "\r" : "", r.episode, cfg.episodes, r.scenario.c_str(), r.outcome.c_str(), r.epsilon, r.success_rate,
+                   r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta / 60.0, tty ? "" : "\n");
+    }
+  }, &g_stop_training);
+  if (isatty(2)) std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (json) {
+    print({{"run_dir", out}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", g_stop_training.load()}});
+  } else {
+    std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml\n",
+                g_stop_training.load() ? "interrupted, saved" : "trained", wall, out.c_str());
+  }
+  return 0;
+}
+
 int cmd_perf_sim(const std::vector<int>& sizes, long steps, bool collisions, bool json) {
   nlohmann::json arr = nlohmann::json::array();
   if (!json)
@@ -480,6 +518,22 @@ int main(int argc, char** argv) {
   parity->add_option("cases", parity_cases, "case folders (manifest.json + .bin tensors)")->required();
   parity->add_flag("--json", json, "print one JSON document");
 
+  learn::TrainConfig tcfg;
+  std::string train_out = "runs/train";
+  bool no_interaction = false, no_exploration = false;
+  auto* train = cli.add_subcommand("train", "online learning of the interaction-aware predictor (paper Algorithm 1)");
+  train->add_option("scenarios", tcfg.scenario_files, "scenario files (default: the three paper scenarios)");
+  train->add_option("-o,--out", train_out, "run folder (model, logs, merged config)");
+  train->add_option("--episodes", tcfg.episodes, "episodes")->check(CLI::Range(1, 1000000));
+  train->add_option("--steps-per-episode", tcfg.steps_per_episode, "gradient steps after each episode")->check(CLI::Range(0, 100000));
+  train->add_option("--min-buffer", tcfg.min_buffer_episodes, "episodes stored before training starts")->check(CLI::Range(1, 1000000));
+  train->add_option("--batch", tcfg.batch, "batch size")->check(CLI::Range(1, 4096));
+  train->add_option("--seed", tcfg.seed, "run seed");
+  train->add_option("--checkpoint-every", tcfg.checkpoint_every, "episodes between checkpoints")->check(CLI::Range(1, 1000000));
+  train->add_flag("--no-interaction", no_interaction, "ablation: the decoder does not see the plan");
+  train->add_flag("--no-exploration", no_exploration, "ablation: epsilon = 0");
+  train->add_flag("--json", json, "print one JSON document");
+
   std::vector<std::string> merge_files;
   std::string merge_out;
   auto* bench_merge = cli.add_subcommand("bench-merge", "combine bench shards (bench.json files) exactly");
@@ -555,6 +609,11 @@ int main(int argc, char** argv) {
     }
     if (*bench_merge) return cmd_bench_merge(merge_files, merge_out, json);
     if (*parity) return cmd_check_parity(parity_weights, parity_cases, json);
+    if (*train) {
+      tcfg.use_interaction = !no_interaction;
+      tcfg.exploration = !no_exploration;
+      return cmd_train(tcfg, train_out, json);
+    }
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);
   } catch (const sim::ConfigError& e) {
     std::cerr << "interplay: error: " << e.what() << "\n";

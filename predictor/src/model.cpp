@@ -1,4 +1,4 @@
-#include "model.hpp"
+#include "interplay/predictor/torch_model.hpp"
 
 #include <cmath>
 

@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "gemm.hpp"
-#include "model.hpp"
+#include "interplay/predictor/torch_model.hpp"
 
 namespace interplay::predictor {
 

@@ -1,0 +1,58 @@
+#pragma once
+// Online learning, the paper's Algorithm 1: the ego explores the scenarios with the planner and the
+// current predictor, every episode joins the replay buffer, and after each episode the predictor
+// takes gradient steps on batches drawn across episodes.
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "interplay/learn/trainer.hpp"
+
+namespace interplay::learn {
+
+/// Defaults are the paper's protocol.
+struct TrainConfig {
+  std::vector<std::string> scenario_files{"scenarios/intersection.yaml", "scenarios/merge.yaml", "scenarios/overtake.yaml"};
+  int episodes = 1000;
+  int min_buffer_episodes = 20;   ///< no gradient step before this many episodes are stored
+  int steps_per_episode = 50;     ///< gradient steps after each episode
+  int batch = 32;
+  double epsilon_start = 1.0;     ///< probability that a planning cycle ignores the safety cost
+  double epsilon_end = 0.05;
+  int epsilon_decay_episodes = 475;
+  bool exploration = true;        ///< false: epsilon = 0 throughout (the "no exploration" ablation)
+  bool use_interaction = true;    ///< false: the decoder without the plan (the ablation)
+  int replan_every = 15;          ///< executed steps per plan while training
+  std::uint64_t seed = 1;
+  int checkpoint_every = 50;      ///< episodes between model checkpoints
+  OptimParams optim;
+};
+
+/// The exploration probability of episode `k` (0-based): linear from start to end over the decay
+/// episodes, then constant; 0 without exploration.
+double epsilon_at(const TrainConfig& c, int episode);
+
+struct EpisodeReport {
+  int episode = 0;             ///< 1-based
+  std::string scenario;
+  std::string outcome;
+  long timesteps = 0;
+  double epsilon = 0.0;
+  double success_rate = 0.0;   ///< over the last 60 episodes
+  long gradient_steps = 0;
+  double loss = 0.0, ade = 0.0, fde = 0.0, learning_rate = 0.0;  ///< means over this episode's steps (0 before training starts)
+  double seconds = 0.0;        ///< wall time of the episode and its training
+};
+
+/// Runs the protocol, writing into `run_dir`: config.yaml (the merged configuration),
+/// predictor_log.csv (steps, loss, lr, ADE, FDE), planner_log.csv (episodes, timesteps, collision,
+/// success, success_rate), model.ipred every `checkpoint_every` episodes and at the end (atomically).
+/// `stop` is polled between episodes (Ctrl-C): the run saves and returns.
+void run_training(const TrainConfig& config, const std::filesystem::path& run_dir,
+                  const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop = nullptr);
+
+}  // namespace interplay::learn

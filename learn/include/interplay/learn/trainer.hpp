@@ -1,0 +1,53 @@
+#pragma once
+// Gradient steps on the interaction-aware predictor (LibTorch behind a pimpl).
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+
+#include "interplay/learn/replay_buffer.hpp"
+#include "interplay/predictor/neural.hpp"
+
+namespace interplay::learn {
+
+/// The paper's optimisation: Adam, lr 2e-4 decayed x0.8 every 5000 steps, gradient-norm clip 5,
+/// smooth-L1 over valid targets.
+struct OptimParams {
+  double learning_rate = 2e-4;
+  double decay = 0.8;
+  int decay_every_steps = 5000;
+  double grad_clip_norm = 5.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("learning_rate", learning_rate, 1e-7, 1.0, "");
+    v.field("decay", decay, 0.01, 1.0, "");
+    v.field("decay_every_steps", decay_every_steps, 1, 100000000, "steps");
+    v.field("grad_clip_norm", grad_clip_norm, 0.01, 1000.0, "");
+  }
+};
+
+struct StepStats {
+  long step = 0;       ///< gradient steps taken so far
+  double loss = 0.0;   ///< smooth-L1 over valid targets
+  double ade = 0.0;    ///< m: mean position error over valid future steps
+  double fde = 0.0;    ///< m: position error at the last step, where valid
+  double learning_rate = 0.0;
+};
+
+class Trainer {
+ public:
+  Trainer(predictor::NeuralPredictor& model, OptimParams params);
+  ~Trainer();
+  /// One step: forward in training mode, loss, backward, clip, Adam, schedule.
+  StepStats step(const TrainingBatch& batch);
+  /// Loss and errors without updating (evaluation mode).
+  StepStats evaluate(const TrainingBatch& batch);
+  long steps() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace interplay::learn

@@ -1,0 +1,119 @@
+#include "interplay/learn/replay_buffer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "interplay/sim/observation.hpp"
+
+namespace interplay::learn {
+
+namespace {
+constexpr int kFuture = sim::Trajectory::kSteps;
+constexpr std::size_t kEgo = 11 * 5, kNb = 5 * 11 * 5, kEgoMap = 3 * 51 * 4, kNbMap = 5 * 3 * 51 * 4;
+constexpr std::size_t kPlan = kFuture * 5, kTarget = 5 * kFuture * 3, kMask = 5 * kFuture;
+
+std::size_t first_frame(const sim::EpisodeLog& log) { return static_cast<std::size_t>(std::max(0L, log.ego_first_frame)); }
+// Frames with the ego present and at least one recorded step after them.
+std::size_t count(const sim::EpisodeLog& log) {
+  const std::size_t f = first_frame(log);
+  return log.frames.size() > f + 1 ? log.frames.size() - f - 1 : 0;
+}
+
+const sim::AgentState* find(const sim::EpisodeFrame& f, sim::AgentId id) {
+  const auto it = std::lower_bound(f.agents.begin(), f.agents.end(), id,
+                                   [](const sim::AgentState& a, sim::AgentId v) { return a.id < v; });
+  return it != f.agents.end() && it->id == id ? &*it : nullptr;
+}
+
+const sim::AgentState* ego_of(const sim::EpisodeFrame& f) {
+  for (const auto& a : f.agents)
+    if (a.is_ego) return &a;
+  return nullptr;
+}
+}  // namespace
+
+void ReplayBuffer::add(std::shared_ptr<const sim::Scenario> scenario, sim::EpisodeLog log) {
+  for (auto& f : log.frames) f.plan.points.clear();
+  const std::size_t n = count(log);
+  cumulative_.push_back((cumulative_.empty() ? 0 : cumulative_.back()) + n);
+  episodes_.push_back({std::move(scenario), std::move(log)});
+}
+
+std::size_t ReplayBuffer::samples() const { return cumulative_.empty() ? 0 : cumulative_.back(); }
+
+void ReplayBuffer::assemble(std::size_t e, std::size_t frame, TrainingBatch& b, int k) const {
+  const Stored& st = episodes_[e];
+  const sim::EpisodeLog& log = st.log;
+  sim::Observation obs = sim::observe(log, frame, *st.scenario, 0.0);
+  const auto slot = static_cast<std::size_t>(k);
+  std::memcpy(b.ego_state.data() + slot * kEgo, obs.ego_state.data(), sizeof(float) * kEgo);
+  std::memcpy(b.neighbors_state.data() + slot * kNb, obs.neighbors_state.data(), sizeof(float) * kNb);
+  std::memcpy(b.ego_map.data() + slot * kEgoMap, obs.ego_map.data(), sizeof(float) * kEgoMap);
+  std::memcpy(b.neighbors_map.data() + slot * kNbMap, obs.neighbors_map.data(), sizeof(float) * kNbMap);
+  float* plan = b.plan.data() + slot * kPlan;
+  float* target = b.target.data() + slot * kTarget;
+  float* mask = b.mask.data() + slot * kMask;
+  std::fill(plan, plan + kPlan, 0.0f);
+  std::fill(target, target + kTarget, 0.0f);
+  std::fill(mask, mask + kMask, 0.0f);
+  const sim::AgentState* ego_now = ego_of(log.frames[frame]);
+  if (!ego_now) return;
+  // The ego's recorded future as the plan (x, y, yaw, speed, lateral speed in the ego frame at t);
+  // past the episode's end it holds the last recorded state.
+  sim::AgentState last = *ego_now;
+  for (int t = 0; t < kFuture; ++t) {
+    const std::size_t f = frame + 1 + static_cast<std::size_t>(t);
+    if (f < log.frames.size())
+      if (const sim::AgentState* a = ego_of(log.frames[f])) last = *a;
+    const sim::Vec2 p = sim::to_ego_frame(obs.frame, last.pose.position);
+    const double yaw = sim::wrap_angle(last.pose.heading_rad - obs.frame.heading_rad);
+    float* q = plan + t * 5;
+    q[0] = static_cast<float>(p.x);
+    q[1] = static_cast<float>(p.y);
+    q[2] = static_cast<float>(yaw);
+    q[3] = static_cast<float>(last.speed_mps);
+    q[4] = static_cast<float>(last.speed_mps * std::sin(yaw));  // lateral speed in the ego frame at t
+  }
+  // Targets: each neighbour slot's recorded future, valid while it exists and the episode lasts.
+  for (int i = 0; i < sim::Observation::kNeighbors; ++i) {
+    const sim::AgentId id = obs.neighbor_ids[static_cast<std::size_t>(i)];
+    if (id < 0) continue;
+    for (int t = 0; t < kFuture; ++t) {
+      const std::size_t f = frame + 1 + static_cast<std::size_t>(t);
+      if (f >= log.frames.size()) break;  // no leakage past the end
+      const sim::AgentState* a = find(log.frames[f], id);
+      if (!a) continue;
+      const sim::Vec2 p = sim::to_ego_frame(obs.frame, a->pose.position);
+      float* tg = target + (i * kFuture + t) * 3;
+      tg[0] = static_cast<float>(p.x);
+      tg[1] = static_cast<float>(p.y);
+      tg[2] = static_cast<float>(sim::wrap_angle(a->pose.heading_rad - obs.frame.heading_rad));
+      mask[i * kFuture + t] = 1.0f;
+    }
+  }
+}
+
+TrainingBatch ReplayBuffer::sample(int batch, sim::Rng& rng) const {
+  TrainingBatch b;
+  b.size = batch;
+  const auto B = static_cast<std::size_t>(batch);
+  b.ego_state.resize(B * kEgo);
+  b.neighbors_state.resize(B * kNb);
+  b.ego_map.resize(B * kEgoMap);
+  b.neighbors_map.resize(B * kNbMap);
+  b.plan.resize(B * kPlan);
+  b.target.resize(B * kTarget);
+  b.mask.resize(B * kMask);
+  const std::size_t total = samples();
+  if (total == 0) return b;
+  for (int k = 0; k < batch; ++k) {
+    const std::size_t pick = rng.below(total);
+    const std::size_t e = static_cast<std::size_t>(std::upper_bound(cumulative_.begin(), cumulative_.end(), pick) - cumulative_.begin());
+    const std::size_t before = e == 0 ? 0 : cumulative_[e - 1];
+    assemble(e, first_frame(episodes_[e].log) + (pick - before), b, k);
+  }
+  return b;
+}
+
+}  // namespace interplay::learn
