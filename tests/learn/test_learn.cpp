@@ -1,0 +1,127 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "interplay/learn/online.hpp"
+#include "interplay/learn/replay_buffer.hpp"
+#include "interplay/learn/trainer.hpp"
+#include "interplay/sim/ego_driver.hpp"
+
+namespace fs = std::filesystem;
+using namespace interplay;
+
+namespace {
+
+std::shared_ptr<const sim::Scenario> scenario(const char* name) {
+  return std::make_shared<const sim::Scenario>(sim::load_scenario(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / (std::string(name) + ".yaml")));
+}
+
+sim::EpisodeLog episode(const std::shared_ptr<const sim::Scenario>& sc, std::uint64_t seed) {
+  sim::Episode ep(sc);
+  ep.reset(seed);
+  while (!ep.done()) ep.step(sim::rule_based_plan(ep.world()));
+  return ep.log();
+}
+
+}  // namespace
+
+TEST_CASE("replay buffer: shapes, ego frame, recorded futures, masks and no leakage past an episode's end") {
+  auto sc = scenario("overtake");
+  learn::ReplayBuffer buf;
+  const sim::EpisodeLog log = episode(sc, 2);
+  buf.add(sc, log);
+  const std::size_t first = static_cast<std::size_t>(log.ego_first_frame);
+  CHECK(buf.samples() == log.frames.size() - first - 1);
+  learn::TrainingBatch b;
+  b.size = 2;
+  b.ego_state.resize(2 * 55);
+  b.neighbors_state.resize(2 * 275);
+  b.ego_map.resize(2 * 612);
+  b.neighbors_map.resize(2 * 3060);
+  b.plan.resize(2 * 150);
+  b.target.resize(2 * 450);
+  b.mask.resize(2 * 150);
+  // A timestep in the middle: the plan is the ego's recorded future in its frame (ahead, +x).
+  const std::size_t mid = first + 20;
+  buf.assemble(0, mid, b, 0);
+  CHECK(b.ego_state[10 * 5] == sim::Observation::kNudge);  // the ego at the origin, x nudged
+  for (int t = 1; t < 30; ++t) CHECK(b.plan[static_cast<std::size_t>(t * 5)] >= b.plan[static_cast<std::size_t>((t - 1) * 5)] - 1e-4f);
+  CHECK(b.plan[29 * 5] > 5.0f);
+  // The target of slot 0 is that agent's recorded future (where the mask says so).
+  const sim::Observation obs = sim::observe(log, mid, *sc, 0.0);
+  const sim::AgentId id = obs.neighbor_ids[0];
+  REQUIRE(id >= 0);
+  const auto& f5 = log.frames[mid + 5].agents;
+  const auto it = std::find_if(f5.begin(), f5.end(), [&](const sim::AgentState& a) { return a.id == id; });
+  if (it != f5.end()) {
+    CHECK(b.mask[4] == 1.0f);
+    const sim::Vec2 p = sim::to_ego_frame(obs.frame, it->pose.position);
+    CHECK(b.target[4 * 3] == doctest::Approx(p.x).epsilon(1e-5));
+    CHECK(b.target[4 * 3 + 1] == doctest::Approx(p.y).epsilon(1e-5));
+  }
+  // Two steps before the end: at most 1 valid future step; the rest masked, and the plan holds.
+  buf.assemble(0, log.frames.size() - 2, b, 1);
+  for (int i = 0; i < 5; ++i)
+    for (int t = 1; t < 30; ++t) CHECK(b.mask[150 + static_cast<std::size_t>(i * 30 + t)] == 0.0f);
+  CHECK(b.plan[150 + 29 * 5] == b.plan[150 + 1 * 5]);
+  // Sampling draws only valid timesteps, deterministically for a seed.
+  buf.add(sc, episode(sc, 3));
+  sim::Rng r1(5), r2(5);
+  const learn::TrainingBatch s1 = buf.sample(16, r1), s2 = buf.sample(16, r2);
+  CHECK(s1.ego_state == s2.ego_state);
+  CHECK(s1.target == s2.target);
+  CHECK(s1.size == 16);
+}
+
+TEST_CASE("epsilon schedule: 1 -> 0.05 linearly over 475 episodes, 0 without exploration") {
+  learn::TrainConfig c;
+  CHECK(learn::epsilon_at(c, 0) == doctest::Approx(1.0));
+  CHECK(learn::epsilon_at(c, 475) == doctest::Approx(0.05));
+  CHECK(learn::epsilon_at(c, 900) == doctest::Approx(0.05));
+  CHECK(learn::epsilon_at(c, 237) == doctest::Approx(1.0 - 0.95 * 237.0 / 475.0));
+  c.exploration = false;
+  CHECK(learn::epsilon_at(c, 0) == 0.0);
+}
+
+TEST_CASE("one gradient step lowers the loss on a fixed batch") {
+  auto sc = scenario("merge");
+  learn::ReplayBuffer buf;
+  buf.add(sc, episode(sc, 4));
+  sim::Rng rng(1);
+  const learn::TrainingBatch b = buf.sample(8, rng);
+  auto model = predictor::NeuralPredictor::create(true, 21);
+  learn::OptimParams p;
+  p.learning_rate = 1e-3;
+  learn::Trainer trainer(*model, p);
+  const double before = trainer.evaluate(b).loss;
+  for (int k = 0; k < 3; ++k) trainer.step(b);
+  const double after = trainer.evaluate(b).loss;
+  CHECK(after < before);
+  CHECK(trainer.steps() == 3);
+}
+
+TEST_CASE("a seeded tiny training run is deterministic and finishes in seconds") {
+  learn::TrainConfig c;
+  c.scenario_files = {(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "overtake.yaml").string()};
+  c.episodes = 3;
+  c.min_buffer_episodes = 1;
+  c.steps_per_episode = 2;
+  c.batch = 4;
+  c.seed = 9;
+  const fs::path a = fs::temp_directory_path() / "interplay_train_a", b = fs::temp_directory_path() / "interplay_train_b";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  learn::run_training(c, a, {});
+  learn::run_training(c, b, {});
+  auto read = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  CHECK(read(a / "predictor_log.csv") == read(b / "predictor_log.csv"));
+  CHECK(read(a / "planner_log.csv") == read(b / "planner_log.csv"));
+  CHECK(read(a / "model.ipred") == read(b / "model.ipred"));
+  CHECK(read(a / "predictor_log.csv").find("steps,loss,lr,ADE,FDE") == 0);
+  CHECK(fs::exists(a / "config.yaml"));
+}
