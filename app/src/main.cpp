@@ -376,12 +376,12 @@ int cmd_perf_predictor(const std::string& model, int threads, int candidates, in
 std::atomic<bool> g_stop_training{false};
 extern "C" void on_sigint(int) { g_stop_training.store(true); }
 
-int cmd_train(const learn::TrainConfig& cfg, const std::string& out, bool json) {
+int cmd_train(const learn::TrainConfig& cfg, const std::string& out, const std::string& resume, bool json) {
   std::signal(SIGINT, on_sigint);
   const bool tty = isatty(2);
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json reports = nlohmann::json::array();
-  learn::run_training(cfg, out, [&](const learn::EpisodeReport& r) {
+  const auto report = [&](const learn::EpisodeReport& r) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double eta = elapsed / r.episode * (cfg.episodes - r.episode);
     if (json) {
@@ -393,14 +393,16 @@ int cmd_train(const learn::TrainConfig& cfg, const std::string& out, bool json) 
                    tty ? "\r" : "", r.episode, cfg.episodes, r.scenario.c_str(), r.outcome.c_str(), r.epsilon, r.success_rate,
                    r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta / 60.0, tty ? "" : "\n");
     }
-  }, &g_stop_training);
+  };
+  if (resume.empty()) learn::run_training(cfg, out, report, &g_stop_training);
+  else learn::resume_training(resume, cfg.episodes, report, &g_stop_training);
   if (isatty(2)) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (json) {
-    print({{"run_dir", out}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", g_stop_training.load()}});
+    print({{"run_dir", resume.empty() ? out : resume}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", g_stop_training.load()}});
   } else {
-    std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml\n",
-                g_stop_training.load() ? "interrupted, saved" : "trained", wall, out.c_str());
+    std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",
+                g_stop_training.load() ? "interrupted, checkpoint saved" : "trained", wall, (resume.empty() ? out : resume).c_str());
   }
   return 0;
 }
@@ -530,6 +532,8 @@ int main(int argc, char** argv) {
   train->add_option("--batch", tcfg.batch, "batch size")->check(CLI::Range(1, 4096));
   train->add_option("--seed", tcfg.seed, "run seed");
   train->add_option("--checkpoint-every", tcfg.checkpoint_every, "episodes between checkpoints")->check(CLI::Range(1, 1000000));
+  std::string train_resume;
+  train->add_option("--resume", train_resume, "continue the run in this folder from its last checkpoint");
   train->add_flag("--no-interaction", no_interaction, "ablation: the decoder does not see the plan");
   train->add_flag("--no-exploration", no_exploration, "ablation: epsilon = 0");
   train->add_flag("--json", json, "print one JSON document");
@@ -612,7 +616,8 @@ int main(int argc, char** argv) {
     if (*train) {
       tcfg.use_interaction = !no_interaction;
       tcfg.exploration = !no_exploration;
-      return cmd_train(tcfg, train_out, json);
+      if (!train_resume.empty() && train->count("--episodes") == 0) tcfg.episodes = 0;  // keep the run's own count
+      return cmd_train(tcfg, train_out, train_resume, json);
     }
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);
   } catch (const sim::ConfigError& e) {

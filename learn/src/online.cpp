@@ -3,11 +3,15 @@
 #include <chrono>
 #include <deque>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "interplay/planner/closed_loop.hpp"
 #include "interplay/sim/scenario.hpp"
 
 namespace interplay::learn {
+
+namespace fs = std::filesystem;
 
 double epsilon_at(const TrainConfig& c, int episode) {
   if (!c.exploration) return 0.0;
@@ -17,7 +21,53 @@ double epsilon_at(const TrainConfig& c, int episode) {
 
 namespace {
 
-void write_config(const TrainConfig& c, const std::filesystem::path& file) {
+constexpr const char* kStateFormat = "interplay-train-1";
+
+nlohmann::json config_json(const TrainConfig& c) {
+  return {{"scenarios", c.scenario_files},
+          {"episodes", c.episodes},
+          {"min_buffer_episodes", c.min_buffer_episodes},
+          {"steps_per_episode", c.steps_per_episode},
+          {"batch", c.batch},
+          {"epsilon_start", c.epsilon_start},
+          {"epsilon_end", c.epsilon_end},
+          {"epsilon_decay_episodes", c.epsilon_decay_episodes},
+          {"exploration", c.exploration},
+          {"use_interaction", c.use_interaction},
+          {"replan_every", c.replan_every},
+          {"seed", c.seed},
+          {"checkpoint_every", c.checkpoint_every},
+          {"optim",
+           {{"learning_rate", c.optim.learning_rate},
+            {"decay", c.optim.decay},
+            {"decay_every_steps", c.optim.decay_every_steps},
+            {"grad_clip_norm", c.optim.grad_clip_norm}}}};
+}
+
+TrainConfig config_from_json(const nlohmann::json& j) {
+  TrainConfig c;
+  c.scenario_files = j.at("scenarios").get<std::vector<std::string>>();
+  c.episodes = j.at("episodes");
+  c.min_buffer_episodes = j.at("min_buffer_episodes");
+  c.steps_per_episode = j.at("steps_per_episode");
+  c.batch = j.at("batch");
+  c.epsilon_start = j.at("epsilon_start");
+  c.epsilon_end = j.at("epsilon_end");
+  c.epsilon_decay_episodes = j.at("epsilon_decay_episodes");
+  c.exploration = j.at("exploration");
+  c.use_interaction = j.at("use_interaction");
+  c.replan_every = j.at("replan_every");
+  c.seed = j.at("seed");
+  c.checkpoint_every = j.at("checkpoint_every");
+  const auto& o = j.at("optim");
+  c.optim.learning_rate = o.at("learning_rate");
+  c.optim.decay = o.at("decay");
+  c.optim.decay_every_steps = o.at("decay_every_steps");
+  c.optim.grad_clip_norm = o.at("grad_clip_norm");
+  return c;
+}
+
+void write_config_yaml(const TrainConfig& c, const fs::path& file) {
   std::ofstream o(file);
   o << "# merged training configuration of this run\n";
   o << "scenarios:\n";
@@ -31,27 +81,49 @@ void write_config(const TrainConfig& c, const std::filesystem::path& file) {
     << "\n  decay_every_steps: " << c.optim.decay_every_steps << "\n  grad_clip_norm: " << c.optim.grad_clip_norm << "\n";
 }
 
-}  // namespace
-
-void run_training(const TrainConfig& c, const std::filesystem::path& dir,
-                  const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop) {
-  std::filesystem::create_directories(dir);
-  write_config(c, dir / "config.yaml");
+// Everything a run carries from episode to episode.
+struct Run {
+  TrainConfig config;
+  fs::path dir;
   std::vector<std::shared_ptr<const sim::Scenario>> scenarios;
-  for (const auto& f : c.scenario_files) scenarios.push_back(std::make_shared<const sim::Scenario>(sim::load_scenario(f)));
-  auto model = predictor::NeuralPredictor::create(c.use_interaction, sim::derive_seed(c.seed, 11));
-  Trainer trainer(*model, c.optim);
+  std::unique_ptr<predictor::NeuralPredictor> model;
+  std::unique_ptr<Trainer> trainer;
   ReplayBuffer buffer;
-  sim::Rng sample_rng(sim::derive_seed(c.seed, 12));
-  std::ofstream plog(dir / "predictor_log.csv"), elog(dir / "planner_log.csv");
-  plog << "steps,loss,lr,ADE,FDE\n";
-  elog << "episodes,timesteps,collision,success,success_rate\n";
+  sim::Rng sample_rng{0};
   std::deque<int> recent;
-  const auto save = [&] { model->save(dir / "model.ipred"); };
-  for (int k = 0; k < c.episodes; ++k) {
+  int next_episode = 0;
+
+  fs::path ckpt() const { return dir / "checkpoint"; }
+
+  void checkpoint() {
+    fs::create_directories(ckpt());
+    model->save(ckpt() / "model.ipred");
+    trainer->save_state(ckpt() / "trainer.pt");
+    nlohmann::json s;
+    s["format"] = kStateFormat;
+    s["config"] = config_json(config);
+    s["next_episode"] = next_episode;
+    const std::uint64_t* st = sample_rng.state();
+    s["sample_rng"] = {st[0], st[1], st[2], st[3]};
+    s["recent"] = std::vector<int>(recent.begin(), recent.end());
+    s["buffer_records"] = buffer.episodes();
+    for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) s["bytes"][f] = fs::file_size(dir / f);
+    const fs::path tmp = ckpt() / "state.json.tmp";
+    std::ofstream(tmp) << s.dump(2) << "\n";
+    fs::rename(tmp, ckpt() / "state.json");  // the checkpoint becomes valid only now
+    model->save(dir / "model.ipred");
+  }
+};
+
+void loop(Run& run, const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop) {
+  const TrainConfig& c = run.config;
+  std::ofstream plog(run.dir / "predictor_log.csv", std::ios::app), elog(run.dir / "planner_log.csv", std::ios::app);
+  std::ofstream blog(run.dir / "buffer.bin", std::ios::app | std::ios::binary);
+  for (int k = run.next_episode; k < c.episodes; ++k) {
     if (stop && stop->load()) break;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto& sc = scenarios[static_cast<std::size_t>(k) % scenarios.size()];
+    const std::size_t si = static_cast<std::size_t>(k) % run.scenarios.size();
+    const auto& sc = run.scenarios[si];
     // The episode: the planner with the current predictor (evaluation mode), exploring with
     // probability epsilon; each episode has its own traffic and exploration streams.
     planner::ClosedLoopParams cl;
@@ -61,7 +133,7 @@ void run_training(const TrainConfig& c, const std::filesystem::path& dir,
     sim::Episode ep(sc);
     ep.reset(seed);
     sim::Rng rng(sim::derive_seed(seed, 0x504C414E));
-    planner::drive_episode(ep, *model, cl, rng);
+    planner::drive_episode(ep, *run.model, cl, rng);
     const sim::EpisodeLog& log = ep.log();
     EpisodeReport r;
     r.episode = k + 1;
@@ -70,33 +142,103 @@ void run_training(const TrainConfig& c, const std::filesystem::path& dir,
     r.timesteps = log.ego_steps;
     r.epsilon = cl.planner.exploration_epsilon;
     const bool success = log.outcome == sim::EpisodeEvent::kReachedGoal;
-    recent.push_back(success);
-    if (recent.size() > 60) recent.pop_front();
+    run.recent.push_back(success);
+    if (run.recent.size() > 60) run.recent.pop_front();
     int ok = 0;
-    for (int x : recent) ok += x;
-    r.success_rate = static_cast<double>(ok) / recent.size();
-    buffer.add(sc, log);
+    for (int x : run.recent) ok += x;
+    r.success_rate = static_cast<double>(ok) / static_cast<double>(run.recent.size());
+    write_episode_record(blog, log, static_cast<int>(si));
+    blog.flush();
+    run.buffer.add(sc, log, static_cast<int>(si));
     elog << r.episode << "," << r.timesteps << "," << (log.outcome == sim::EpisodeEvent::kCollision) << "," << success << ","
          << r.success_rate << "\n";
     // Training: once enough episodes are stored, steps on batches drawn across episodes.
-    if (static_cast<int>(buffer.episodes()) >= c.min_buffer_episodes && buffer.samples() > 0) {
+    if (static_cast<int>(run.buffer.episodes()) >= c.min_buffer_episodes && run.buffer.samples() > 0) {
       for (int s = 0; s < c.steps_per_episode; ++s) {
-        const StepStats st = trainer.step(buffer.sample(c.batch, sample_rng));
+        const StepStats st = run.trainer->step(run.buffer.sample(c.batch, run.sample_rng));
         r.loss += st.loss / c.steps_per_episode;
         r.ade += st.ade / c.steps_per_episode;
         r.fde += st.fde / c.steps_per_episode;
         r.learning_rate = st.learning_rate;
       }
-      r.gradient_steps = trainer.steps();
+      r.gradient_steps = run.trainer->steps();
       plog << r.gradient_steps << "," << r.loss << "," << r.learning_rate << "," << r.ade << "," << r.fde << "\n";
     }
     plog.flush();
     elog.flush();
+    run.next_episode = k + 1;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (progress) progress(r);
-    if (c.checkpoint_every > 0 && (k + 1) % c.checkpoint_every == 0) save();
+    if (c.checkpoint_every > 0 && run.next_episode % c.checkpoint_every == 0) run.checkpoint();
   }
-  save();
+  run.checkpoint();
+}
+
+std::vector<std::shared_ptr<const sim::Scenario>> load_scenarios(const TrainConfig& c) {
+  std::vector<std::shared_ptr<const sim::Scenario>> out;
+  for (const auto& f : c.scenario_files) out.push_back(std::make_shared<const sim::Scenario>(sim::load_scenario(f)));
+  if (out.empty()) throw std::runtime_error("training needs at least one scenario file");
+  return out;
+}
+
+// Cuts a file back to `bytes` (logs and buffer written after the checkpoint are dropped).
+void truncate_to(const fs::path& file, std::uintmax_t bytes) {
+  if (!fs::exists(file) || fs::file_size(file) < bytes)
+    throw std::runtime_error(file.string() + ": shorter than the checkpoint says (" + std::to_string(bytes) + " bytes)");
+  fs::resize_file(file, bytes);
+}
+
+}  // namespace
+
+void run_training(const TrainConfig& c, const fs::path& dir, const std::function<void(const EpisodeReport&)>& progress,
+                  const std::atomic<bool>* stop) {
+  if (fs::exists(dir / "checkpoint" / "state.json"))
+    throw std::runtime_error(dir.string() + ": already holds a training run: resume it (--resume) or choose another folder");
+  fs::create_directories(dir);
+  Run run;
+  run.config = c;
+  run.dir = dir;
+  run.scenarios = load_scenarios(c);
+  write_config_yaml(c, dir / "config.yaml");
+  run.model = predictor::NeuralPredictor::create(c.use_interaction, sim::derive_seed(c.seed, 11));
+  run.trainer = std::make_unique<Trainer>(*run.model, c.optim);
+  run.sample_rng = sim::Rng(sim::derive_seed(c.seed, 12));
+  std::ofstream(dir / "predictor_log.csv") << "steps,loss,lr,ADE,FDE\n";
+  std::ofstream(dir / "planner_log.csv") << "episodes,timesteps,collision,success,success_rate\n";
+  std::ofstream(dir / "buffer.bin", std::ios::binary | std::ios::trunc);
+  loop(run, progress, stop);
+}
+
+void resume_training(const fs::path& dir, int episodes_override, const std::function<void(const EpisodeReport&)>& progress,
+                     const std::atomic<bool>* stop) {
+  const fs::path state_file = dir / "checkpoint" / "state.json";
+  std::ifstream in(state_file);
+  if (!in) throw std::runtime_error(state_file.string() + ": cannot open: no checkpoint to resume from");
+  nlohmann::json s;
+  Run run;
+  try {
+    in >> s;
+    if (s.at("format") != kStateFormat) throw std::runtime_error("unknown checkpoint format");
+    run.config = config_from_json(s.at("config"));
+    run.next_episode = s.at("next_episode");
+    const auto rng = s.at("sample_rng").get<std::vector<std::uint64_t>>();
+    if (rng.size() != 4) throw std::runtime_error("bad random state");
+    const std::uint64_t st[4] = {rng[0], rng[1], rng[2], rng[3]};
+    run.sample_rng.set_state(st);
+    for (int x : s.at("recent").get<std::vector<int>>()) run.recent.push_back(x);
+    run.dir = dir;
+    run.scenarios = load_scenarios(run.config);
+    for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) truncate_to(dir / f, s.at("bytes").at(f).get<std::uintmax_t>());
+    read_episode_records(dir / "buffer.bin", s.at("buffer_records").get<std::size_t>(), run.scenarios, run.buffer);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(state_file.string() + ": corrupt checkpoint state: " + e.what());
+  }
+  if (episodes_override > 0) run.config.episodes = episodes_override;
+  run.model = predictor::NeuralPredictor::load(dir / "checkpoint" / "model.ipred");
+  run.trainer = std::make_unique<Trainer>(*run.model, run.config.optim);
+  run.trainer->load_state(dir / "checkpoint" / "trainer.pt");
+  write_config_yaml(run.config, dir / "config.yaml");
+  loop(run, progress, stop);
 }
 
 }  // namespace interplay::learn

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <stdexcept>
+#include <string>
 
 #include "interplay/sim/observation.hpp"
 
@@ -34,10 +37,147 @@ const sim::AgentState* ego_of(const sim::EpisodeFrame& f) {
 }  // namespace
 
 void ReplayBuffer::add(std::shared_ptr<const sim::Scenario> scenario, sim::EpisodeLog log) {
+  add(std::move(scenario), std::move(log), 0);
+}
+
+void ReplayBuffer::add(std::shared_ptr<const sim::Scenario> scenario, sim::EpisodeLog log, int scenario_index) {
   for (auto& f : log.frames) f.plan.points.clear();
   const std::size_t n = count(log);
   cumulative_.push_back((cumulative_.empty() ? 0 : cumulative_.back()) + n);
-  episodes_.push_back({std::move(scenario), std::move(log)});
+  episodes_.push_back({std::move(scenario), std::move(log), scenario_index});
+}
+
+namespace {
+
+// A byte writer/reader for episode records (little-endian, as the machine; files stay on it).
+struct Writer {
+  std::string buf;
+  template <class T>
+  void put(const T& v) {
+    buf.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+};
+struct Reader {
+  const char* p;
+  const char* end;
+  template <class T>
+  T get() {
+    if (static_cast<std::size_t>(end - p) < sizeof(T)) throw std::runtime_error("record ends early");
+    T v;
+    std::memcpy(&v, p, sizeof v);
+    p += sizeof v;
+    return v;
+  }
+};
+constexpr std::uint32_t kRecordMagic = 0x49504550;  // "PEPI"
+
+std::uint64_t fnv(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+void write_episode_record(std::ostream& out, const sim::EpisodeLog& log, int scenario_index) {
+  Writer w;
+  w.put(static_cast<std::int32_t>(scenario_index));
+  w.put(log.seed);
+  w.put(static_cast<std::int64_t>(log.ego_first_frame));
+  w.put(static_cast<std::int32_t>(log.outcome));
+  w.put(static_cast<std::int64_t>(log.ego_steps));
+  w.put(static_cast<std::int64_t>(log.traffic_collisions));
+  w.put(static_cast<std::uint64_t>(log.frames.size()));
+  for (const sim::EpisodeFrame& f : log.frames) {
+    w.put(static_cast<std::int64_t>(f.step));
+    w.put(f.time_s);
+    w.put(static_cast<std::uint8_t>(f.ego_present));
+    w.put(static_cast<std::uint32_t>(f.agents.size()));
+    for (const sim::AgentState& a : f.agents) {
+      w.put(a.id);
+      w.put(static_cast<std::uint8_t>(a.is_ego));
+      w.put(a.pose.position.x);
+      w.put(a.pose.position.y);
+      w.put(a.pose.heading_rad);
+      w.put(a.speed_mps);
+      w.put(a.accel_mps2);
+      w.put(a.length_m);
+      w.put(a.width_m);
+      w.put(a.collision_length_m);
+      w.put(a.collision_width_m);
+      w.put(a.lane);
+      w.put(a.s_m);
+      w.put(a.d_m);
+      w.put(a.flow);
+    }
+  }
+  const std::uint64_t size = w.buf.size(), sum = fnv(w.buf);
+  out.write(reinterpret_cast<const char*>(&kRecordMagic), sizeof kRecordMagic);
+  out.write(reinterpret_cast<const char*>(&size), sizeof size);
+  out.write(w.buf.data(), static_cast<std::streamsize>(w.buf.size()));
+  out.write(reinterpret_cast<const char*>(&sum), sizeof sum);
+}
+
+void read_episode_records(const std::filesystem::path& file, std::size_t count,
+                          const std::vector<std::shared_ptr<const sim::Scenario>>& scenarios, ReplayBuffer& buffer) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open the replay buffer");
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::string where = file.string() + ": episode record " + std::to_string(k + 1);
+    std::uint32_t magic = 0;
+    std::uint64_t size = 0;
+    if (!in.read(reinterpret_cast<char*>(&magic), sizeof magic) || magic != kRecordMagic ||
+        !in.read(reinterpret_cast<char*>(&size), sizeof size) || size > (1ull << 32))
+      throw std::runtime_error(where + ": missing or corrupt (expected " + std::to_string(count) + " records)");
+    std::string body(size, '\0');
+    std::uint64_t sum = 0;
+    if (!in.read(body.data(), static_cast<std::streamsize>(size)) || !in.read(reinterpret_cast<char*>(&sum), sizeof sum))
+      throw std::runtime_error(where + ": truncated");
+    if (sum != fnv(body)) throw std::runtime_error(where + ": checksum mismatch (corrupt)");
+    try {
+      Reader r{body.data(), body.data() + body.size()};
+      const auto si = r.get<std::int32_t>();
+      if (si < 0 || static_cast<std::size_t>(si) >= scenarios.size()) throw std::runtime_error("unknown scenario index");
+      sim::EpisodeLog log;
+      log.seed = r.get<std::uint64_t>();
+      log.scenario = scenarios[static_cast<std::size_t>(si)]->name;
+      log.ego_first_frame = r.get<std::int64_t>();
+      log.outcome = static_cast<sim::EpisodeEvent>(r.get<std::int32_t>());
+      log.ego_steps = r.get<std::int64_t>();
+      log.traffic_collisions = r.get<std::int64_t>();
+      const auto frames = r.get<std::uint64_t>();
+      log.frames.resize(frames);
+      for (sim::EpisodeFrame& f : log.frames) {
+        f.step = r.get<std::int64_t>();
+        f.time_s = r.get<double>();
+        f.ego_present = r.get<std::uint8_t>() != 0;
+        f.agents.resize(r.get<std::uint32_t>());
+        for (sim::AgentState& a : f.agents) {
+          a.id = r.get<sim::AgentId>();
+          a.is_ego = r.get<std::uint8_t>() != 0;
+          a.pose.position.x = r.get<double>();
+          a.pose.position.y = r.get<double>();
+          a.pose.heading_rad = r.get<double>();
+          a.speed_mps = r.get<double>();
+          a.accel_mps2 = r.get<double>();
+          a.length_m = r.get<double>();
+          a.width_m = r.get<double>();
+          a.collision_length_m = r.get<double>();
+          a.collision_width_m = r.get<double>();
+          a.lane = r.get<sim::LaneId>();
+          a.s_m = r.get<double>();
+          a.d_m = r.get<double>();
+          a.flow = r.get<std::int32_t>();
+        }
+      }
+      buffer.add(scenarios[static_cast<std::size_t>(si)], std::move(log), si);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(where + ": " + e.what());
+    }
+  }
 }
 
 std::size_t ReplayBuffer::samples() const { return cumulative_.empty() ? 0 : cumulative_.back(); }

@@ -57,6 +57,33 @@ Trainer::Trainer(predictor::NeuralPredictor& model, OptimParams params) : impl_(
 Trainer::~Trainer() = default;
 long Trainer::steps() const { return impl_->steps; }
 
+void Trainer::save_state(const std::filesystem::path& file) const {
+  torch::serialize::OutputArchive archive;
+  impl_->adam->save(archive);
+  archive.write("steps", torch::tensor(static_cast<int64_t>(impl_->steps)));
+  archive.write("torch_rng", torch::globalContext().defaultGenerator(torch::kCPU).get_state());
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  archive.save_to(tmp.string());
+  std::filesystem::rename(tmp, file);
+}
+
+void Trainer::load_state(const std::filesystem::path& file) {
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(file.string());
+    impl_->adam->load(archive);
+    torch::Tensor steps, rng;
+    archive.read("steps", steps);
+    archive.read("torch_rng", rng);
+    impl_->steps = steps.item<int64_t>();
+    at::Generator gen = torch::globalContext().defaultGenerator(torch::kCPU);
+    gen.set_state(rng);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(file.string() + ": not a readable trainer state (corrupt or from another version): " +
+                             std::string(e.what_without_backtrace()).substr(0, 200));
+  }
+}
+
 StepStats Trainer::step(const TrainingBatch& b) {
   Impl& m = *impl_;
   auto [loss, s] = m.forward(b, true);

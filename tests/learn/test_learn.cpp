@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <atomic>
 #include <fstream>
 
 #include "interplay/learn/online.hpp"
@@ -124,4 +125,41 @@ TEST_CASE("a seeded tiny training run is deterministic and finishes in seconds")
   CHECK(read(a / "model.ipred") == read(b / "model.ipred"));
   CHECK(read(a / "predictor_log.csv").find("steps,loss,lr,ADE,FDE") == 0);
   CHECK(fs::exists(a / "config.yaml"));
+}
+
+TEST_CASE("resume equals an uninterrupted run; a corrupt checkpoint is a clear error") {
+  learn::TrainConfig c;
+  c.scenario_files = {(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "merge.yaml").string(),
+                      (fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "overtake.yaml").string()};
+  c.episodes = 5;
+  c.min_buffer_episodes = 1;
+  c.steps_per_episode = 2;
+  c.batch = 4;
+  c.seed = 3;
+  c.checkpoint_every = 100;  // only the stop and the end checkpoint
+  const fs::path full = fs::temp_directory_path() / "interplay_resume_full", part = fs::temp_directory_path() / "interplay_resume_part";
+  fs::remove_all(full);
+  fs::remove_all(part);
+  learn::run_training(c, full, {});
+  // Interrupted after episode 2 (as Ctrl-C would), then resumed.
+  std::atomic<bool> stop{false};
+  learn::run_training(c, part, [&](const learn::EpisodeReport& r) { if (r.episode == 2) stop = true; }, &stop);
+  CHECK_THROWS_WITH(learn::run_training(c, part, {}), doctest::Contains("already holds a training run"));
+  learn::resume_training(part, 0, {});
+  auto read = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  CHECK(read(full / "model.ipred") == read(part / "model.ipred"));
+  CHECK(read(full / "predictor_log.csv") == read(part / "predictor_log.csv"));
+  CHECK(read(full / "planner_log.csv") == read(part / "planner_log.csv"));
+  CHECK(read(full / "buffer.bin") == read(part / "buffer.bin"));
+  // Corruptions: a flipped byte in the buffer, a truncated state file, a missing checkpoint.
+  std::string buf = read(part / "buffer.bin");
+  buf[buf.size() / 2] ^= 0x20;
+  std::ofstream(part / "buffer.bin", std::ios::binary) << buf;
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, {}), doctest::Contains("buffer.bin: episode record"));
+  std::ofstream(part / "checkpoint" / "state.json") << "{\"format\": ";
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, {}), doctest::Contains("state.json: corrupt checkpoint state"));
+  CHECK_THROWS_WITH(learn::resume_training(fs::temp_directory_path() / "interplay_no_run", 0, {}), doctest::Contains("no checkpoint"));
 }

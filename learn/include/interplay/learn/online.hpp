@@ -50,9 +50,17 @@ struct EpisodeReport {
 
 /// Runs the protocol, writing into `run_dir`: config.yaml (the merged configuration),
 /// predictor_log.csv (steps, loss, lr, ADE, FDE), planner_log.csv (episodes, timesteps, collision,
-/// success, success_rate), model.ipred every `checkpoint_every` episodes and at the end (atomically).
-/// `stop` is polled between episodes (Ctrl-C): the run saves and returns.
+/// success, success_rate), model.ipred, buffer.bin (the replay buffer, appended per episode) and
+/// checkpoint/ (model, optimizer, schedule, random streams, counters; written atomically every
+/// `checkpoint_every` episodes, on a stop and at the end). `stop` is polled between episodes
+/// (Ctrl-C): the run checkpoints and returns. A new run refuses a folder that holds one.
 void run_training(const TrainConfig& config, const std::filesystem::path& run_dir,
                   const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop = nullptr);
+
+/// Continues the run in `run_dir` from its last checkpoint with its saved configuration (and
+/// `episodes` raised to `episodes_override` when > 0): the result equals an uninterrupted run.
+/// Throws std::runtime_error naming the file for a missing or corrupt checkpoint.
+void resume_training(const std::filesystem::path& run_dir, int episodes_override,
+                     const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace interplay::learn

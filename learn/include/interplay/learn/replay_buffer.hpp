@@ -3,6 +3,8 @@
 // sampled as (episode, timestep) pairs and assembled into the predictor's training batch.
 
 #include <cstdint>
+#include <filesystem>
+#include <iosfwd>
 #include <memory>
 #include <vector>
 
@@ -41,12 +43,22 @@ class ReplayBuffer {
   struct Stored {
     std::shared_ptr<const sim::Scenario> scenario;
     sim::EpisodeLog log;
+    int scenario_index = 0;  ///< which scenario of the run (for files)
   };
+  void add(std::shared_ptr<const sim::Scenario> scenario, sim::EpisodeLog log, int scenario_index);
   const std::vector<Stored>& stored() const { return episodes_; }
 
  private:
   std::vector<Stored> episodes_;
   std::vector<std::size_t> cumulative_;  // sampleable timesteps up to and including each episode
 };
+
+/// Episode records for the run's buffer file: appended as episodes join, read back on resume.
+/// Each record carries its own checksum, so a truncated or corrupt file is detected.
+void write_episode_record(std::ostream& out, const sim::EpisodeLog& log, int scenario_index);
+/// Reads the first `count` records of `file` into the buffer (scenarios by index); throws
+/// std::runtime_error naming the file and record when it is shorter or corrupt.
+void read_episode_records(const std::filesystem::path& file, std::size_t count,
+                          const std::vector<std::shared_ptr<const sim::Scenario>>& scenarios, ReplayBuffer& buffer);
 
 }  // namespace interplay::learn

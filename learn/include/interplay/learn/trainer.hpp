@@ -44,6 +44,10 @@ class Trainer {
   /// Loss and errors without updating (evaluation mode).
   StepStats evaluate(const TrainingBatch& batch);
   long steps() const;
+  /// The optimizer's moments, the step count and the torch random stream (dropout), written
+  /// atomically; load_state() throws std::runtime_error naming the file when it is corrupt.
+  void save_state(const std::filesystem::path& file) const;
+  void load_state(const std::filesystem::path& file);
 
  private:
   struct Impl;
