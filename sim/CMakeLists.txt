@@ -16,4 +16,4 @@ add_library(interplay_sim
   src/spatial_index.cpp
   src/yaml_reader.cpp)
 target_include_directories(interplay_sim PUBLIC include PRIVATE src)
-target_link_libraries(interplay_sim PRIVATE yaml-cpp box2d::box2d interplay_warnings)
+target_link_libraries(interplay_sim PUBLIC yaml-cpp PRIVATE box2d::box2d interplay_warnings)

@@ -532,7 +532,8 @@ int main(int argc, char** argv) {
   train->add_option("--batch", tcfg.batch, "batch size")->check(CLI::Range(1, 4096));
   train->add_option("--seed", tcfg.seed, "run seed");
   train->add_option("--checkpoint-every", tcfg.checkpoint_every, "episodes between checkpoints")->check(CLI::Range(1, 1000000));
-  std::string train_resume;
+  std::string train_resume, train_config;
+  train->add_option("--config", train_config, "training configuration YAML (flags given too override it)");
   train->add_option("--resume", train_resume, "continue the run in this folder from its last checkpoint");
   train->add_flag("--no-interaction", no_interaction, "ablation: the decoder does not see the plan");
   train->add_flag("--no-exploration", no_exploration, "ablation: epsilon = 0");
@@ -614,8 +615,20 @@ int main(int argc, char** argv) {
     if (*bench_merge) return cmd_bench_merge(merge_files, merge_out, json);
     if (*parity) return cmd_check_parity(parity_weights, parity_cases, json);
     if (*train) {
-      tcfg.use_interaction = !no_interaction;
-      tcfg.exploration = !no_exploration;
+      if (!train_config.empty()) {
+        // The file first, then the flags that were given on the command line.
+        learn::TrainConfig flags = tcfg;
+        tcfg = learn::load_train_config(train_config);
+        if (train->count("scenarios")) tcfg.scenario_files = flags.scenario_files;
+        if (train->count("--episodes")) tcfg.episodes = flags.episodes;
+        if (train->count("--steps-per-episode")) tcfg.steps_per_episode = flags.steps_per_episode;
+        if (train->count("--min-buffer")) tcfg.min_buffer_episodes = flags.min_buffer_episodes;
+        if (train->count("--batch")) tcfg.batch = flags.batch;
+        if (train->count("--seed")) tcfg.seed = flags.seed;
+        if (train->count("--checkpoint-every")) tcfg.checkpoint_every = flags.checkpoint_every;
+      }
+      if (no_interaction) tcfg.use_interaction = false;
+      if (no_exploration) tcfg.exploration = false;
       if (!train_resume.empty() && train->count("--episodes") == 0) tcfg.episodes = 0;  // keep the run's own count
       return cmd_train(tcfg, train_out, train_resume, json);
     }

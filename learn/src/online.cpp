@@ -7,11 +7,48 @@
 #include <stdexcept>
 
 #include "interplay/planner/closed_loop.hpp"
+#include "interplay/sim/config_error.hpp"
 #include "interplay/sim/scenario.hpp"
+#include "interplay/sim/yaml_reader.hpp"
 
 namespace interplay::learn {
 
 namespace fs = std::filesystem;
+
+TrainConfig load_train_config(const fs::path& file, TrainConfig c) {
+  std::ifstream in(file);
+  if (!in) throw sim::ConfigError({file.string(), 0, ""}, "cannot open the training configuration");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const sim::YamlReader r = sim::YamlReader::parse(text, file.string());
+  r.expect_map();
+  if (const auto sc = r.optional_child("scenarios")) {
+    c.scenario_files.clear();
+    for (const auto& x : sc->items()) c.scenario_files.push_back(x.as_string());
+    if (c.scenario_files.empty()) sc->fail("expected at least one scenario file");
+  }
+  c.episodes = r.integer("episodes", 1, 10000000, c.episodes);
+  c.min_buffer_episodes = r.integer("min_buffer_episodes", 1, 10000000, c.min_buffer_episodes);
+  c.steps_per_episode = r.integer("steps_per_episode", 0, 1000000, c.steps_per_episode);
+  c.batch = r.integer("batch", 1, 4096, c.batch);
+  c.epsilon_start = r.number("epsilon_start", 0.0, 1.0, c.epsilon_start);
+  c.epsilon_end = r.number("epsilon_end", 0.0, 1.0, c.epsilon_end);
+  c.epsilon_decay_episodes = r.integer("epsilon_decay_episodes", 0, 10000000, c.epsilon_decay_episodes);
+  c.exploration = r.boolean("exploration", c.exploration);
+  c.use_interaction = r.boolean("use_interaction", c.use_interaction);
+  c.replan_every = r.integer("replan_every", 1, 30, c.replan_every);
+  c.seed = static_cast<std::uint64_t>(r.number("seed", 0.0, 9.0e15, static_cast<double>(c.seed)));
+  c.checkpoint_every = r.integer("checkpoint_every", 1, 10000000, c.checkpoint_every);
+  if (const auto o = r.optional_child("optim")) {
+    o->expect_map();
+    c.optim.learning_rate = o->number("learning_rate", 1e-7, 1.0, c.optim.learning_rate);
+    c.optim.decay = o->number("decay", 0.01, 1.0, c.optim.decay);
+    c.optim.decay_every_steps = o->integer("decay_every_steps", 1, 100000000, c.optim.decay_every_steps);
+    c.optim.grad_clip_norm = o->number("grad_clip_norm", 0.01, 1000.0, c.optim.grad_clip_norm);
+    o->finish();
+  }
+  r.finish();
+  return c;
+}
 
 double epsilon_at(const TrainConfig& c, int episode) {
   if (!c.exploration) return 0.0;

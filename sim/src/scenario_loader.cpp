@@ -4,7 +4,7 @@
 
 #include "interplay/sim/lane_graph_builder.hpp"
 #include "interplay/sim/scenario.hpp"
-#include "yaml_reader.hpp"
+#include "interplay/sim/yaml_reader.hpp"
 
 namespace interplay::sim {
 

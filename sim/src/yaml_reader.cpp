@@ -1,4 +1,4 @@
-#include "yaml_reader.hpp"
+#include "interplay/sim/yaml_reader.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -163,3 +163,22 @@ TEST_CASE("resume equals an uninterrupted run; a corrupt checkpoint is a clear e
   CHECK_THROWS_WITH(learn::resume_training(part, 0, {}), doctest::Contains("state.json: corrupt checkpoint state"));
   CHECK_THROWS_WITH(learn::resume_training(fs::temp_directory_path() / "interplay_no_run", 0, {}), doctest::Contains("no checkpoint"));
 }
+
+TEST_CASE("training configuration: configs/train.yaml is the paper's protocol; bad keys are errors") {
+  const learn::TrainConfig c = learn::load_train_config(fs::path(INTERPLAY_SOURCE_DIR) / "configs" / "train.yaml");
+  const learn::TrainConfig d;
+  CHECK(c.episodes == 1000);
+  CHECK(c.episodes == d.episodes);
+  CHECK(c.steps_per_episode == 50);
+  CHECK(c.batch == 32);
+  CHECK(c.epsilon_decay_episodes == 475);
+  CHECK(c.replan_every == 15);
+  CHECK(c.optim.learning_rate == doctest::Approx(2e-4));
+  CHECK(c.optim.decay_every_steps == 5000);
+  CHECK(c.scenario_files.size() == 3);
+  const fs::path bad = fs::temp_directory_path() / "interplay_bad_train.yaml";
+  std::ofstream(bad) << "episodes: 10\noptim:\n  lr: 3\n";
+  CHECK_THROWS_WITH(learn::load_train_config(bad), doctest::Contains("interplay_bad_train.yaml:3: optim.lr: unknown key"));
+  std::ofstream(bad) << "batch: -4\n";
+  CHECK_THROWS_WITH(learn::load_train_config(bad), doctest::Contains("batch: expected an integer in [1, 4096], got -4"));
+}

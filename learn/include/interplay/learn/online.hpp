@@ -32,6 +32,10 @@ struct TrainConfig {
   OptimParams optim;
 };
 
+/// Reads a training configuration (YAML; every key optional, defaulting to `base`): unknown keys,
+/// wrong types and impossible values are ConfigErrors naming file, line and key.
+TrainConfig load_train_config(const std::filesystem::path& file, TrainConfig base = {});
+
 /// The exploration probability of episode `k` (0-based): linear from start to end over the decay
 /// episodes, then constant; 0 without exploration.
 double epsilon_at(const TrainConfig& c, int episode);
