@@ -381,16 +381,19 @@ int cmd_train(const learn::TrainConfig& cfg, const std::string& out, const std::
   const bool tty = isatty(2);
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json reports = nlohmann::json::array();
+  double pace = 0.0;
+  const int total_episodes = cfg.episodes > 0 ? cfg.episodes : 1000;
   const auto report = [&](const learn::EpisodeReport& r) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double eta = elapsed / r.episode * (cfg.episodes - r.episode);
+    // ETA from the recent pace (episodes before training starts are much faster than later ones).
+    pace = pace == 0.0 ? r.seconds : 0.9 * pace + 0.1 * r.seconds;
+    const double eta = pace * (total_episodes - r.episode);
     if (json) {
       reports.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"outcome", r.outcome}, {"epsilon", r.epsilon},
                          {"success_rate", r.success_rate}, {"gradient_steps", r.gradient_steps}, {"loss", r.loss},
                          {"ade", r.ade}, {"fde", r.fde}, {"seconds", r.seconds}});
     } else if (tty || r.episode % 10 == 0 || r.episode == cfg.episodes) {
       std::fprintf(stderr, "%s[train] episode %d/%d %-12s %-12s eps %.2f success(60) %.2f steps %ld loss %.4f ADE %.2f FDE %.2f  %.1f s/ep, ETA %.0f min%s",
-                   tty ? "\r" : "", r.episode, cfg.episodes, r.scenario.c_str(), r.outcome.c_str(), r.epsilon, r.success_rate,
+                   tty ? "\r" : "", r.episode, total_episodes, r.scenario.c_str(), r.outcome.c_str(), r.epsilon, r.success_rate,
                    r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta / 60.0, tty ? "" : "\n");
     }
   };
