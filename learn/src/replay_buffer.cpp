@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "interplay/sim/hash.hpp"
 #include "interplay/sim/observation.hpp"
 
 namespace interplay::learn {
@@ -71,14 +72,7 @@ struct Reader {
 };
 constexpr std::uint32_t kRecordMagic = 0x49504550;  // "PEPI"
 
-std::uint64_t fnv(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+std::uint64_t fnv(const std::string& s) { return sim::fnv1a64(s.data(), s.size()); }
 
 }  // namespace
 

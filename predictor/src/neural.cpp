@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "gemm.hpp"
+#include "interplay/sim/hash.hpp"
 #include "interplay/predictor/torch_model.hpp"
 
 namespace interplay::predictor {
@@ -52,14 +53,7 @@ std::string shape_text(c10::IntArrayRef s) {
   return o.str();
 }
 
-std::uint64_t fnv64(const char* p, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(p[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+std::uint64_t fnv64(const char* p, std::size_t n) { return sim::fnv1a64(p, n); }
 
 // Every parameter and buffer of the model by its state_dict name.
 std::map<std::string, Tensor> state_of(PredictorNet& net) {

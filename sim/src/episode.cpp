@@ -1,5 +1,7 @@
 #include "interplay/sim/episode.hpp"
 
+#include "interplay/sim/hash.hpp"
+
 #include <cmath>
 #include <cstring>
 
@@ -18,14 +20,8 @@ const char* to_string(EpisodeEvent e) {
 
 namespace {
 struct Fnv {
-  std::uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) {
-      h ^= c[i];
-      h *= 1099511628211ull;
-    }
-  }
+  std::uint64_t h = kFnvOffset;
+  void bytes(const void* p, std::size_t n) { h = fnv1a64(p, n, h); }
   void num(double v) { bytes(&v, sizeof v); }
   void num(std::int64_t v) { bytes(&v, sizeof v); }
 };
