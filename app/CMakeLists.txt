@@ -7,3 +7,4 @@ target_link_libraries(interplay_app
 
 add_executable(interplay src/main.cpp)
 target_link_libraries(interplay PRIVATE interplay_app CLI11::CLI11 interplay_warnings)
+target_compile_definitions(interplay PRIVATE INTERPLAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

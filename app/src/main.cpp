@@ -73,7 +73,7 @@ struct RunArgs {
   std::string execution = "bicycle";
   std::string scheme = "ballistic";
   std::string driver = "planner";
-  std::string predictor = "cvtr";
+  std::string predictor = "neural";
   int replan_every = 5;
   std::string model;
   std::string device = "cpu";
@@ -91,6 +91,14 @@ sim::EpisodeParams episode_params(const RunArgs& r) {
 
 int default_workers() { return std::max(1u, std::thread::hardware_concurrency()); }
 
+// The shipped model: models/interplay.ipred from the working directory, else from the source tree
+// the binary was built from.
+std::string default_model() {
+  const std::filesystem::path rel = "models/interplay.ipred";
+  if (std::filesystem::exists(rel)) return rel.string();
+  return (std::filesystem::path(INTERPLAY_SOURCE_DIR) / rel).string();
+}
+
 int cmd_run(const RunArgs& r, app::RenderOptions opts) {
   auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(r.file));
   std::vector<std::uint64_t> seeds;
@@ -99,9 +107,8 @@ int cmd_run(const RunArgs& r, app::RenderOptions opts) {
   std::vector<app::PlanTrace> traces;
   app::DriverSpec driver;
   driver.kind = r.driver == "rule" ? app::DriverSpec::Kind::kRuleBased : app::DriverSpec::Kind::kPlanner;
-  driver.predictor = r.predictor == "neural" ? "neural:" + r.model : r.predictor;
+  driver.predictor = r.predictor == "neural" ? "neural:" + (r.model.empty() ? default_model() : r.model) : r.predictor;
   driver.device = r.device;
-  if (r.predictor == "neural" && r.model.empty()) throw std::runtime_error("--predictor neural needs --model FILE");
   driver.closed_loop.replan_every = r.replan_every;
   const auto results = app::run_episodes(sc, seeds, r.workers > 0 ? r.workers : default_workers(), episode_params(r),
                                          driver, &first, 0, &traces);
@@ -492,8 +499,9 @@ int main(int argc, char** argv) {
   run->add_option("--execution", rargs.execution, "ego execution model")->check(CLI::IsMember({"bicycle", "target-pose"}));
   run->add_option("--scheme", rargs.scheme, "IDM update scheme")->check(CLI::IsMember({"ballistic", "euler"}));
   run->add_option("--driver", rargs.driver, "who drives the ego")->check(CLI::IsMember({"planner", "rule"}));
-  run->add_option("--predictor", rargs.predictor, "the planner's predictor")->check(CLI::IsMember({"cvtr", "neural"}));
-  run->add_option("--model", rargs.model, "neural: a checkpoint (.ipred) or reference weights (.json)");
+  run->add_option("--predictor", rargs.predictor, "the planner's predictor (default: neural with the shipped model)")
+      ->check(CLI::IsMember({"cvtr", "neural"}));
+  run->add_option("--model", rargs.model, "neural: a checkpoint (.ipred) or reference weights (.json); default models/interplay.ipred");
   run->add_option("--device", rargs.device, "neural: cpu (or cuda where LibTorch has it)");
   run->add_option("--replan-every", rargs.replan_every, "steps between plans")->check(CLI::Range(1, 30));
   run->add_flag("--json", rargs.json, "print one JSON document");
@@ -606,11 +614,15 @@ int main(int argc, char** argv) {
     if (*bench) {
       // Methods in the order given: cvtr, then one neural method per model.
       std::vector<std::string> methods;
-      if (bench_methods.empty() && bench_models.empty()) bench_methods = {"cvtr"};
+      if (bench_methods.empty() && bench_models.empty()) {
+        // The paper's comparison: CVTR and the shipped model.
+        bench_methods = {"cvtr", "neural"};
+        bench_models = {default_model()};
+      }
       for (const auto& m : bench_methods)
         if (m == "cvtr" && std::find(methods.begin(), methods.end(), "cvtr") == methods.end()) methods.push_back("cvtr");
       const bool neural = std::find(bench_methods.begin(), bench_methods.end(), "neural") != bench_methods.end();
-      if (neural && bench_models.empty()) throw std::runtime_error("--predictor neural needs --model FILE");
+      if (neural && bench_models.empty()) bench_models = {default_model()};
       for (const auto& f : bench_models) methods.push_back("neural:" + f);
       bcfg.methods = methods;
       return cmd_bench(bcfg, bench_seeds, bench_shard, bench_out, json);
