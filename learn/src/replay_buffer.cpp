@@ -6,6 +6,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "interplay/sim/hash.hpp"
 #include "interplay/sim/observation.hpp"
@@ -72,6 +73,26 @@ struct Reader {
 };
 constexpr std::uint32_t kRecordMagic = 0x49504550;  // "PEPI"
 
+// The recorded fields of an agent, listed once for both the writer and the reader.
+template <class F>
+void agent_fields(sim::AgentState& a, F&& f) {
+  f(a.id);
+  f(a.is_ego);
+  f(a.pose.position.x);
+  f(a.pose.position.y);
+  f(a.pose.heading_rad);
+  f(a.speed_mps);
+  f(a.accel_mps2);
+  f(a.length_m);
+  f(a.width_m);
+  f(a.collision_length_m);
+  f(a.collision_width_m);
+  f(a.lane);
+  f(a.s_m);
+  f(a.d_m);
+  f(a.flow);
+}
+
 std::uint64_t fnv(const std::string& s) { return sim::fnv1a64(s.data(), s.size()); }
 
 }  // namespace
@@ -90,23 +111,7 @@ void write_episode_record(std::ostream& out, const sim::EpisodeLog& log, int sce
     w.put(f.time_s);
     w.put(static_cast<std::uint8_t>(f.ego_present));
     w.put(static_cast<std::uint32_t>(f.agents.size()));
-    for (const sim::AgentState& a : f.agents) {
-      w.put(a.id);
-      w.put(static_cast<std::uint8_t>(a.is_ego));
-      w.put(a.pose.position.x);
-      w.put(a.pose.position.y);
-      w.put(a.pose.heading_rad);
-      w.put(a.speed_mps);
-      w.put(a.accel_mps2);
-      w.put(a.length_m);
-      w.put(a.width_m);
-      w.put(a.collision_length_m);
-      w.put(a.collision_width_m);
-      w.put(a.lane);
-      w.put(a.s_m);
-      w.put(a.d_m);
-      w.put(a.flow);
-    }
+    for (sim::AgentState a : f.agents) agent_fields(a, [&](auto& field) { w.put(field); });
   }
   const std::uint64_t size = w.buf.size(), sum = fnv(w.buf);
   out.write(reinterpret_cast<const char*>(&kRecordMagic), sizeof kRecordMagic);
@@ -149,23 +154,8 @@ void read_episode_records(const std::filesystem::path& file, std::size_t count,
         f.time_s = r.get<double>();
         f.ego_present = r.get<std::uint8_t>() != 0;
         f.agents.resize(r.get<std::uint32_t>());
-        for (sim::AgentState& a : f.agents) {
-          a.id = r.get<sim::AgentId>();
-          a.is_ego = r.get<std::uint8_t>() != 0;
-          a.pose.position.x = r.get<double>();
-          a.pose.position.y = r.get<double>();
-          a.pose.heading_rad = r.get<double>();
-          a.speed_mps = r.get<double>();
-          a.accel_mps2 = r.get<double>();
-          a.length_m = r.get<double>();
-          a.width_m = r.get<double>();
-          a.collision_length_m = r.get<double>();
-          a.collision_width_m = r.get<double>();
-          a.lane = r.get<sim::LaneId>();
-          a.s_m = r.get<double>();
-          a.d_m = r.get<double>();
-          a.flow = r.get<std::int32_t>();
-        }
+        for (sim::AgentState& a : f.agents)
+          agent_fields(a, [&](auto& field) { field = r.get<std::remove_reference_t<decltype(field)>>(); });
       }
       buffer.add(scenarios[static_cast<std::size_t>(si)], std::move(log), si);
     } catch (const std::runtime_error& e) {
