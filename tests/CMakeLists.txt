@@ -14,7 +14,11 @@ interplay_test(test_sim sim/main.cpp sim/test_polyline.cpp sim/test_lane_graph.c
 set(INTERPLAY_TEST_LIBS interplay_planner interplay_predictor)
 interplay_test(test_planner planner/main.cpp planner/test_planner.cpp)
 set(INTERPLAY_TEST_LIBS interplay_predictor)
-interplay_test(test_predictor predictor/main.cpp predictor/test_neural.cpp)
+interplay_test(test_predictor predictor/main.cpp predictor/test_neural.cpp predictor/test_fused.cpp)
+# White-box tests of the fused kernels (private headers of predictor/).
+find_package(Torch REQUIRED)
+target_include_directories(test_predictor PRIVATE ${PROJECT_SOURCE_DIR}/predictor/src)
+target_link_libraries(test_predictor PRIVATE ${TORCH_LIBRARIES})
 set(INTERPLAY_TEST_LIBS interplay_learn)
 interplay_test(test_learn learn/main.cpp learn/test_learn.cpp)
 set(INTERPLAY_TEST_LIBS interplay_app)

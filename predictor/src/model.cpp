@@ -1,6 +1,11 @@
 #include "interplay/predictor/torch_model.hpp"
 
+#include <ATen/CPUGeneratorImpl.h>
+
 #include <cmath>
+#include <mutex>
+
+#include "fused_decoder.hpp"
 
 namespace interplay::predictor {
 
@@ -127,9 +132,42 @@ Tensor PredictorNetImpl::decode(const Encoded& e, const Tensor& plan) {
   return torch::stack(out, 1).reshape({B, N, config.future, 3});
 }
 
+Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan) {
+  const int64_t B = e.decoder_init_hidden.size(0), N = e.decoder_init_hidden.size(1);
+  DecoderParams p;
+  p.w_ih = cell->weight_ih;
+  p.b_ih = cell->bias_ih;
+  p.w_hh = cell->weight_hh;
+  p.b_hh = cell->bias_hh;
+  if (config.use_interaction) {
+    p.w_state = state_input->weight;
+    p.b_state = state_input->bias;
+    p.w_plan = plan_input->weight;
+    p.b_plan = plan_input->bias;
+  }
+  const auto lin1 = decode_head[1]->as<nn::Linear>(), lin2 = decode_head[3]->as<nn::Linear>();
+  p.w1 = lin1->weight;
+  p.b1 = lin1->bias;
+  p.w2 = lin2->weight;
+  p.b2 = lin2->bias;
+  const double dropout = is_training() ? config.dropout : 0.0;
+  std::uint32_t seed = 0;
+  if (dropout > 0.0) {
+    // From torch's generator, so checkpoints that save its state resume the same masks.
+    auto gen = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(gen.mutex());
+    seed = gen.get<at::CPUGeneratorImpl>()->random();
+  }
+  const Tensor gate = config.use_interaction ? e.gate.reshape({B * N, 1}) : Tensor();
+  const Tensor y = fused_decode(e.decoder_init_hidden.reshape({B * N, config.hidden}), gate,
+                                e.current_state.narrow(-1, 0, 3).reshape({B * N, 3}), plan.narrow(-1, 0, 3), N, p, dropout, seed);
+  return y.reshape({B, N, config.future, 3});
+}
+
 Tensor PredictorNetImpl::forward(const Tensor& ego_state, const Tensor& neighbors_state, const Tensor& ego_map,
                                  const Tensor& neighbors_map, const Tensor& plan) {
-  return decode(encode(ego_state, neighbors_state, ego_map, neighbors_map), plan);
+  const Encoded e = encode(ego_state, neighbors_state, ego_map, neighbors_map);
+  return fused ? decode_fused(e, plan) : decode(e, plan);
 }
 
 }  // namespace interplay::predictor

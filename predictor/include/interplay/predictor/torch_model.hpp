@@ -72,11 +72,15 @@ struct PredictorNetImpl : torch::nn::Module {
                  const torch::Tensor& neighbors_map);
   /// The reference decoder: (B, 5, 30, 3) from an encoding and plans (B, 30, 5).
   torch::Tensor decode(const Encoded& e, const torch::Tensor& plan);
-  /// Full forward pass, as the reference: (B, 5, 30, 3).
+  /// The same function as one fused autograd node (hand-written forward and backward, all agents
+  /// x batch at once); dropout in training mode draws its mask seed from torch's CPU generator.
+  torch::Tensor decode_fused(const Encoded& e, const torch::Tensor& plan);
+  /// Full forward pass: (B, 5, 30, 3), through decode_fused unless `fused` is off.
   torch::Tensor forward(const torch::Tensor& ego_state, const torch::Tensor& neighbors_state, const torch::Tensor& ego_map,
                         const torch::Tensor& neighbors_map, const torch::Tensor& plan);
 
   ModelConfig config;
+  bool fused = true;  ///< forward() decodes with decode_fused (false: the reference's per-step modules)
   // Holders that only give the reference's names to the modules below them.
   std::shared_ptr<torch::nn::Module> map_net, agent_map_holder, agent_agent_holder, decoder;
   AgentEncoder ego_net{nullptr}, neighbor_net{nullptr};

@@ -1,0 +1,354 @@
+// The fused GRU decoder (Huang et al. 2023, Section III-B: a GRU cell that at each future step takes
+// the last predicted state and the ego's planned state scaled by the interaction gate).
+//
+// Forward, per row block (rows = agents x batch; rows are independent, so threads split them and
+// never meet inside the 30 steps): one GEMM W_hh·h per step against W_hh packed once; the input
+// layer folded into the cell (W_ih (W_s s + b_s + g (W_p p + b_p)) + b_ih = Ws' s + cs + g P, with
+// P = W_ih (W_p p + b_p) for every batch element and step in one product before the loop); the
+// gates, dropout and the 3-output head in fused passes over preallocated buffers.
+//
+// Backward through time, per row block: the head, the dropout mask recomputed from its hash, the
+// gate gradients, then one W_hh GEMM per step for dh_prev. Weight gradients come after the loop as
+// single products over all steps and rows (K = T x M): dW_hh = dGHᵀ H_prev, dW1 = dAᵀ U. The input
+// layer is rank 8 — x = Wcat [s, 1, g p, g] — so all its gradients follow from Q = dGIᵀ Z (3H x 8):
+// dW_ih = Q Wcatᵀ, dWcat = W_ihᵀ Q, with no T x M x 128 product at all.
+
+#include "fused_decoder.hpp"
+
+#include <ATen/Parallel.h>
+
+#include <stdexcept>
+
+#include "kernels.hpp"
+
+namespace interplay::predictor {
+
+namespace {
+
+using torch::Tensor;
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+namespace k = kernels;
+
+template <class T>
+T* ptr(Tensor& t) {
+  return t.data_ptr<T>();
+}
+template <class T>
+const T* cptr(const Tensor& t) {
+  return t.data_ptr<T>();
+}
+
+// Splits [0, rows) among the intra-op threads; the split never changes a result.
+template <class F>
+void for_row_blocks(long rows, F&& f) {
+  at::parallel_for(0, rows, 1, [&](int64_t b, int64_t e) { f(static_cast<long>(b), static_cast<long>(e)); });
+}
+
+struct Shapes {
+  long M, H, T, B, agents, width;
+  bool interaction;
+};
+
+Shapes shapes_of(const Tensor& h0, const Tensor& plan, int64_t agents, const Tensor& w1, bool interaction) {
+  Shapes s{h0.size(0), h0.size(1), plan.size(1), plan.size(0), static_cast<long>(agents), w1.size(0), interaction};
+  if (s.M != s.B * s.agents) throw std::invalid_argument("fused_decode: rows != batch x agents");
+  if (s.H % 16 != 0 || s.width % 16 != 0) throw std::invalid_argument("fused_decode: hidden and head widths must be multiples of 16");
+  return s;
+}
+
+// The folded input layer: Ws' (3 x 3H), cs (3H) and, with interaction, P (B, T, 3H).
+struct Folded {
+  Tensor w_state, c_state, plan_term;
+};
+
+Folded fold(const Shapes& s, const Tensor& plan, const DecoderParams& p) {
+  Folded f;
+  if (s.interaction) {
+    f.w_state = torch::mm(p.w_ih, p.w_state).t().contiguous();
+    f.c_state = (torch::mv(p.w_ih, p.b_state) + p.b_ih).contiguous();
+    const Tensor w_plan = torch::mm(p.w_ih, p.w_plan).t();
+    const Tensor c_plan = torch::mv(p.w_ih, p.b_plan);
+    f.plan_term = torch::addmm(c_plan, plan.reshape({s.B * s.T, 3}), w_plan).reshape({s.B, s.T, 3 * s.H}).contiguous();
+  } else {
+    f.w_state = p.w_ih.t().contiguous();
+    f.c_state = p.b_ih.contiguous();
+  }
+  return f;
+}
+
+template <class T>
+k::PlanTerm<T> plan_term(const Shapes& s, const Tensor& plan_term, long t, long row0) {
+  k::PlanTerm<T> pt;
+  if (s.interaction) {
+    pt.data = cptr<T>(plan_term) + t * 3 * s.H;
+    pt.ld = s.T * 3 * s.H;
+    pt.agents = s.agents;
+    pt.row0 = row0;
+  }
+  return pt;
+}
+
+template <class T>
+void forward_rows(const Shapes& s, long r0, long r1, const Tensor& s0, const Tensor& gate, const Folded& f,
+                  const k::PackedB<T>& whh, const k::PackedB<T>& w1, const DecoderParams& p, k::Dropout drop,
+                  Tensor& hs, Tensor& rg, Tensor& zg, Tensor& ng, Tensor& ghn, Tensor& u, Tensor& e, Tensor& y) {
+  const long rows = r1 - r0, H = s.H, MH = s.M * H;
+  k::Buffer<T> gh(static_cast<std::size_t>(rows * 3 * H));
+  T* yb = ptr<T>(y) + r0 * s.T * 3;
+  for (long t = 0; t < s.T; ++t) {
+    const T* h_prev = ptr<T>(hs) + t * MH + r0 * H;
+    k::gemm<T>(rows, h_prev, H, whh, gh.data(), 3 * H, cptr<T>(p.b_hh), false);
+    k::GruForward<T> g;
+    g.rows = rows;
+    g.hidden = H;
+    g.gh = gh.data();
+    g.state = t == 0 ? cptr<T>(s0) + r0 * 3 : yb + (t - 1) * 3;
+    g.state_ld = t == 0 ? 3 : s.T * 3;
+    g.w_state = cptr<T>(f.w_state);
+    g.c_state = cptr<T>(f.c_state);
+    g.gate = s.interaction ? cptr<T>(gate) + r0 : nullptr;
+    g.plan = plan_term<T>(s, f.plan_term, t, r0);
+    g.h_prev = h_prev;
+    const long o = t * MH + r0 * H;
+    g.h = ptr<T>(hs) + MH + o;
+    g.r = ptr<T>(rg) + o;
+    g.z = ptr<T>(zg) + o;
+    g.n = ptr<T>(ng) + o;
+    g.ghn = ptr<T>(ghn) + o;
+    g.u = ptr<T>(u) + o;
+    g.drop = drop;
+    g.drop_index0 = static_cast<std::uint32_t>(o);
+    k::gru_forward(g);
+    T* a = ptr<T>(e) + (t * s.M + r0) * s.width;
+    k::gemm<T>(rows, g.u, H, w1, a, s.width, cptr<T>(p.b1), false);
+    k::HeadForward<T> hf;
+    hf.rows = rows;
+    hf.width = s.width;
+    hf.a = a;
+    hf.w2 = cptr<T>(p.w2);
+    hf.b2 = cptr<T>(p.b2);
+    hf.s_prev = g.state;
+    hf.s_prev_ld = g.state_ld;
+    hf.s_next = yb + t * 3;
+    hf.s_next_ld = s.T * 3;
+    k::head_forward(hf);
+  }
+}
+
+template <class T>
+void backward_rows(const Shapes& s, long r0, long r1, const Tensor& dy, const Folded& f, const k::PackedB<T>& whh,
+                   const k::PackedB<T>& w1, const DecoderParams& p, k::Dropout drop, const Tensor& hs, const Tensor& rg,
+                   const Tensor& zg, const Tensor& ng, const Tensor& ghn, const Tensor& e, Tensor& dgh, Tensor& dgi_n,
+                   Tensor& da, Tensor& ds_all, Tensor& dh0, Tensor& dgate) {
+  const long rows = r1 - r0, H = s.H, MH = s.M * H;
+  k::Buffer<T> dh(static_cast<std::size_t>(rows * H)), du(static_cast<std::size_t>(rows * H)), ds(static_cast<std::size_t>(rows * 3));
+  std::fill(dh.data(), dh.data() + dh.size(), T(0));
+  std::fill(ds.data(), ds.data() + ds.size(), T(0));
+  const T* dyb = cptr<T>(dy) + r0 * s.T * 3;
+  for (long t = s.T - 1; t >= 0; --t) {
+    // Gradient of s_{t+1}: the loss's plus what flowed back from later steps.
+    T* dst = ptr<T>(ds_all) + (t * s.M + r0) * 3;
+    for (long i = 0; i < rows; ++i)
+      for (int c = 0; c < 3; ++c) dst[i * 3 + c] = ds.data()[i * 3 + c] = dyb[i * s.T * 3 + t * 3 + c] + ds.data()[i * 3 + c];
+    k::HeadBackward<T> hb;
+    hb.rows = rows;
+    hb.width = s.width;
+    hb.ds = dst;
+    hb.e = cptr<T>(e) + (t * s.M + r0) * s.width;
+    hb.w2 = cptr<T>(p.w2);
+    hb.da = ptr<T>(da) + (t * s.M + r0) * s.width;
+    k::head_backward(hb);
+    k::gemm<T>(rows, hb.da, s.width, w1, du.data(), H, nullptr, false);
+    const long o = t * MH + r0 * H;
+    k::GruBackward<T> g;
+    g.rows = rows;
+    g.hidden = H;
+    g.dh_next = dh.data();
+    g.du = du.data();
+    g.drop = drop;
+    g.drop_index0 = static_cast<std::uint32_t>(o);
+    g.r = cptr<T>(rg) + o;
+    g.z = cptr<T>(zg) + o;
+    g.n = cptr<T>(ng) + o;
+    g.ghn = cptr<T>(ghn) + o;
+    g.h_prev = cptr<T>(hs) + o;
+    g.w_state = cptr<T>(f.w_state);
+    g.plan = plan_term<T>(s, f.plan_term, t, r0);
+    g.dgh = ptr<T>(dgh) + (t * s.M + r0) * 3 * H;
+    g.dgi_n = ptr<T>(dgi_n) + o;
+    g.dh_prev = dh.data();  // in place: each element is read before it is written
+    g.ds = ds.data();
+    g.dgate = s.interaction ? ptr<T>(dgate) + r0 : nullptr;
+    k::gru_backward(g);
+    k::gemm<T>(rows, g.dgh, 3 * H, whh, dh.data(), H, nullptr, true);
+  }
+  std::copy(dh.data(), dh.data() + rows * H, ptr<T>(dh0) + r0 * H);
+}
+
+// dW = Aᵀ B over all T x M rows, the output rows split among threads.
+template <class T>
+Tensor weight_gradient(const Tensor& a, const Tensor& b, long rows, long m, long n) {
+  const k::PackedB<T> bp = k::pack<T>(cptr<T>(b), n, rows, n, false);
+  Tensor out = torch::empty({m, n}, a.options());
+  T* o = ptr<T>(out);
+  const T* ap = cptr<T>(a);
+  at::parallel_for(0, m, 16, [&](int64_t b0, int64_t b1) { k::gemm_tn<T>(b1 - b0, ap + b0, m, bp, o + b0 * n, n); });
+  return out;
+}
+
+// out (m, nz) = Aᵀ Z over all rows, for A (rows, m) with row stride lda: column blocks among threads.
+template <class T>
+Tensor moments(const T* a, long lda, long rows, long m, const Tensor& z) {
+  const long nz = z.size(1);
+  Tensor out = torch::empty({m, nz}, z.options());
+  T* o = ptr<T>(out);
+  const T* zp = cptr<T>(z);
+  at::parallel_for(0, (m + 31) / 32, 1, [&](int64_t b0, int64_t b1) {
+    const long j0 = b0 * 32, j1 = std::min<long>(m, b1 * 32);
+    k::reduce_rows<T>(rows, a + j0, lda, j1 - j0, zp, nz, nz, o + j0 * nz);
+  });
+  return out;
+}
+
+class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
+ public:
+  static Tensor forward(AutogradContext* ctx, Tensor h0, Tensor gate, Tensor s0, Tensor plan, Tensor w_ih, Tensor b_ih,
+                        Tensor w_hh, Tensor b_hh, Tensor w_state, Tensor b_state, Tensor w_plan, Tensor b_plan, Tensor w1,
+                        Tensor b1, Tensor w2, Tensor b2, int64_t agents, double dropout, int64_t seed) {
+    DecoderParams p;
+    p.w_ih = w_ih.contiguous();
+    p.b_ih = b_ih.contiguous();
+    p.w_hh = w_hh.contiguous();
+    p.b_hh = b_hh.contiguous();
+    p.w_state = w_state;
+    p.b_state = b_state;
+    p.w_plan = w_plan;
+    p.b_plan = b_plan;
+    p.w1 = w1.contiguous();
+    p.b1 = b1.contiguous();
+    p.w2 = w2.contiguous();
+    p.b2 = b2.contiguous();
+    h0 = h0.contiguous();
+    s0 = s0.contiguous();
+    plan = plan.contiguous();
+    gate = gate.contiguous();
+    const Shapes s = shapes_of(h0, plan, agents, w1, w_state.numel() > 0);
+    const Folded f = fold(s, plan, p);
+    const auto opt = h0.options();
+    Tensor hs = torch::empty({s.T + 1, s.M, s.H}, opt);
+    hs[0].copy_(h0);
+    Tensor rg = torch::empty({s.T, s.M, s.H}, opt), zg = torch::empty_like(rg), ng = torch::empty_like(rg),
+           ghn = torch::empty_like(rg), u = torch::empty_like(rg);
+    Tensor e = torch::empty({s.T, s.M, s.width}, opt);
+    Tensor y = torch::empty({s.M, s.T, 3}, opt);
+    const k::Dropout drop{static_cast<float>(dropout), static_cast<std::uint32_t>(seed)};
+    AT_DISPATCH_FLOATING_TYPES(h0.scalar_type(), "fused_decode", [&] {
+      const auto whh = k::pack<scalar_t>(cptr<scalar_t>(p.w_hh), s.H, s.H, 3 * s.H, true);
+      const auto w1p = k::pack<scalar_t>(cptr<scalar_t>(p.w1), s.H, s.H, s.width, true);
+      for_row_blocks(s.M, [&](long r0, long r1) {
+        forward_rows<scalar_t>(s, r0, r1, s0, gate, f, whh, w1p, p, drop, hs, rg, zg, ng, ghn, u, e, y);
+      });
+    });
+    ctx->save_for_backward({h0, gate, s0, plan, w_ih, w_hh, w_state, b_state, w_plan, b_plan, w1, w2});
+    auto& sd = ctx->saved_data;
+    sd["hs"] = hs;
+    sd["r"] = rg;
+    sd["z"] = zg;
+    sd["n"] = ng;
+    sd["ghn"] = ghn;
+    sd["u"] = u;
+    sd["e"] = e;
+    sd["y"] = y.detach();  // not the output itself: that would tie the graph to itself
+    sd["w_state_folded"] = f.w_state;
+    sd["plan_term"] = f.plan_term.defined() ? f.plan_term : torch::empty({0}, opt);
+    sd["agents"] = agents;
+    sd["dropout"] = dropout;
+    sd["seed"] = seed;
+    return y;
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const Tensor &h0 = saved[0], &gate = saved[1], &s0 = saved[2], &plan = saved[3], &w_ih = saved[4], &w_hh = saved[5];
+    const Tensor &w_state = saved[6], &b_state = saved[7], &w_plan = saved[8], &b_plan = saved[9], &w1 = saved[10],
+                 &w2 = saved[11];
+    auto& sd = ctx->saved_data;
+    const Shapes s = shapes_of(h0, plan, sd["agents"].toInt(), w1, w_state.numel() > 0);
+    DecoderParams p;
+    p.w2 = w2.contiguous();
+    Folded f;
+    f.w_state = sd["w_state_folded"].toTensor();
+    if (s.interaction) f.plan_term = sd["plan_term"].toTensor();
+    const Tensor hs = sd["hs"].toTensor(), rg = sd["r"].toTensor(), zg = sd["z"].toTensor(), ng = sd["n"].toTensor(),
+                 ghn = sd["ghn"].toTensor(), u = sd["u"].toTensor(), e = sd["e"].toTensor(), y = sd["y"].toTensor();
+    const k::Dropout drop{static_cast<float>(sd["dropout"].toDouble()), static_cast<std::uint32_t>(sd["seed"].toInt())};
+    const Tensor dy = grads[0].contiguous();
+    const auto opt = h0.options();
+    const long TM = s.T * s.M;
+    Tensor dgh = torch::empty({s.T, s.M, 3 * s.H}, opt), dgi_n = torch::empty({s.T, s.M, s.H}, opt);
+    Tensor da = torch::empty({s.T, s.M, s.width}, opt), ds_all = torch::empty({s.T, s.M, 3}, opt);
+    Tensor dh0 = torch::empty({s.M, s.H}, opt), dgate = torch::zeros({s.M, 1}, opt);
+    // Z = [s_t, 1, g p_t, g] per (step, row): the folded input layer is Wcat z.
+    const Tensor s_seq = torch::cat({s0.unsqueeze(0), y.transpose(0, 1).narrow(0, 0, s.T - 1)}, 0);  // (T, M, 3)
+    std::vector<Tensor> zcols{s_seq, torch::ones({s.T, s.M, 1}, opt)};
+    if (s.interaction) {
+      const Tensor p_rows = plan.unsqueeze(1).expand({s.B, s.agents, s.T, 3}).reshape({s.M, s.T, 3}).transpose(0, 1);
+      const Tensor g = gate.view({1, s.M, 1}).expand({s.T, s.M, 1});
+      zcols.push_back(p_rows * g);
+      zcols.push_back(g);
+    }
+    const Tensor z = torch::cat(zcols, -1).reshape({TM, -1}).contiguous();
+    const Tensor ones = torch::ones({TM, 1}, opt);
+    Tensor dw_hh, dw1, qh, qn, db1, e_ds, db2;
+    AT_DISPATCH_FLOATING_TYPES(h0.scalar_type(), "fused_decode_backward", [&] {
+      const Tensor whh_c = w_hh.contiguous(), w1_c = w1.contiguous();
+      const auto whh = k::pack<scalar_t>(cptr<scalar_t>(whh_c), s.H, 3 * s.H, s.H, false);
+      const auto w1p = k::pack<scalar_t>(cptr<scalar_t>(w1_c), s.H, s.width, s.H, false);
+      for_row_blocks(s.M, [&](long r0, long r1) {
+        backward_rows<scalar_t>(s, r0, r1, dy, f, whh, w1p, p, drop, hs, rg, zg, ng, ghn, e, dgh, dgi_n, da, ds_all, dh0, dgate);
+      });
+      dw_hh = weight_gradient<scalar_t>(dgh, hs, TM, 3 * s.H, s.H);  // hs's first T x M rows are h_prev
+      dw1 = weight_gradient<scalar_t>(da, u, TM, s.width, s.H);
+      const Tensor ds_one = torch::cat({ds_all.view({TM, 3}), ones}, 1).contiguous();
+      // Everything else as ordered sums over the T x M rows (deterministic for any thread count).
+      qh = moments<scalar_t>(cptr<scalar_t>(dgh), 3 * s.H, TM, 3 * s.H, z);   // dGHᵀ Z
+      qn = moments<scalar_t>(cptr<scalar_t>(dgi_n), s.H, TM, s.H, z);         // dGI_nᵀ Z
+      db1 = moments<scalar_t>(cptr<scalar_t>(da), s.width, TM, s.width, ones);
+      e_ds = moments<scalar_t>(cptr<scalar_t>(e), s.width, TM, s.width, ds_one);  // (width, 4): Eᵀ [dS, 1]
+      db2 = moments<scalar_t>(cptr<scalar_t>(ds_all), 3, TM, 3, ones);
+    });
+    const Tensor db_hh = qh.select(1, 3).contiguous();
+    const Tensor dw2 = e_ds.narrow(1, 0, 3).t().contiguous();
+    const Tensor q = torch::cat({qh.narrow(0, 0, 2 * s.H), qn}, 0);  // dGIᵀ Z, (3H, 4 or 8)
+    const Tensor db_ih = q.select(1, 3).contiguous();
+    Tensor dw_ih, dw_state, db_state, dw_plan, db_plan;
+    if (s.interaction) {
+      const Tensor wcat = torch::cat({w_state, b_state.unsqueeze(1), w_plan, b_plan.unsqueeze(1)}, 1);  // (128, 8)
+      dw_ih = torch::mm(q, wcat.t());
+      const Tensor dwcat = torch::mm(w_ih.t(), q);
+      dw_state = dwcat.narrow(1, 0, 3).contiguous();
+      db_state = dwcat.select(1, 3).contiguous();
+      dw_plan = dwcat.narrow(1, 4, 3).contiguous();
+      db_plan = dwcat.select(1, 7).contiguous();
+    } else {
+      dw_ih = q.narrow(1, 0, 3).contiguous();
+    }
+    sd.clear();  // the buffers are large: free them now rather than with the graph
+    return {dh0,     s.interaction ? dgate : Tensor(), Tensor(), Tensor(), dw_ih, db_ih, dw_hh, db_hh, dw_state, db_state,
+            dw_plan, db_plan, dw1, db1.view({-1}), dw2, db2.view({-1}), Tensor(), Tensor(), Tensor()};
+  }
+};
+
+}  // namespace
+
+Tensor fused_decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, int64_t agents,
+                    const DecoderParams& p, double dropout, std::uint32_t seed) {
+  // Autograd functions take defined tensors only: the no-interaction variant passes empty ones.
+  const auto or_empty = [&](const Tensor& t) { return t.defined() ? t : torch::empty({0}, h0.options()); };
+  return FusedDecoder::apply(h0, or_empty(gate), s0, plan, p.w_ih, p.b_ih, p.w_hh, p.b_hh, or_empty(p.w_state),
+                             or_empty(p.b_state), or_empty(p.w_plan), or_empty(p.b_plan), p.w1, p.b1, p.w2, p.b2, agents,
+                             dropout, static_cast<int64_t>(seed));
+}
+
+}  // namespace interplay::predictor

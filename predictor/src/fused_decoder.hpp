@@ -1,0 +1,28 @@
+#pragma once
+// The whole 30-step GRU decoder of every agent of a batch as one autograd function with a
+// hand-written forward and backward (predictor/ sources only: includes LibTorch).
+
+#include <torch/torch.h>
+
+#include <cstdint>
+
+namespace interplay::predictor {
+
+/// The decoder's parameters, as the reference names them (decoder.cell, decoder.state_input,
+/// decoder.plan_input, decoder.decode.1 / .3). `w_state`..`b_plan` are undefined without interaction.
+struct DecoderParams {
+  torch::Tensor w_ih, b_ih, w_hh, b_hh;
+  torch::Tensor w_state, b_state, w_plan, b_plan;
+  torch::Tensor w1, b1, w2, b2;
+};
+
+/// The reference decoder's predictions, (M, T, 3), differentiable with respect to h0, gate and
+/// every parameter. h0 (M, H) initial hidden states, gate (M, 1) the interaction gates (undefined
+/// without interaction), s0 (M, 3) the current states, plan (B, T, 3) the ego's planned states;
+/// row m belongs to batch element m / agents. Dropout (probability `dropout`, before the head's
+/// first layer) uses a mask hashed from `seed`. float32 or float64.
+torch::Tensor fused_decode(const torch::Tensor& h0, const torch::Tensor& gate, const torch::Tensor& s0,
+                           const torch::Tensor& plan, int64_t agents, const DecoderParams& params, double dropout,
+                           std::uint32_t seed);
+
+}  // namespace interplay::predictor
