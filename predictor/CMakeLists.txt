@@ -5,7 +5,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # ATen's parallel_for is a header template over `omp parallel`: our sources need OpenMP to split
 # work among LibTorch's intra-op threads (the same libgomp LibTorch uses).
 find_package(OpenMP REQUIRED)
-add_library(interplay_predictor src/benchmark.cpp src/cvtr.cpp src/fused_decoder.cpp src/gemm_avx512.cpp src/kernels.cpp
+add_library(interplay_predictor src/benchmark.cpp src/cvtr.cpp src/fused_attention.cpp src/fused_decoder.cpp src/fused_linear.cpp src/gemm_avx512.cpp src/kernels.cpp
   src/kernels_avx512.cpp src/model.cpp src/neural.cpp)
 # Only these files are built for AVX-512; they run only where the CPU reports it (kernels.cpp, gemm.hpp).
 set_source_files_properties(src/gemm_avx512.cpp src/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512vl;-mavx512dq;-mfma;-O3;-Wno-maybe-uninitialized")

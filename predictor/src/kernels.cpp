@@ -135,6 +135,15 @@ void reduce_rows(long k, const T* a, long lda, long m, const T* z, long ldz, lon
 }
 
 template <class T>
+void dropout(long n, const T* x, T* y, Dropout drop, std::uint32_t index0) {
+  if constexpr (is_float<T>) {
+    if (avx512_for<T>()) return avx512::dropout(n, x, y, drop, index0);
+  }
+  const T scale = T(1) / (T(1) - T(drop.p));
+  for (long i = 0; i < n; ++i) y[i] = drop.keep(index0 + static_cast<std::uint32_t>(i)) ? x[i] * scale : T(0);
+}
+
+template <class T>
 void gru_forward(const GruForward<T>& g) {
   if constexpr (is_float<T>) {
     if (avx512_for<T>()) return avx512::gru_forward(g);
@@ -246,6 +255,7 @@ void gru_backward(const GruBackward<T>& g) {
   template void gemm(long, const T*, long, const PackedB<T>&, T*, long, const T*, bool);            \
   template void gemm_tn(long, const T*, long, const PackedB<T>&, T*, long);                         \
   template void reduce_rows(long, const T*, long, long, const T*, long, long, T*);                 \
+  template void dropout(long, const T*, T*, Dropout, std::uint32_t);                                \
   template void gru_forward(const GruForward<T>&);                                                  \
   template void head_forward(const HeadForward<T>&);                                                \
   template void head_backward(const HeadBackward<T>&);                                              \

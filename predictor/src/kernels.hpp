@@ -91,6 +91,10 @@ inline std::uint32_t dropout_hash(std::uint32_t index, std::uint32_t seed) {
 }
 inline bool Dropout::keep(std::uint32_t index) const { return dropout_hash(index, seed) >= threshold(); }
 
+/// y[i] = x[i] · keep(index0 + i) / (1 − p) for n elements (x == y allowed).
+template <class T>
+void dropout(long n, const T* x, T* y, Dropout drop, std::uint32_t index0);
+
 /// Where row i of a block finds its batch element's plan term: plan + ((row0 + i) / agents) * ld.
 template <class T>
 struct PlanTerm {

@@ -218,9 +218,10 @@ void gemm_tn(long m, const float* a, long lda, const float* bp, long k, long n, 
 
 namespace {
 
-// NZ columns of Z against 32 columns of A at a time (2 x NZ accumulators), then 16, then a masked rest.
+// NZ columns of Z against 32 columns of A (2 x NZ accumulators) over k rows, added to `out` when
+// `accumulate` (out is NZ-major per column: out[j * NZ + c]).
 template <int NZ>
-void reduce_block(long k, const float* a, long lda, long width, const float* z, long ldz, float* out) {
+void reduce_block(long k, const float* a, long lda, long width, const float* z, long ldz, float* out, bool accumulate) {
   const __mmask16 m0 = width >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << width) - 1u);
   const __mmask16 m1 = width >= 32 ? static_cast<__mmask16>(0xFFFF)
                        : width <= 16 ? static_cast<__mmask16>(0)
@@ -243,27 +244,47 @@ void reduce_block(long k, const float* a, long lda, long width, const float* z, 
     _mm512_store_ps(t1[c], acc1[c]);
   }
   for (long j = 0; j < width && j < 32; ++j)
-    for (int c = 0; c < NZ; ++c) out[j * NZ + c] = j < 16 ? t0[c][j] : t1[c][j - 16];
+    for (int c = 0; c < NZ; ++c) {
+      const float v = j < 16 ? t0[c][j] : t1[c][j - 16];
+      out[j * NZ + c] = accumulate ? out[j * NZ + c] + v : v;
+    }
 }
 
 }  // namespace
 
 void reduce_rows(long k, const float* a, long lda, long m, const float* z, long ldz, long nz, float* out) {
-  for (long j0 = 0; j0 < m; j0 += 32) {
-    const long w = min_l(32, m - j0);
-    switch (nz) {
-      case 8: reduce_block<8>(k, a + j0, lda, w, z, ldz, out + j0 * 8); break;
-      case 4: reduce_block<4>(k, a + j0, lda, w, z, ldz, out + j0 * 4); break;
-      case 1: reduce_block<1>(k, a + j0, lda, w, z, ldz, out + j0 * 1); break;
-      default: {
-        for (long j = 0; j < w; ++j)
-          for (long c = 0; c < nz; ++c) {
-            float s = 0.0f;
-            for (long kk = 0; kk < k; ++kk) s += a[kk * lda + j0 + j] * z[kk * ldz + c];
-            out[(j0 + j) * nz + c] = s;
-          }
+  // Rows in chunks so a chunk of A stays in cache while every column block passes over it; each
+  // output is still the sum over rows in order (per chunk, then chunk by chunk).
+  constexpr long kRows = 256;
+  if (nz != 8 && nz != 4 && nz != 1) {
+    for (long j = 0; j < m; ++j)
+      for (long c = 0; c < nz; ++c) {
+        float s = 0.0f;
+        for (long kk = 0; kk < k; ++kk) s += a[kk * lda + j] * z[kk * ldz + c];
+        out[j * nz + c] = s;
       }
+    return;
+  }
+  for (long k0 = 0; k0 < k; k0 += kRows) {
+    const long kc = min_l(kRows, k - k0);
+    const float* ak = a + k0 * lda;
+    const float* zk = z + k0 * ldz;
+    for (long j0 = 0; j0 < m; j0 += 32) {
+      const long w = min_l(32, m - j0);
+      if (nz == 8) reduce_block<8>(kc, ak + j0, lda, w, zk, ldz, out + j0 * 8, k0 > 0);
+      else if (nz == 4) reduce_block<4>(kc, ak + j0, lda, w, zk, ldz, out + j0 * 4, k0 > 0);
+      else reduce_block<1>(kc, ak + j0, lda, w, zk, ldz, out + j0, k0 > 0);
     }
+  }
+}
+
+void dropout(long n, const float* x, float* y, Dropout drop, std::uint32_t index0) {
+  const std::uint32_t thr = threshold_of(drop.p);
+  const __m512 scale = set1(1.0f / (1.0f - drop.p));
+  for (long i = 0; i < n; i += 16) {
+    const __mmask16 in = n - i >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << (n - i)) - 1u);
+    const __mmask16 keep = keep_mask(index0 + static_cast<std::uint32_t>(i), drop.seed, thr);
+    _mm512_mask_storeu_ps(y + i, in, _mm512_maskz_mul_ps(keep, _mm512_maskz_loadu_ps(in, x + i), scale));
   }
 }
 

@@ -5,12 +5,34 @@
 #include <cmath>
 #include <mutex>
 
+#include "fused_attention.hpp"
 #include "fused_decoder.hpp"
+#include "fused_linear.hpp"
 
 namespace interplay::predictor {
 
 namespace nn = torch::nn;
+namespace F = torch::nn::functional;
 using torch::Tensor;
+
+namespace {
+
+// A dropout mask seed from torch's CPU generator, so checkpoints that save its state resume the
+// same masks.
+std::uint32_t draw_seed() {
+  auto gen = at::detail::getDefaultCPUGenerator();
+  std::lock_guard<std::mutex> lock(gen.mutex());
+  return gen.get<at::CPUGeneratorImpl>()->random();
+}
+
+Tensor linear(const nn::LinearImpl& l, const Tensor& x) { return fused_linear(x, l.weight, l.bias); }
+
+// Linear -> ReLU -> Linear (the reference's two-layer MLPs), through fused_linear.
+Tensor mlp(nn::Sequential& s, const Tensor& x) {
+  return linear(*s[2]->as<nn::Linear>(), torch::relu(linear(*s[0]->as<nn::Linear>(), x)));
+}
+
+}  // namespace
 
 PositionalEncodingImpl::PositionalEncodingImpl(int64_t length, int64_t dim, double dropout) {
   // The reference's table: pe[pos, 2i] = sin(pos / 10000^(2i/d)), pe[pos, 2i+1] = cos(...).
@@ -23,9 +45,13 @@ PositionalEncodingImpl::PositionalEncodingImpl(int64_t length, int64_t dim, doub
   drop = register_module("drop", nn::Dropout(dropout));
 }
 
-Tensor PositionalEncodingImpl::forward(const Tensor& x) { return drop(x + pe); }
+Tensor PositionalEncodingImpl::forward(const Tensor& x) {
+  if (!fused) return drop(x + pe);
+  const double p = is_training() ? drop->options.p() : 0.0;
+  return hashed_dropout(x + pe, p, p > 0.0 ? draw_seed() : 0);
+}
 
-AttentionBlockImpl::AttentionBlockImpl(const std::string& attention_name, const ModelConfig& c) {
+AttentionBlockImpl::AttentionBlockImpl(const std::string& attention_name, const ModelConfig& c) : heads(c.heads), dropout(c.dropout) {
   attention = register_module(attention_name, nn::MultiheadAttention(nn::MultiheadAttentionOptions(c.dim, c.heads).dropout(c.dropout)));
   ffn = register_module("ffn", nn::Sequential(nn::LayerNorm(nn::LayerNormOptions({c.dim})), nn::Linear(c.dim, c.ffn_dim),
                                               nn::ReLU(), nn::Dropout(c.dropout), nn::Linear(c.ffn_dim, c.dim),
@@ -33,10 +59,30 @@ AttentionBlockImpl::AttentionBlockImpl(const std::string& attention_name, const 
 }
 
 Tensor AttentionBlockImpl::forward(const Tensor& query, const Tensor& key, const Tensor& key_padding_mask) {
-  // LibTorch's attention is sequence-first; the reference is batch-first.
-  const Tensor q = query.transpose(0, 1), k = key.transpose(0, 1);
-  const Tensor out = std::get<0>(attention(q, k, k, key_padding_mask, /*need_weights=*/false));
-  return ffn->forward(out.transpose(0, 1));
+  if (!fused) {
+    // LibTorch's attention is sequence-first; the reference is batch-first.
+    const Tensor q = query.transpose(0, 1), k = key.transpose(0, 1);
+    const Tensor out = std::get<0>(attention(q, k, k, key_padding_mask, /*need_weights=*/false));
+    return ffn->forward(out.transpose(0, 1));
+  }
+  // MultiheadAttention's own computation (in_proj, per-head core, out_proj) with its parameters.
+  const int64_t E = query.size(-1);
+  const Tensor& w = attention->in_proj_weight;
+  const Tensor& b = attention->in_proj_bias;
+  const double p = is_training() ? dropout : 0.0;
+  const std::uint32_t seed = p > 0.0 ? draw_seed() : 0;
+  const Tensor att = query.is_same(key)
+                         ? attention_core(fused_linear(query, w, b), Tensor(), key_padding_mask, heads, p, seed)
+                         : attention_core(fused_linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E)),
+                                          fused_linear(key, w.narrow(0, E, 2 * E), b.narrow(0, E, 2 * E)), key_padding_mask,
+                                          heads, p, seed);
+  const Tensor out = fused_linear(att, attention->out_proj->weight, attention->out_proj->bias);
+  // ffn: LayerNorm, Linear, ReLU, Dropout, Linear, LayerNorm.
+  Tensor x = ffn[0]->as<nn::LayerNorm>()->forward(out);
+  x = torch::relu(linear(*ffn[1]->as<nn::Linear>(), x));
+  x = hashed_dropout(x, p, p > 0.0 ? draw_seed() : 0);
+  x = linear(*ffn[4]->as<nn::Linear>(), x);
+  return ffn[5]->as<nn::LayerNorm>()->forward(x);
 }
 
 AgentEncoderImpl::AgentEncoderImpl(const ModelConfig& c) {
@@ -49,7 +95,7 @@ Tensor AgentEncoderImpl::forward(const Tensor& x) {
   // History steps are padding where x == 0 exactly; the current step never is.
   Tensor mask = x.select(-1, 0).eq(0);
   mask.select(-1, mask.size(-1) - 1).fill_(false);
-  const Tensor e = encode(position->forward(x));
+  const Tensor e = encode(fused ? mlp(position, x) : position->forward(x));
   return history_block(e, e, mask).select(1, -1);
 }
 
@@ -94,7 +140,7 @@ Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbor
   e.agent_agent = interaction_2(x2, x2, agent_mask);
 
   // Agent-map: per neighbour and lane, cross-attention over the waypoints, then over the lanes.
-  e.encoded_neighbor_map = map_waypoint->forward(neighbors_map);
+  e.encoded_neighbor_map = fused_ ? mlp(map_waypoint, neighbors_map) : map_waypoint->forward(neighbors_map);
   Tensor wp_mask = neighbors_map.select(-1, 3).eq(0);  // (B, N, L, W)
   wp_mask.select(-1, 0).fill_(false);
   Tensor lane_mask = wp_mask.select(-1, 10).clone();  // a lane with < 11 real waypoints is ignored
@@ -105,7 +151,8 @@ Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbor
   e.agent_map = map_block(e.agent_agent.narrow(1, 1, N).reshape({B * N, 1, D}), lanes, lane_mask.reshape({B * N, L}))
                     .reshape({B, N, D});
 
-  e.gate = torch::sigmoid(gate->forward(torch::cat({e.encoded_ego.unsqueeze(1).expand({B, N, D}), e.encoded_neighbors}, -1)));
+  const Tensor pair = torch::cat({e.encoded_ego.unsqueeze(1).expand({B, N, D}), e.encoded_neighbors}, -1);
+  e.gate = torch::sigmoid(fused_ ? mlp(gate, pair) : gate->forward(pair));
   e.decoder_init_hidden = torch::cat({e.agent_map, e.encoded_neighbors, e.agent_agent.narrow(1, 1, N)}, -1);
   return e;
 }
@@ -151,13 +198,7 @@ Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan) {
   p.w2 = lin2->weight;
   p.b2 = lin2->bias;
   const double dropout = is_training() ? config.dropout : 0.0;
-  std::uint32_t seed = 0;
-  if (dropout > 0.0) {
-    // From torch's generator, so checkpoints that save its state resume the same masks.
-    auto gen = at::detail::getDefaultCPUGenerator();
-    std::lock_guard<std::mutex> lock(gen.mutex());
-    seed = gen.get<at::CPUGeneratorImpl>()->random();
-  }
+  const std::uint32_t seed = dropout > 0.0 ? draw_seed() : 0;
   const Tensor gate = config.use_interaction ? e.gate.reshape({B * N, 1}) : Tensor();
   const Tensor y = fused_decode(e.decoder_init_hidden.reshape({B * N, config.hidden}), gate,
                                 e.current_state.narrow(-1, 0, 3).reshape({B * N, 3}), plan.narrow(-1, 0, 3), N, p, dropout, seed);
@@ -167,7 +208,16 @@ Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan) {
 Tensor PredictorNetImpl::forward(const Tensor& ego_state, const Tensor& neighbors_state, const Tensor& ego_map,
                                  const Tensor& neighbors_map, const Tensor& plan) {
   const Encoded e = encode(ego_state, neighbors_state, ego_map, neighbors_map);
-  return fused ? decode_fused(e, plan) : decode(e, plan);
+  return fused_ ? decode_fused(e, plan) : decode(e, plan);
+}
+
+void PredictorNetImpl::set_fused(bool on) {
+  fused_ = on;
+  for (const auto& m : modules(/*include_self=*/false)) {
+    if (auto* a = m->as<AttentionBlockImpl>()) a->fused = on;
+    if (auto* pe = m->as<PositionalEncodingImpl>()) pe->fused = on;
+    if (auto* ae = m->as<AgentEncoderImpl>()) ae->fused = on;
+  }
 }
 
 }  // namespace interplay::predictor

@@ -50,7 +50,7 @@ Inputs random_inputs(int64_t B, torch::Dtype dtype, uint64_t seed) {
 
 std::map<std::string, Tensor> gradients(PredictorNet& net, const Inputs& in, bool fused) {
   for (auto& p : net->parameters()) p.mutable_grad() = Tensor();
-  net->fused = fused;
+  net->set_fused(fused);
   const Tensor out = net->forward(in.ego, in.neighbors, in.ego_map, in.neighbors_map, in.plan);
   (out * in.weight * in.mask.unsqueeze(-1)).sum().backward();
   std::map<std::string, Tensor> g;

@@ -27,6 +27,7 @@ struct PositionalEncodingImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
   torch::Tensor pe;
   torch::nn::Dropout drop{nullptr};
+  bool fused = true;  ///< hashed dropout instead of LibTorch's (same distribution, other masks)
 };
 TORCH_MODULE(PositionalEncoding);
 
@@ -38,6 +39,11 @@ struct AttentionBlockImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& key_padding_mask);
   torch::nn::MultiheadAttention attention{nullptr};
   torch::nn::Sequential ffn{nullptr};
+  int64_t heads = 8;
+  double dropout = 0.1;
+  /// The projections as GEMMs and the per-head core as one hand-written autograd node, dropouts
+  /// hashed (false: LibTorch's MultiheadAttention and Dropout modules, as the reference).
+  bool fused = true;
 };
 TORCH_MODULE(AttentionBlock);
 
@@ -49,6 +55,7 @@ struct AgentEncoderImpl : torch::nn::Module {
   torch::nn::Sequential position{nullptr};
   PositionalEncoding encode{nullptr};
   AttentionBlock history_block{nullptr};
+  bool fused = true;  ///< the MLP through the packed GEMM kernels
 };
 TORCH_MODULE(AgentEncoder);
 
@@ -80,7 +87,10 @@ struct PredictorNetImpl : torch::nn::Module {
                         const torch::Tensor& neighbors_map, const torch::Tensor& plan);
 
   ModelConfig config;
-  bool fused = true;  ///< forward() decodes with decode_fused (false: the reference's per-step modules)
+  /// Hand-written kernels for attention, dropout and the decoder (true, the default) or the
+  /// reference's LibTorch modules throughout (false): the same function, other dropout masks.
+  void set_fused(bool on);
+  bool fused() const { return fused_; }
   // Holders that only give the reference's names to the modules below them.
   std::shared_ptr<torch::nn::Module> map_net, agent_map_holder, agent_agent_holder, decoder;
   AgentEncoder ego_net{nullptr}, neighbor_net{nullptr};
@@ -92,6 +102,9 @@ struct PredictorNetImpl : torch::nn::Module {
   torch::nn::GRUCell cell{nullptr};
   torch::nn::Linear plan_input{nullptr}, state_input{nullptr};
   torch::nn::Sequential decode_head{nullptr};
+
+ private:
+  bool fused_ = true;
 };
 TORCH_MODULE(PredictorNet);
 
