@@ -12,6 +12,7 @@ use_interaction: true        # false: the "w/o interaction" ablation
 replan_every: 15             # executed steps per plan while training
 seed: 1
 checkpoint_every: 50
+threads: 0                   # torch threads for gradient steps; 0 = every core (planning uses 1)
 optim:
   learning_rate: 2.0e-4
   decay: 0.8

@@ -21,6 +21,7 @@
 #include <csignal>
 
 #include "bench.hpp"
+#include "interplay/learn/benchmark.hpp"
 #include "interplay/learn/online.hpp"
 #include "episodes.hpp"
 #include "interplay/planner/candidates.hpp"
@@ -364,7 +365,7 @@ int cmd_perf_predictor(const std::string& model, int threads, int candidates, in
     print({{"benchmark", "predictor"}, {"threads", p.threads}, {"candidates", p.candidates}, {"agents", p.agents},
            {"planning_cycle_ms", p.planning_cycle_ms}, {"planning_cycle_gflops", p.planning_cycle_gflops},
            {"reference_pattern_ms", p.reference_pattern_ms}, {"batched_forward_ms", p.batched_forward_ms},
-           {"training_step_b32_ms", p.training_step_ms}, {"training_gflops", p.training_gflops}});
+           {"kernels", predictor::kernel_isa()}});
     return 0;
   }
   std::printf("neural predictor, paper-size model, %d thread%s, K = %d candidates x %d agents (median)\n", p.threads,
@@ -373,8 +374,35 @@ int cmd_perf_predictor(const std::string& model, int threads, int candidates, in
               p.planning_cycle_gflops);
   std::printf("  reference pattern (%d separate B = 1 forwards):          %7.2f ms\n", p.candidates, p.reference_pattern_ms);
   std::printf("  one full forward with B = %d:                            %7.2f ms\n", p.candidates, p.batched_forward_ms);
-  std::printf("  training step, B = 32 (forward, loss, backward, clip, Adam): %7.2f ms  (%.1f GFLOP/s)\n", p.training_step_ms,
-              p.training_gflops);
+  std::printf("  kernels: %s (training steps: interplay perf train)\n", predictor::kernel_isa().c_str());
+  return 0;
+}
+
+int cmd_perf_train(const std::vector<std::string>& scenarios, int threads, int batch, int steps, int reference_steps, bool json) {
+  const learn::TrainPerf p = learn::benchmark_training(scenarios, threads, batch, steps, reference_steps, 7);
+  const learn::StepTiming& t = p.parts;
+  const std::vector<std::pair<const char*, double>> parts{
+      {"encoder_forward", t.encoder_forward}, {"decoder_forward", t.decoder_forward}, {"loss", t.loss},
+      {"decoder_backward", t.decoder_backward}, {"encoder_backward", t.encoder_backward}, {"optimizer", t.optimizer}};
+  const double sum = t.total();
+  if (json) {
+    nlohmann::json jp;
+    for (const auto& [k, v] : parts) jp[k] = {{"ms", v}, {"share", sum > 0 ? v / sum : 0.0}};
+    print({{"benchmark", "train"}, {"threads", p.threads}, {"batch", p.batch}, {"steps", p.steps}, {"kernels", p.kernels},
+           {"step_ms", p.step_ms}, {"step_min_ms", p.step_min_ms}, {"gflops", p.gflops}, {"sample_ms", p.sample_ms},
+           {"parts", jp}, {"reference_step_ms", p.reference_step_ms}, {"reference_steps", p.reference_steps},
+           {"speedup", p.reference_step_ms > 0 ? p.reference_step_ms / p.step_ms : 0.0}});
+    return 0;
+  }
+  std::printf("gradient step, paper-size model, B = %d, %d thread%s, %s kernels (median of %d steps)\n", p.batch, p.threads,
+              p.threads == 1 ? "" : "s", p.kernels.c_str(), p.steps);
+  std::printf("  step (forward, loss, backward, clip, Adam): %7.1f ms  (min %.1f; %.0f GFLOP/s of the reference's work)\n",
+              p.step_ms, p.step_min_ms, p.gflops);
+  for (const auto& [k, v] : parts) std::printf("    %-18s %7.1f ms  %5.1f %%\n", k, v, sum > 0 ? 100.0 * v / sum : 0.0);
+  std::printf("  batch from the replay buffer:               %7.1f ms\n", p.sample_ms);
+  if (p.reference_steps > 0)
+    std::printf("  reference modules + torch::optim::Adam:     %7.1f ms  (%.1fx slower)\n", p.reference_step_ms,
+                p.reference_step_ms / p.step_ms);
   return 0;
 }
 
@@ -405,7 +433,7 @@ int cmd_train(const learn::TrainConfig& cfg, const std::string& out, const std::
     }
   };
   if (resume.empty()) learn::run_training(cfg, out, report, &g_stop_training);
-  else learn::resume_training(resume, cfg.episodes, report, &g_stop_training);
+  else learn::resume_training(resume, cfg.episodes, cfg.threads, report, &g_stop_training);
   if (isatty(2)) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (json) {
@@ -543,6 +571,8 @@ int main(int argc, char** argv) {
   train->add_option("--batch", tcfg.batch, "batch size")->check(CLI::Range(1, 4096));
   train->add_option("--seed", tcfg.seed, "run seed");
   train->add_option("--checkpoint-every", tcfg.checkpoint_every, "episodes between checkpoints")->check(CLI::Range(1, 1000000));
+  train->add_option("--threads", tcfg.threads, "torch threads for the gradient steps (default: every core; planning uses 1)")
+      ->check(CLI::Range(1, 256));
   std::string train_resume, train_config;
   train->add_option("--config", train_config, "training configuration YAML (flags given too override it)");
   train->add_option("--resume", train_resume, "continue the run in this folder from its last checkpoint");
@@ -584,12 +614,22 @@ int main(int argc, char** argv) {
   perf_plan->add_flag("--json", json, "print one JSON document");
   std::string perf_model;
   int perf_threads = 1, perf_candidates = 21, perf_repeats = 20;
-  auto* perf_pred = perf->add_subcommand("predictor", "neural predictor speed: planning cycle and training step");
+  auto* perf_pred = perf->add_subcommand("predictor", "neural predictor speed: the planning cycle and the reference's patterns");
   perf_pred->add_option("--model", perf_model, "checkpoint or reference weights.json (default: random weights)");
   perf_pred->add_option("--threads", perf_threads, "torch threads")->check(CLI::Range(1, 64));
   perf_pred->add_option("--candidates", perf_candidates, "candidates per cycle")->check(CLI::Range(1, 200));
   perf_pred->add_option("--repeats", perf_repeats, "timed repeats")->check(CLI::Range(1, 1000));
   perf_pred->add_flag("--json", json, "print one JSON document");
+  auto* perf_train = perf->add_subcommand("train", "gradient-step speed: ms per step, GFLOP/s, time per part, the reference's step");
+  std::vector<std::string> perf_train_scenarios{"scenarios/intersection.yaml", "scenarios/merge.yaml", "scenarios/overtake.yaml"};
+  int perf_train_threads = default_workers(), perf_train_batch = 32, perf_train_steps = 20, perf_train_reference = 5;
+  perf_train->add_option("scenarios", perf_train_scenarios, "scenarios whose episodes fill the replay buffer");
+  perf_train->add_option("--threads", perf_train_threads, "torch threads (default: every core)")->check(CLI::Range(1, 256));
+  perf_train->add_option("--batch", perf_train_batch, "batch size")->check(CLI::Range(1, 4096));
+  perf_train->add_option("--steps", perf_train_steps, "timed steps")->check(CLI::Range(1, 100000));
+  perf_train->add_option("--reference-steps", perf_train_reference, "timed steps of the reference implementation (0: skip)")
+      ->check(CLI::Range(0, 1000));
+  perf_train->add_flag("--json", json, "print one JSON document");
   auto* perf_sim = perf->add_subcommand("sim", "traffic simulation speed (vehicle-updates/s)");
   perf_sim->add_option("--vehicles", sizes, "vehicle counts")->check(CLI::Range(1, 100000));
   perf_sim->add_option("--steps", sim_steps, "steps")->check(CLI::Range(1L, 10000000L));
@@ -611,6 +651,8 @@ int main(int argc, char** argv) {
     if (*perf_sim) return cmd_perf_sim(sizes, sim_steps, !no_collisions, json);
     if (*perf_plan) return cmd_perf_plan(file, plan_cycles, json);
     if (*perf_pred) return cmd_perf_predictor(perf_model, perf_threads, perf_candidates, perf_repeats, json);
+    if (*perf_train) return cmd_perf_train(perf_train_scenarios, perf_train_threads, perf_train_batch, perf_train_steps,
+                                           perf_train_reference, json);
     if (*bench) {
       // Methods in the order given: cvtr, then one neural method per model.
       std::vector<std::string> methods;
@@ -641,10 +683,12 @@ int main(int argc, char** argv) {
         if (train->count("--batch")) tcfg.batch = flags.batch;
         if (train->count("--seed")) tcfg.seed = flags.seed;
         if (train->count("--checkpoint-every")) tcfg.checkpoint_every = flags.checkpoint_every;
+        if (train->count("--threads")) tcfg.threads = flags.threads;
       }
       if (no_interaction) tcfg.use_interaction = false;
       if (no_exploration) tcfg.exploration = false;
       if (!train_resume.empty() && train->count("--episodes") == 0) tcfg.episodes = 0;  // keep the run's own count
+      if (!train_resume.empty() && train->count("--threads") == 0) tcfg.threads = 0;    // and its thread count
       return cmd_train(tcfg, train_out, train_resume, json);
     }
     if (*perf_frenet) return cmd_perf_frenet(file, queries, json);

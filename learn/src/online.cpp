@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <thread>
 
 #include "interplay/planner/closed_loop.hpp"
 #include "interplay/sim/config_error.hpp"
@@ -38,6 +39,7 @@ TrainConfig load_train_config(const fs::path& file, TrainConfig c) {
   c.replan_every = r.integer("replan_every", 1, 30, c.replan_every);
   c.seed = static_cast<std::uint64_t>(r.number("seed", 0.0, 9.0e15, static_cast<double>(c.seed)));
   c.checkpoint_every = r.integer("checkpoint_every", 1, 10000000, c.checkpoint_every);
+  c.threads = r.integer("threads", 0, 256, c.threads);
   if (const auto o = r.optional_child("optim")) {
     o->expect_map();
     c.optim.learning_rate = o->number("learning_rate", 1e-7, 1.0, c.optim.learning_rate);
@@ -74,6 +76,7 @@ nlohmann::json config_json(const TrainConfig& c) {
           {"replan_every", c.replan_every},
           {"seed", c.seed},
           {"checkpoint_every", c.checkpoint_every},
+          {"threads", c.threads},
           {"optim",
            {{"learning_rate", c.optim.learning_rate},
             {"decay", c.optim.decay},
@@ -96,6 +99,7 @@ TrainConfig config_from_json(const nlohmann::json& j) {
   c.replan_every = j.at("replan_every");
   c.seed = j.at("seed");
   c.checkpoint_every = j.at("checkpoint_every");
+  c.threads = j.value("threads", 1);  // runs from before the key trained on one thread
   const auto& o = j.at("optim");
   c.optim.learning_rate = o.at("learning_rate");
   c.optim.decay = o.at("decay");
@@ -113,7 +117,7 @@ void write_config_yaml(const TrainConfig& c, const fs::path& file) {
     << "\nsteps_per_episode: " << c.steps_per_episode << "\nbatch: " << c.batch << "\nepsilon_start: " << c.epsilon_start
     << "\nepsilon_end: " << c.epsilon_end << "\nepsilon_decay_episodes: " << c.epsilon_decay_episodes
     << "\nexploration: " << (c.exploration ? "true" : "false") << "\nuse_interaction: " << (c.use_interaction ? "true" : "false")
-    << "\nreplan_every: " << c.replan_every << "\nseed: " << c.seed << "\ncheckpoint_every: " << c.checkpoint_every
+    << "\nreplan_every: " << c.replan_every << "\nseed: " << c.seed << "\ncheckpoint_every: " << c.checkpoint_every << "\nthreads: " << c.threads
     << "\noptim:\n  learning_rate: " << c.optim.learning_rate << "\n  decay: " << c.optim.decay
     << "\n  decay_every_steps: " << c.optim.decay_every_steps << "\n  grad_clip_norm: " << c.optim.grad_clip_norm << "\n";
 }
@@ -227,8 +231,17 @@ void truncate_to(const fs::path& file, std::uintmax_t bytes) {
 
 }  // namespace
 
-void run_training(const TrainConfig& c, const fs::path& dir, const std::function<void(const EpisodeReport&)>& progress,
+namespace {
+// The thread count a run records: 0 means every core of this machine.
+TrainConfig resolved(TrainConfig c) {
+  if (c.threads <= 0) c.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return c;
+}
+}  // namespace
+
+void run_training(const TrainConfig& config, const fs::path& dir, const std::function<void(const EpisodeReport&)>& progress,
                   const std::atomic<bool>* stop) {
+  const TrainConfig c = resolved(config);
   if (fs::exists(dir / "checkpoint" / "state.json"))
     throw std::runtime_error(dir.string() + ": already holds a training run: resume it (--resume) or choose another folder");
   fs::create_directories(dir);
@@ -238,7 +251,7 @@ void run_training(const TrainConfig& c, const fs::path& dir, const std::function
   run.scenarios = load_scenarios(c);
   write_config_yaml(c, dir / "config.yaml");
   run.model = predictor::NeuralPredictor::create(c.use_interaction, sim::derive_seed(c.seed, 11));
-  run.trainer = std::make_unique<Trainer>(*run.model, c.optim);
+  run.trainer = std::make_unique<Trainer>(*run.model, c.optim, c.threads);
   run.sample_rng = sim::Rng(sim::derive_seed(c.seed, 12));
   std::ofstream(dir / "predictor_log.csv") << "steps,loss,lr,ADE,FDE\n";
   std::ofstream(dir / "planner_log.csv") << "episodes,timesteps,collision,success,success_rate\n";
@@ -246,8 +259,8 @@ void run_training(const TrainConfig& c, const fs::path& dir, const std::function
   loop(run, progress, stop);
 }
 
-void resume_training(const fs::path& dir, int episodes_override, const std::function<void(const EpisodeReport&)>& progress,
-                     const std::atomic<bool>* stop) {
+void resume_training(const fs::path& dir, int episodes_override, int threads_override,
+                     const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop) {
   const fs::path state_file = dir / "checkpoint" / "state.json";
   std::ifstream in(state_file);
   if (!in) throw std::runtime_error(state_file.string() + ": cannot open: no checkpoint to resume from");
@@ -272,7 +285,8 @@ void resume_training(const fs::path& dir, int episodes_override, const std::func
   }
   if (episodes_override > 0) run.config.episodes = episodes_override;
   run.model = predictor::NeuralPredictor::load(dir / "checkpoint" / "model.ipred");
-  run.trainer = std::make_unique<Trainer>(*run.model, run.config.optim);
+  if (threads_override > 0) run.config.threads = threads_override;
+  run.trainer = std::make_unique<Trainer>(*run.model, run.config.optim, run.config.threads);
   run.trainer->load_state(dir / "checkpoint" / "trainer.pt");
   write_config_yaml(run.config, dir / "config.yaml");
   loop(run, progress, stop);

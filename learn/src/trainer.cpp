@@ -1,7 +1,9 @@
 #include "interplay/learn/trainer.hpp"
 
+#include <ATen/Parallel.h>
 #include <torch/torch.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "interplay/predictor/torch_model.hpp"
@@ -10,25 +12,104 @@ namespace interplay::learn {
 
 using torch::Tensor;
 
+namespace {
+
+constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEps = 1e-8;  // PyTorch's Adam defaults (the paper's)
+constexpr int64_t kTrainerFormat = 2;                        // 1: torch::optim::Adam's archive
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point& t) {
+  const auto now = Clock::now();
+  const double d = std::chrono::duration<double, std::milli>(now - t).count();
+  t = now;
+  return d;
+}
+
+// Sets torch's intra-op threads for a scope and restores the previous count.
+struct ThreadScope {
+  int previous;
+  explicit ThreadScope(int n) : previous(torch::get_num_threads()) {
+    if (n != previous) torch::set_num_threads(n);
+  }
+  ~ThreadScope() {
+    if (torch::get_num_threads() != previous) torch::set_num_threads(previous);
+  }
+};
+
+// Σ x² in double over fixed chunks summed in order: the same bits for any thread count.
+double sum_of_squares(const Tensor& flat) {
+  constexpr int64_t kChunk = 1 << 15;
+  const int64_t n = flat.numel(), chunks = (n + kChunk - 1) / kChunk;
+  std::vector<double> partial(static_cast<std::size_t>(chunks));
+  const float* x = flat.data_ptr<float>();
+  at::parallel_for(0, chunks, 1, [&](int64_t c0, int64_t c1) {
+    for (int64_t c = c0; c < c1; ++c) {
+      double s = 0.0;
+      for (int64_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) s += static_cast<double>(x[i]) * x[i];
+      partial[static_cast<std::size_t>(c)] = s;
+    }
+  });
+  double total = 0.0;
+  for (double p : partial) total += p;
+  return total;
+}
+
+}  // namespace
+
 struct Trainer::Impl {
   predictor::NeuralPredictor* model = nullptr;
   OptimParams params;
-  std::unique_ptr<torch::optim::Adam> adam;
+  int threads = 1;
+  Tensor flat_param, flat_grad, adam_m, adam_v;
   long steps = 0;
 
   static Tensor t(const std::vector<float>& v, std::vector<int64_t> shape) {
     return torch::from_blob(const_cast<float*>(v.data()), shape, torch::kFloat);
   }
 
+  // Every parameter becomes a view into one buffer, its gradient a view into another: the clip
+  // and Adam are then a handful of vectorised passes instead of a few hundred small ones.
+  void flatten() {
+    predictor::PredictorNet& net = predictor::net_of(*model);
+    int64_t total = 0;
+    for (const auto& p : net->parameters()) total += p.numel();
+    flat_param = torch::empty({total});
+    flat_grad = torch::zeros({total});
+    int64_t off = 0;
+    torch::NoGradGuard ng;
+    for (auto& p : net->parameters()) {
+      const int64_t n = p.numel();
+      Tensor slot = flat_param.narrow(0, off, n);
+      slot.copy_(p.detach().reshape({n}));
+      p.set_data(slot.view(p.sizes()));
+      p.mutable_grad() = flat_grad.narrow(0, off, n).view(p.sizes());
+      off += n;
+    }
+    adam_m = torch::zeros({total});
+    adam_v = torch::zeros({total});
+  }
+
   // Forward pass and the masked smooth-L1 loss with the position errors.
-  std::pair<Tensor, StepStats> forward(const TrainingBatch& b, bool train) {
+  std::pair<Tensor, StepStats> forward(const TrainingBatch& b, bool train, StepTiming* timing, Clock::time_point& clock) {
     predictor::PredictorNet& net = predictor::net_of(*model);
     if (train) net->train();
     else net->eval();
     const int64_t B = b.size;
-    const Tensor pred = net->forward(t(b.ego_state, {B, 11, 5}), t(b.neighbors_state, {B, 5, 11, 5}),
-                                     t(b.ego_map, {B, 3, 51, 4}), t(b.neighbors_map, {B, 5, 3, 51, 4}),
-                                     t(b.plan, {B, 30, 5}));
+    const predictor::Encoded e = net->encode(t(b.ego_state, {B, 11, 5}), t(b.neighbors_state, {B, 5, 11, 5}),
+                                             t(b.ego_map, {B, 3, 51, 4}), t(b.neighbors_map, {B, 5, 3, 51, 4}));
+    if (timing) timing->encoder_forward = ms_since(clock);
+    const Tensor plan = t(b.plan, {B, 30, 5});
+    const Tensor pred = net->fused() ? net->decode_fused(e, plan) : net->decode(e, plan);
+    if (timing) {
+      timing->decoder_forward = ms_since(clock);
+      if (train && e.decoder_init_hidden.requires_grad()) {
+        // Fires once the decoder's backward has produced its input gradient.
+        e.decoder_init_hidden.register_hook([timing, &clock](const Tensor& g) {
+          timing->decoder_backward = ms_since(clock);
+          return g;
+        });
+      }
+    }
     const Tensor target = t(b.target, {B, 5, 30, 3});
     const Tensor mask = t(b.mask, {B, 5, 30});
     const Tensor valid = mask.sum().clamp_min(1.0);
@@ -43,23 +124,42 @@ struct Trainer::Impl {
       s.fde = ((dist.select(-1, 29) * last).sum() / last.sum().clamp_min(1.0)).item<double>();
       s.loss = loss.item<double>();
     }
+    if (timing) timing->loss = ms_since(clock);
     return {loss, s};
+  }
+
+  // PyTorch's clip_grad_norm_ (coefficient max / (norm + 1e-6), applied when below 1) and Adam.
+  void update(double lr) {
+    torch::NoGradGuard ng;
+    const double norm = std::sqrt(sum_of_squares(flat_grad));
+    const double coef = params.grad_clip_norm / (norm + 1e-6);
+    if (coef < 1.0) flat_grad.mul_(coef);
+    ++steps;
+    const double bc1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps));
+    const double bc2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps));
+    adam_m.mul_(kBeta1).add_(flat_grad, 1.0 - kBeta1);
+    adam_v.mul_(kBeta2).addcmul_(flat_grad, flat_grad, 1.0 - kBeta2);
+    const Tensor denom = (adam_v.sqrt() / std::sqrt(bc2)).add_(kEps);
+    flat_param.addcdiv_(adam_m, denom, -lr / bc1);
   }
 };
 
-Trainer::Trainer(predictor::NeuralPredictor& model, OptimParams params) : impl_(std::make_unique<Impl>()) {
+Trainer::Trainer(predictor::NeuralPredictor& model, OptimParams params, int threads) : impl_(std::make_unique<Impl>()) {
   impl_->model = &model;
   impl_->params = params;
-  impl_->adam = std::make_unique<torch::optim::Adam>(predictor::net_of(model)->parameters(),
-                                                     torch::optim::AdamOptions(params.learning_rate));
+  impl_->threads = std::max(1, threads);
+  impl_->flatten();
 }
 
 Trainer::~Trainer() = default;
 long Trainer::steps() const { return impl_->steps; }
+int Trainer::threads() const { return impl_->threads; }
 
 void Trainer::save_state(const std::filesystem::path& file) const {
   torch::serialize::OutputArchive archive;
-  impl_->adam->save(archive);
+  archive.write("format", torch::tensor(kTrainerFormat));
+  archive.write("adam_m", impl_->adam_m);
+  archive.write("adam_v", impl_->adam_v);
   archive.write("steps", torch::tensor(static_cast<int64_t>(impl_->steps)));
   archive.write("torch_rng", torch::globalContext().defaultGenerator(torch::kCPU).get_state());
   const std::filesystem::path tmp = file.string() + ".tmp";
@@ -68,33 +168,45 @@ void Trainer::save_state(const std::filesystem::path& file) const {
 }
 
 void Trainer::load_state(const std::filesystem::path& file) {
+  torch::Tensor format, m, v, steps, rng;
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(file.string());
-    impl_->adam->load(archive);
-    torch::Tensor steps, rng;
+    if (!archive.try_read("format", format) || format.item<int64_t>() != kTrainerFormat)
+      throw std::runtime_error(file.string() + ": a trainer state from another interplay version (format " +
+                               std::to_string(format.defined() ? format.item<int64_t>() : 1) + ", this build reads " +
+                               std::to_string(kTrainerFormat) + "): start a new run");
+    archive.read("adam_m", m);
+    archive.read("adam_v", v);
     archive.read("steps", steps);
     archive.read("torch_rng", rng);
-    impl_->steps = steps.item<int64_t>();
-    at::Generator gen = torch::globalContext().defaultGenerator(torch::kCPU);
-    gen.set_state(rng);
   } catch (const c10::Error& e) {
     throw std::runtime_error(file.string() + ": not a readable trainer state (corrupt or from another version): " +
                              std::string(e.what_without_backtrace()).substr(0, 200));
   }
+  if (m.sizes() != impl_->adam_m.sizes() || v.sizes() != impl_->adam_v.sizes())
+    throw std::runtime_error(file.string() + ": the optimizer state does not fit this model (" + std::to_string(m.numel()) +
+                             " moments, the model has " + std::to_string(impl_->adam_m.numel()) + " parameters)");
+  impl_->adam_m.copy_(m);
+  impl_->adam_v.copy_(v);
+  impl_->steps = steps.item<int64_t>();
+  at::Generator gen = torch::globalContext().defaultGenerator(torch::kCPU);
+  gen.set_state(rng);
 }
 
-StepStats Trainer::step(const TrainingBatch& b) {
+StepStats Trainer::step(const TrainingBatch& b, StepTiming* timing) {
   Impl& m = *impl_;
-  auto [loss, s] = m.forward(b, true);
-  m.adam->zero_grad();
+  const ThreadScope threads(m.threads);
+  auto clock = Clock::now();
+  if (timing) *timing = {};
+  m.flat_grad.zero_();
+  auto [loss, s] = m.forward(b, true, timing, clock);
   loss.backward();
-  torch::nn::utils::clip_grad_norm_(predictor::net_of(*m.model)->parameters(), m.params.grad_clip_norm);
+  if (timing) timing->encoder_backward = ms_since(clock);
   // Step decay: lr = lr0 * decay^(steps / every), as PyTorch's StepLR.
   const double lr = m.params.learning_rate * std::pow(m.params.decay, static_cast<double>(m.steps / m.params.decay_every_steps));
-  for (auto& g : m.adam->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
-  m.adam->step();
-  ++m.steps;
+  m.update(lr);
+  if (timing) timing->optimizer = ms_since(clock);
   predictor::net_of(*m.model)->eval();
   s.step = m.steps;
   s.learning_rate = lr;
@@ -102,8 +214,10 @@ StepStats Trainer::step(const TrainingBatch& b) {
 }
 
 StepStats Trainer::evaluate(const TrainingBatch& b) {
+  const ThreadScope threads(impl_->threads);
   torch::NoGradGuard ng;
-  StepStats s = impl_->forward(b, false).second;
+  auto clock = Clock::now();
+  StepStats s = impl_->forward(b, false, nullptr, clock).second;
   s.step = impl_->steps;
   return s;
 }

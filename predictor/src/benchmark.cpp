@@ -64,8 +64,9 @@ PredictorPerf benchmark_predictor(const std::string& model, int threads, int can
 
   r.planning_cycle_ms = median_ms(repeats, [&] { (void)pred->predict(obs, plans); });
 
-  // The reference's patterns on the same module.
+  // The reference's patterns on the same weights, through the reference's modules.
   PredictorNet& net = net_of(*pred);
+  net->set_fused(false);
   auto t = [&](const float* p, std::vector<int64_t> shape) {
     return torch::from_blob(const_cast<float*>(p), shape, torch::kFloat).clone();
   };
@@ -83,29 +84,12 @@ PredictorPerf benchmark_predictor(const std::string& model, int threads, int can
                          nm.expand({candidates, 5, 3, 51, 4}), plan);
     });
   }
-  // One training step, batch 32.
-  net->train();
-  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(2e-4));
-  const int B = 32;
-  const torch::Tensor bego = ego.expand({B, 11, 5}).clone(), bnb = nb.expand({B, 5, 11, 5}).clone();
-  const torch::Tensor bem = em.expand({B, 3, 51, 4}).clone(), bnm = nm.expand({B, 5, 3, 51, 4}).clone();
-  const torch::Tensor bplan = plan.narrow(0, 0, 1).expand({B, 30, 5}).clone();
-  const torch::Tensor target = torch::rand({B, 5, 30, 3}, gen);
-  r.training_step_ms = median_ms(std::max(1, repeats / 4), [&] {
-    adam.zero_grad();
-    const torch::Tensor out = net->forward(bego, bnb, bem, bnm, bplan);
-    const torch::Tensor loss = torch::nn::functional::smooth_l1_loss(out, target);
-    loss.backward();
-    torch::nn::utils::clip_grad_norm_(net->parameters(), 5.0);
-    adam.step();
-  });
-  net->eval();
+  net->set_fused(true);
   // Useful work of a planning cycle: the scene encoder once (36 % of the reference's 290.8 MFLOP
   // per sample) plus K x 5 agents x 30 GRU steps (hidden GEMM, folded input, decode head).
   const double per_step = 2.0 * (384.0 * 1152.0 + 2.0 * 3.0 * 1152.0 + 384.0 * 64.0 + 64.0 * 3.0);
   r.flop_per_cycle = 0.36 * 290.8e6 + static_cast<double>(candidates) * r.agents * 30.0 * per_step;
   r.planning_cycle_gflops = r.flop_per_cycle / (r.planning_cycle_ms * 1e6);
-  r.training_gflops = 27.9e9 / (r.training_step_ms * 1e6);  // the reference's count for a B = 32 step
   return r;
 }
 

@@ -32,110 +32,26 @@ struct Operands {
   T *q, *k, *v;
 };
 
+// The kernel's view of batch element b (gradients set by the backward pass).
 template <class T>
-struct Core {
-  const Dims& n;
-  Operands<T> x;     // inputs
-  const bool* mask;  // (B, Lk), may be null
-  kernels::Dropout drop;
-  T scale;
-
-  T* qrow(T* base, long b, long i, long h) const { return base + (b * n.Lq + i) * n.ldq + h * n.d; }
-  T* kvrow(T* base, long b, long j, long h) const { return base + (b * n.Lk + j) * n.ldkv + h * n.d; }
-  const T* qrow(long b, long i, long h) const { return qrow(x.q, b, i, h); }
-  const T* krow(long b, long j, long h) const { return kvrow(x.k, b, j, h); }
-  const T* vrow(long b, long j, long h) const { return kvrow(x.v, b, j, h); }
-  std::uint32_t index(long b, long h, long i) const { return static_cast<std::uint32_t>(((b * n.heads + h) * n.Lq + i) * n.Lk); }
-  T dropped(T p, std::uint32_t idx) const {
-    if (drop.p <= 0.0f) return p;
-    return drop.keep(idx) ? p / (T(1) - T(drop.p)) : T(0);
-  }
-
-  // Softmax weights of every head of batch element b into p (heads x Lq x Lk), outputs into out.
-  void forward(long b, T* p, T* out) const {
-    const long d = n.d;
-    for (long h = 0; h < n.heads; ++h)
-      for (long i = 0; i < n.Lq; ++i) {
-        const T* qi = qrow(b, i, h);
-        T* pi = p + (h * n.Lq + i) * n.Lk;
-        T m = -std::numeric_limits<T>::infinity();
-        for (long j = 0; j < n.Lk; ++j) {
-          if (mask && mask[b * n.Lk + j]) {
-            pi[j] = -std::numeric_limits<T>::infinity();
-            continue;
-          }
-          const T* kj = krow(b, j, h);
-          T s = 0;
-          for (long c = 0; c < d; ++c) s += qi[c] * kj[c];
-          pi[j] = s * scale;
-          m = std::max(m, pi[j]);
-        }
-        T* oi = out + (b * n.Lq + i) * n.E + h * d;
-        for (long c = 0; c < d; ++c) oi[c] = 0;
-        if (m == -std::numeric_limits<T>::infinity()) {
-          for (long j = 0; j < n.Lk; ++j) pi[j] = 0;
-          continue;
-        }
-        T sum = 0;
-        for (long j = 0; j < n.Lk; ++j) {
-          pi[j] = std::exp(pi[j] - m);  // exp(-inf) = 0 for ignored keys
-          sum += pi[j];
-        }
-        const T inv = T(1) / sum;
-        const std::uint32_t idx = index(b, h, i);
-        for (long j = 0; j < n.Lk; ++j) {
-          pi[j] *= inv;
-          const T w = dropped(pi[j], idx + static_cast<std::uint32_t>(j));
-          if (w == T(0)) continue;
-          const T* vj = vrow(b, j, h);
-          for (long c = 0; c < d; ++c) oi[c] += w * vj[c];
-        }
-      }
-  }
-
-  // Gradients of batch element b's q, k, v rows into g (same layout as the inputs); every row of
-  // b is written (zeroed first), so the gradient buffers need no clearing. Scratch of Lk.
-  void backward(long b, const T* p, const T* dout, Operands<T> g, T* dp) const {
-    const long d = n.d;
-    for (long h = 0; h < n.heads; ++h) {
-      for (long j = 0; j < n.Lk; ++j) {
-        std::fill(kvrow(g.k, b, j, h), kvrow(g.k, b, j, h) + d, T(0));
-        std::fill(kvrow(g.v, b, j, h), kvrow(g.v, b, j, h) + d, T(0));
-      }
-      for (long i = 0; i < n.Lq; ++i) {
-        const T* pi = p + (h * n.Lq + i) * n.Lk;
-        const T* gi = dout + (b * n.Lq + i) * n.E + h * d;
-        const T* qi = qrow(b, i, h);
-        const std::uint32_t idx = index(b, h, i);
-        T rowdot = 0;
-        for (long j = 0; j < n.Lk; ++j) {
-          const T w = dropped(pi[j], idx + static_cast<std::uint32_t>(j));
-          const T* vj = vrow(b, j, h);
-          T* dvj = kvrow(g.v, b, j, h);
-          T dot = 0;
-          for (long c = 0; c < d; ++c) {
-            dot += gi[c] * vj[c];
-            dvj[c] += w * gi[c];
-          }
-          dp[j] = pi[j] == T(0) ? T(0) : dropped(dot, idx + static_cast<std::uint32_t>(j));  // through the dropout
-          rowdot += dp[j] * pi[j];
-        }
-        T* dqi = qrow(g.q, b, i, h);
-        std::fill(dqi, dqi + d, T(0));
-        for (long j = 0; j < n.Lk; ++j) {
-          const T ds = pi[j] * (dp[j] - rowdot) * scale;
-          if (ds == T(0)) continue;
-          const T* kj = krow(b, j, h);
-          T* dkj = kvrow(g.k, b, j, h);
-          for (long c = 0; c < d; ++c) {
-            dqi[c] += ds * kj[c];
-            dkj[c] += ds * qi[c];
-          }
-        }
-      }
-    }
-  }
-};
+kernels::AttentionItem<T> item(const Dims& n, const Operands<T>& x, const bool* mask, kernels::Dropout drop, long b, T* p) {
+  kernels::AttentionItem<T> a;
+  a.Lq = n.Lq;
+  a.Lk = n.Lk;
+  a.heads = n.heads;
+  a.d = n.d;
+  a.q = x.q + b * n.Lq * n.ldq;
+  a.k = x.k + b * n.Lk * n.ldkv;
+  a.v = x.v + b * n.Lk * n.ldkv;
+  a.ldq = n.ldq;
+  a.ldkv = n.ldkv;
+  a.mask = mask ? mask + b * n.Lk : nullptr;
+  a.scale = static_cast<T>(1.0 / std::sqrt(static_cast<double>(n.d)));
+  a.drop = drop;
+  a.index0 = static_cast<std::uint32_t>(b * n.heads * n.Lq * n.Lk);
+  a.p = p + b * n.heads * n.Lq * n.Lk;
+  return a;
+}
 
 // Self-attention reads q, k, v from one (B, L, 3E) projection; cross-attention q from (B, Lq, E)
 // and k, v from a (B, Lk, 2E) projection. Gradients come back in the same layouts, so no slice of
@@ -167,13 +83,15 @@ class AttentionCore : public torch::autograd::Function<AttentionCore> {
     Tensor out = torch::empty({n.B, n.Lq, n.E}, q_src.options());
     const kernels::Dropout drop{static_cast<float>(dropout), static_cast<std::uint32_t>(seed)};
     AT_DISPATCH_FLOATING_TYPES(q_src.scalar_type(), "attention_core", [&] {
-      const Core<scalar_t> core{n, operands(q_src.data_ptr<scalar_t>(), self ? nullptr : kv_src.data_ptr<scalar_t>(), self, n.E),
-                                mask.numel() > 0 ? mask.data_ptr<bool>() : nullptr, drop,
-                                static_cast<scalar_t>(1.0 / std::sqrt(static_cast<double>(n.d)))};
-      scalar_t* pp = p.data_ptr<scalar_t>();
+      const auto x = operands(q_src.data_ptr<scalar_t>(), self ? nullptr : kv_src.data_ptr<scalar_t>(), self, n.E);
+      const bool* mp = mask.numel() > 0 ? mask.data_ptr<bool>() : nullptr;
       scalar_t* op = out.data_ptr<scalar_t>();
       at::parallel_for(0, n.B, 1, [&](int64_t b0, int64_t b1) {
-        for (long b = b0; b < b1; ++b) core.forward(b, pp + b * n.heads * n.Lq * n.Lk, op);
+        for (long b = b0; b < b1; ++b) {
+          auto a = item(n, x, mp, drop, b, p.data_ptr<scalar_t>());
+          a.out = op + b * n.Lq * n.E;
+          kernels::attention_forward(a);
+        }
       });
     });
     ctx->save_for_backward({q_src, kv_src});
@@ -197,14 +115,20 @@ class AttentionCore : public torch::autograd::Function<AttentionCore> {
     const Tensor dout = grads[0].contiguous();
     Tensor dq_src = torch::empty_like(q_src), dkv_src = self ? Tensor() : torch::empty_like(kv_src);
     AT_DISPATCH_FLOATING_TYPES(q_src.scalar_type(), "attention_core_backward", [&] {
-      const Core<scalar_t> core{n, operands(q_src.data_ptr<scalar_t>(), self ? nullptr : kv_src.data_ptr<scalar_t>(), self, n.E),
-                                mask.numel() > 0 ? mask.data_ptr<bool>() : nullptr, drop,
-                                static_cast<scalar_t>(1.0 / std::sqrt(static_cast<double>(n.d)))};
-      const Operands<scalar_t> g = operands(dq_src.data_ptr<scalar_t>(), self ? nullptr : dkv_src.data_ptr<scalar_t>(), self, n.E);
-      const scalar_t* pp = p.data_ptr<scalar_t>();
+      const auto x = operands(q_src.data_ptr<scalar_t>(), self ? nullptr : kv_src.data_ptr<scalar_t>(), self, n.E);
+      const auto g = operands(dq_src.data_ptr<scalar_t>(), self ? nullptr : dkv_src.data_ptr<scalar_t>(), self, n.E);
+      const bool* mp = mask.numel() > 0 ? mask.data_ptr<bool>() : nullptr;
       at::parallel_for(0, n.B, 1, [&](int64_t b0, int64_t b1) {
         std::vector<scalar_t> scratch(static_cast<std::size_t>(n.Lk));
-        for (long b = b0; b < b1; ++b) core.backward(b, pp + b * n.heads * n.Lq * n.Lk, dout.data_ptr<scalar_t>(), g, scratch.data());
+        for (long b = b0; b < b1; ++b) {
+          auto a = item(n, x, mp, drop, b, p.data_ptr<scalar_t>());
+          a.dout = dout.data_ptr<scalar_t>() + b * n.Lq * n.E;
+          a.dq = g.q + b * n.Lq * n.ldq;
+          a.dk = g.k + b * n.Lk * n.ldkv;
+          a.dv = g.v + b * n.Lk * n.ldkv;
+          a.scratch = scratch.data();
+          kernels::attention_backward(a);
+        }
       });
     });
     return {dq_src, dkv_src, Tensor(), Tensor(), Tensor(), Tensor()};

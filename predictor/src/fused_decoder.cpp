@@ -89,45 +89,53 @@ k::PlanTerm<T> plan_term(const Shapes& s, const Tensor& plan_term, long t, long 
   return pt;
 }
 
+// Where step t of a row block reads and writes (already offset to the block's first row).
 template <class T>
-void forward_rows(const Shapes& s, long r0, long r1, const Tensor& s0, const Tensor& gate, const Folded& f,
-                  const k::PackedB<T>& whh, const k::PackedB<T>& w1, const DecoderParams& p, k::Dropout drop,
-                  Tensor& hs, Tensor& rg, Tensor& zg, Tensor& ng, Tensor& ghn, Tensor& u, Tensor& e, Tensor& y) {
-  const long rows = r1 - r0, H = s.H, MH = s.M * H;
+struct Slots {
+  const T* h_prev;
+  T *h, *r, *z, *n, *ghn, *u, *a;
+  std::uint32_t drop_index0;
+};
+
+// The forward recurrence of rows [r0, r1): training keeps every step's slots for the backward
+// pass, inference reuses one set. `y` is (M, T, 3).
+template <class T, class SlotsOf>
+void forward_rows(const Shapes& s, long r0, long r1, const T* s0, const T* gate, const T* w_state, const T* c_state,
+                  const T* plan_term, const k::PackedB<T>& whh, const k::PackedB<T>& w1, const T* b_hh, const T* b1,
+                  const T* w2, const T* b2, k::Dropout drop, SlotsOf&& slots_of, T* y) {
+  const long rows = r1 - r0, H = s.H;
   k::Buffer<T> gh(static_cast<std::size_t>(rows * 3 * H));
-  T* yb = ptr<T>(y) + r0 * s.T * 3;
+  T* yb = y + r0 * s.T * 3;
   for (long t = 0; t < s.T; ++t) {
-    const T* h_prev = ptr<T>(hs) + t * MH + r0 * H;
-    k::gemm<T>(rows, h_prev, H, whh, gh.data(), 3 * H, cptr<T>(p.b_hh), false);
+    const Slots<T> sl = slots_of(t);
+    k::gemm<T>(rows, sl.h_prev, H, whh, gh.data(), 3 * H, b_hh, false);
     k::GruForward<T> g;
     g.rows = rows;
     g.hidden = H;
     g.gh = gh.data();
-    g.state = t == 0 ? cptr<T>(s0) + r0 * 3 : yb + (t - 1) * 3;
+    g.state = t == 0 ? s0 + r0 * 3 : yb + (t - 1) * 3;
     g.state_ld = t == 0 ? 3 : s.T * 3;
-    g.w_state = cptr<T>(f.w_state);
-    g.c_state = cptr<T>(f.c_state);
-    g.gate = s.interaction ? cptr<T>(gate) + r0 : nullptr;
-    g.plan = plan_term<T>(s, f.plan_term, t, r0);
-    g.h_prev = h_prev;
-    const long o = t * MH + r0 * H;
-    g.h = ptr<T>(hs) + MH + o;
-    g.r = ptr<T>(rg) + o;
-    g.z = ptr<T>(zg) + o;
-    g.n = ptr<T>(ng) + o;
-    g.ghn = ptr<T>(ghn) + o;
-    g.u = ptr<T>(u) + o;
+    g.w_state = w_state;
+    g.c_state = c_state;
+    g.gate = s.interaction ? gate + r0 : nullptr;
+    if (s.interaction) g.plan = {plan_term + t * 3 * H, s.T * 3 * H, s.agents, r0};
+    g.h_prev = sl.h_prev;
+    g.h = sl.h;
+    g.r = sl.r;
+    g.z = sl.z;
+    g.n = sl.n;
+    g.ghn = sl.ghn;
+    g.u = sl.u;
     g.drop = drop;
-    g.drop_index0 = static_cast<std::uint32_t>(o);
+    g.drop_index0 = sl.drop_index0;
     k::gru_forward(g);
-    T* a = ptr<T>(e) + (t * s.M + r0) * s.width;
-    k::gemm<T>(rows, g.u, H, w1, a, s.width, cptr<T>(p.b1), false);
+    k::gemm<T>(rows, g.u, H, w1, sl.a, s.width, b1, false);
     k::HeadForward<T> hf;
     hf.rows = rows;
     hf.width = s.width;
-    hf.a = a;
-    hf.w2 = cptr<T>(p.w2);
-    hf.b2 = cptr<T>(p.b2);
+    hf.a = sl.a;
+    hf.w2 = w2;
+    hf.b2 = b2;
     hf.s_prev = g.state;
     hf.s_prev_ld = g.state_ld;
     hf.s_next = yb + t * 3;
@@ -244,10 +252,19 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     Tensor y = torch::empty({s.M, s.T, 3}, opt);
     const k::Dropout drop{static_cast<float>(dropout), static_cast<std::uint32_t>(seed)};
     AT_DISPATCH_FLOATING_TYPES(h0.scalar_type(), "fused_decode", [&] {
-      const auto whh = k::pack<scalar_t>(cptr<scalar_t>(p.w_hh), s.H, s.H, 3 * s.H, true);
-      const auto w1p = k::pack<scalar_t>(cptr<scalar_t>(p.w1), s.H, s.H, s.width, true);
+      using T = scalar_t;
+      const auto whh = k::pack<T>(cptr<T>(p.w_hh), s.H, s.H, 3 * s.H, true);
+      const auto w1p = k::pack<T>(cptr<T>(p.w1), s.H, s.H, s.width, true);
+      const long MH = s.M * s.H;
       for_row_blocks(s.M, [&](long r0, long r1) {
-        forward_rows<scalar_t>(s, r0, r1, s0, gate, f, whh, w1p, p, drop, hs, rg, zg, ng, ghn, u, e, y);
+        auto slots = [&](long t) {
+          const long o = t * MH + r0 * s.H;
+          return Slots<T>{ptr<T>(hs) + o, ptr<T>(hs) + MH + o, ptr<T>(rg) + o, ptr<T>(zg) + o, ptr<T>(ng) + o,
+                          ptr<T>(ghn) + o, ptr<T>(u) + o, ptr<T>(e) + (t * s.M + r0) * s.width, static_cast<std::uint32_t>(o)};
+        };
+        forward_rows<T>(s, r0, r1, cptr<T>(s0), s.interaction ? cptr<T>(gate) : nullptr, cptr<T>(f.w_state), cptr<T>(f.c_state),
+                        s.interaction ? cptr<T>(f.plan_term) : nullptr, whh, w1p, cptr<T>(p.b_hh), cptr<T>(p.b1),
+                        cptr<T>(p.w2), cptr<T>(p.b2), drop, slots, ptr<T>(y));
       });
     });
     ctx->save_for_backward({h0, gate, s0, plan, w_ih, w_hh, w_state, b_state, w_plan, b_plan, w1, w2});
@@ -341,6 +358,68 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
 };
 
 }  // namespace
+
+struct DecoderInference::State {
+  bool interaction = false;
+  long H = 0, width = 0;
+  Tensor w_state, c_state, w_plan, c_plan, b_hh, b1, w2, b2;
+  k::PackedB<float> whh, w1;
+};
+
+DecoderInference::DecoderInference(const DecoderParams& p) {
+  torch::NoGradGuard ng;
+  auto state = std::make_shared<State>();
+  State& st = *state;
+  st.interaction = p.w_state.defined() && p.w_state.numel() > 0;
+  st.H = p.w_hh.size(1);
+  st.width = p.w1.size(0);
+  if (st.interaction) {
+    st.w_state = torch::mm(p.w_ih, p.w_state).t().contiguous();
+    st.c_state = (torch::mv(p.w_ih, p.b_state) + p.b_ih).contiguous();
+    st.w_plan = torch::mm(p.w_ih, p.w_plan).t().contiguous();
+    st.c_plan = torch::mv(p.w_ih, p.b_plan).contiguous();
+  } else {
+    st.w_state = p.w_ih.t().contiguous();
+    st.c_state = p.b_ih.contiguous();
+  }
+  st.b_hh = p.b_hh.contiguous();
+  st.b1 = p.b1.contiguous();
+  st.w2 = p.w2.contiguous();
+  st.b2 = p.b2.contiguous();
+  const Tensor whh = p.w_hh.contiguous(), w1 = p.w1.contiguous();
+  st.whh = k::pack<float>(whh.data_ptr<float>(), st.H, st.H, 3 * st.H, true);
+  st.w1 = k::pack<float>(w1.data_ptr<float>(), st.H, st.H, st.width, true);
+  state_ = std::move(state);
+}
+
+Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, int64_t agents) const {
+  const State& st = *state_;
+  const Tensor h = h0.contiguous(), s = s0.contiguous(), g = st.interaction ? gate.contiguous() : Tensor();
+  const Shapes sh{h.size(0), st.H, plan.size(1), plan.size(0), static_cast<long>(agents), st.width, st.interaction};
+  Tensor plan_term;
+  if (st.interaction)
+    plan_term = torch::addmm(st.c_plan, plan.contiguous().reshape({sh.B * sh.T, 3}), st.w_plan).reshape({sh.B, sh.T, 3 * sh.H}).contiguous();
+  Tensor y = torch::empty({sh.M, sh.T, 3}, h.options());
+  const long H = sh.H;
+  for_row_blocks(sh.M, [&](long r0, long r1) {
+    const long rows = r1 - r0;
+    // One set of slots for every step; the hidden state alternates between two buffers.
+    k::Buffer<float> work(static_cast<std::size_t>(rows * (7 * H + sh.width)));
+    float* w = work.data();
+    float* hbuf[2] = {w, w + rows * H};
+    std::copy(h.data_ptr<float>() + r0 * H, h.data_ptr<float>() + r1 * H, hbuf[0]);
+    auto slots = [&](long t) {
+      return Slots<float>{hbuf[t % 2], hbuf[(t + 1) % 2], w + 2 * rows * H, w + 3 * rows * H, w + 4 * rows * H,
+                          w + 5 * rows * H, w + 6 * rows * H, w + 7 * rows * H, 0};
+    };
+    forward_rows<float>(sh, r0, r1, s.data_ptr<float>(), st.interaction ? g.data_ptr<float>() : nullptr,
+                        st.w_state.data_ptr<float>(), st.c_state.data_ptr<float>(),
+                        st.interaction ? plan_term.data_ptr<float>() : nullptr, st.whh, st.w1, st.b_hh.data_ptr<float>(),
+                        st.b1.data_ptr<float>(), st.w2.data_ptr<float>(), st.b2.data_ptr<float>(), k::Dropout{}, slots,
+                        y.data_ptr<float>());
+  });
+  return y;
+}
 
 Tensor fused_decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, int64_t agents,
                     const DecoderParams& p, double dropout, std::uint32_t seed) {

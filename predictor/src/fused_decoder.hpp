@@ -4,7 +4,10 @@
 
 #include <torch/torch.h>
 
+#include "interplay/predictor/torch_model.hpp"
+
 #include <cstdint>
+#include <memory>
 
 namespace interplay::predictor {
 
@@ -16,6 +19,9 @@ struct DecoderParams {
   torch::Tensor w1, b1, w2, b2;
 };
 
+/// The decoder parameters of a model (views of its tensors).
+DecoderParams decoder_params(PredictorNetImpl& net);
+
 /// The reference decoder's predictions, (M, T, 3), differentiable with respect to h0, gate and
 /// every parameter. h0 (M, H) initial hidden states, gate (M, 1) the interaction gates (undefined
 /// without interaction), s0 (M, 3) the current states, plan (B, T, 3) the ego's planned states;
@@ -24,5 +30,20 @@ struct DecoderParams {
 torch::Tensor fused_decode(const torch::Tensor& h0, const torch::Tensor& gate, const torch::Tensor& s0,
                            const torch::Tensor& plan, int64_t agents, const DecoderParams& params, double dropout,
                            std::uint32_t seed);
+
+/// The same decoder for planning (float32, no autograd, no dropout): the input layer folded and
+/// W_hh, W1 packed once at construction (build it again when the weights change); per call only
+/// the plan term and the recurrence over scratch buffers.
+class DecoderInference {
+ public:
+  explicit DecoderInference(const DecoderParams& params);
+  /// As fused_decode: (M, T, 3) for h0 (M, H), gate (M, 1), s0 (M, 3), plan (B, T, 3), M = B x agents.
+  torch::Tensor decode(const torch::Tensor& h0, const torch::Tensor& gate, const torch::Tensor& s0, const torch::Tensor& plan,
+                       int64_t agents) const;
+
+ private:
+  struct State;
+  std::shared_ptr<const State> state_;
+};
 
 }  // namespace interplay::predictor

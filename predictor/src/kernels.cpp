@@ -4,12 +4,16 @@
 
 #include "kernels.hpp"
 
+#include <ATen/Parallel.h>
 #include <torch/torch.h>
+
+#include <algorithm>
 
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "kernels_avx512.hpp"
@@ -88,7 +92,15 @@ PackedB<T> pack(const T* b, long ldb, long k, long n, bool transposed) {
     if (avx512_for<T>()) {
       out.isa = Isa::kAvx512;
       out.data.resize(static_cast<std::size_t>(avx512::packed_size(k, n)));
-      avx512::pack(b, ldb, k, n, transposed, out.data.data());
+      // Panels are independent: split them among threads (large operands are packed once per step).
+      const long panels = (n + 63) / 64;
+      float* o = out.data.data();
+      at::parallel_for(0, panels, 1, [&](int64_t p0, int64_t p1) {
+        for (long p = p0; p < p1; ++p) {
+          const long cols = std::min<long>(64, n - p * 64);
+          avx512::pack(transposed ? b + p * 64 * ldb : b + p * 64, ldb, k, cols, transposed, o + p * 64 * k);
+        }
+      });
       return out;
     }
   }
@@ -141,6 +153,105 @@ void dropout(long n, const T* x, T* y, Dropout drop, std::uint32_t index0) {
   }
   const T scale = T(1) / (T(1) - T(drop.p));
   for (long i = 0; i < n; ++i) y[i] = drop.keep(index0 + static_cast<std::uint32_t>(i)) ? x[i] * scale : T(0);
+}
+
+namespace {
+template <class T>
+T dropped(const Dropout& drop, T x, std::uint32_t index) {
+  if (drop.p <= 0.0f) return x;
+  return drop.keep(index) ? x / (T(1) - T(drop.p)) : T(0);
+}
+}  // namespace
+
+template <class T>
+void attention_forward(const AttentionItem<T>& a) {
+  if constexpr (is_float<T>) {
+    if (avx512_for<T>() && a.d == 16) return avx512::attention_forward(a);
+  }
+  const long d = a.d, E = a.heads * d;
+  constexpr T kInf = std::numeric_limits<T>::infinity();
+  for (long h = 0; h < a.heads; ++h)
+    for (long i = 0; i < a.Lq; ++i) {
+      const T* qi = a.q + i * a.ldq + h * d;
+      T* pi = a.p + (h * a.Lq + i) * a.Lk;
+      T m = -kInf;
+      for (long j = 0; j < a.Lk; ++j) {
+        if (a.mask && a.mask[j]) {
+          pi[j] = -kInf;
+          continue;
+        }
+        const T* kj = a.k + j * a.ldkv + h * d;
+        T s = 0;
+        for (long c = 0; c < d; ++c) s += qi[c] * kj[c];
+        pi[j] = s * a.scale;
+        m = std::max(m, pi[j]);
+      }
+      T* oi = a.out + i * E + h * d;
+      std::fill(oi, oi + d, T(0));
+      if (m == -kInf) {
+        std::fill(pi, pi + a.Lk, T(0));
+        continue;
+      }
+      T sum = 0;
+      for (long j = 0; j < a.Lk; ++j) {
+        pi[j] = std::exp(pi[j] - m);  // exp(-inf) = 0 for ignored keys
+        sum += pi[j];
+      }
+      const T inv = T(1) / sum;
+      const std::uint32_t idx = a.index0 + static_cast<std::uint32_t>((h * a.Lq + i) * a.Lk);
+      for (long j = 0; j < a.Lk; ++j) {
+        pi[j] *= inv;
+        const T w = dropped(a.drop, pi[j], idx + static_cast<std::uint32_t>(j));
+        if (w == T(0)) continue;
+        const T* vj = a.v + j * a.ldkv + h * d;
+        for (long c = 0; c < d; ++c) oi[c] += w * vj[c];
+      }
+    }
+}
+
+template <class T>
+void attention_backward(const AttentionItem<T>& a) {
+  if constexpr (is_float<T>) {
+    if (avx512_for<T>() && a.d == 16) return avx512::attention_backward(a);
+  }
+  const long d = a.d, E = a.heads * d;
+  for (long h = 0; h < a.heads; ++h) {
+    for (long j = 0; j < a.Lk; ++j) {
+      std::fill(a.dk + j * a.ldkv + h * d, a.dk + j * a.ldkv + h * d + d, T(0));
+      std::fill(a.dv + j * a.ldkv + h * d, a.dv + j * a.ldkv + h * d + d, T(0));
+    }
+    for (long i = 0; i < a.Lq; ++i) {
+      const T* pi = a.p + (h * a.Lq + i) * a.Lk;
+      const T* gi = a.dout + i * E + h * d;
+      const T* qi = a.q + i * a.ldq + h * d;
+      const std::uint32_t idx = a.index0 + static_cast<std::uint32_t>((h * a.Lq + i) * a.Lk);
+      T rowdot = 0;
+      for (long j = 0; j < a.Lk; ++j) {
+        const T w = dropped(a.drop, pi[j], idx + static_cast<std::uint32_t>(j));
+        const T* vj = a.v + j * a.ldkv + h * d;
+        T* dvj = a.dv + j * a.ldkv + h * d;
+        T dot = 0;
+        for (long c = 0; c < d; ++c) {
+          dot += gi[c] * vj[c];
+          dvj[c] += w * gi[c];
+        }
+        a.scratch[j] = pi[j] == T(0) ? T(0) : dropped(a.drop, dot, idx + static_cast<std::uint32_t>(j));  // through the dropout
+        rowdot += a.scratch[j] * pi[j];
+      }
+      T* dqi = a.dq + i * a.ldq + h * d;
+      std::fill(dqi, dqi + d, T(0));
+      for (long j = 0; j < a.Lk; ++j) {
+        const T ds = pi[j] * (a.scratch[j] - rowdot) * a.scale;
+        if (ds == T(0)) continue;
+        const T* kj = a.k + j * a.ldkv + h * d;
+        T* dkj = a.dk + j * a.ldkv + h * d;
+        for (long c = 0; c < d; ++c) {
+          dqi[c] += ds * kj[c];
+          dkj[c] += ds * qi[c];
+        }
+      }
+    }
+  }
 }
 
 template <class T>
@@ -256,6 +367,8 @@ void gru_backward(const GruBackward<T>& g) {
   template void gemm_tn(long, const T*, long, const PackedB<T>&, T*, long);                         \
   template void reduce_rows(long, const T*, long, long, const T*, long, long, T*);                 \
   template void dropout(long, const T*, T*, Dropout, std::uint32_t);                                \
+  template void attention_forward(const AttentionItem<T>&);                                         \
+  template void attention_backward(const AttentionItem<T>&);                                        \
   template void gru_forward(const GruForward<T>&);                                                  \
   template void head_forward(const HeadForward<T>&);                                                \
   template void head_backward(const HeadBackward<T>&);                                              \

@@ -168,6 +168,32 @@ struct GruBackward {
   T* dgate = nullptr;                       ///< rows, accumulated (with a plan term)
 };
 
+/// One batch element of multi-head attention: Lq queries, Lk keys, `heads` heads of width d; rows
+/// of q, k and v (and of their gradients) are ldq / ldkv apart, head h at column h·d. Scores
+/// q·k·scale, ignored keys skipped, softmax, dropout on the weights, weighted values.
+template <class T>
+struct AttentionItem {
+  long Lq = 0, Lk = 0, heads = 0, d = 0;
+  const T *q = nullptr, *k = nullptr, *v = nullptr;
+  long ldq = 0, ldkv = 0;
+  const bool* mask = nullptr;   ///< Lk, true where a key is ignored (null: none)
+  T scale = 1;
+  Dropout drop;
+  std::uint32_t index0 = 0;     ///< mask index of (head 0, query 0, key 0); (h, i, j) is index0 + (h·Lq + i)·Lk + j
+  T* p = nullptr;               ///< heads x Lq x Lk: the softmax weights before dropout (written forward, read backward)
+  T* out = nullptr;             ///< Lq rows of E = heads·d (forward)
+  const T* dout = nullptr;      ///< Lq rows of E (backward)
+  T *dq = nullptr, *dk = nullptr, *dv = nullptr;  ///< gradients, strided as q and k/v; every row is written
+  T* scratch = nullptr;         ///< Lk (backward)
+};
+
+/// Forward: p and out. A query whose keys are all ignored gets zero weights and output.
+template <class T>
+void attention_forward(const AttentionItem<T>& a);
+/// Backward: dq, dk, dv from dout and the stored p.
+template <class T>
+void attention_backward(const AttentionItem<T>& a);
+
 template <class T>
 void gru_forward(const GruForward<T>& a);
 template <class T>

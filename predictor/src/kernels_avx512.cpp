@@ -288,6 +288,116 @@ void dropout(long n, const float* x, float* y, Dropout drop, std::uint32_t index
   }
 }
 
+namespace {
+
+// kernels::dropout_hash, restated here so no inline function is shared with other files.
+inline std::uint32_t hash32(std::uint32_t index, std::uint32_t seed) {
+  std::uint32_t x = (index * 0x9E3779B1u) ^ seed;
+  x ^= x >> 16;
+  x *= 0x85EBCA6Bu;
+  x ^= x >> 13;
+  x *= 0xC2B2AE35u;
+  x ^= x >> 16;
+  return x;
+}
+
+struct Drop {
+  float p, inv_keep;
+  std::uint32_t seed, thr;
+  float apply(float x, std::uint32_t index) const {
+    if (p <= 0.0f) return x;
+    return hash32(index, seed) >= thr ? x * inv_keep : 0.0f;
+  }
+};
+
+Drop drop_of(const Dropout& d) { return {d.p, d.p > 0.0f ? 1.0f / (1.0f - d.p) : 1.0f, d.seed, threshold_of(d.p)}; }
+
+inline __mmask16 tail(long n) { return n >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << n) - 1u); }
+
+}  // namespace
+
+// One head is one zmm (d = 16): scores by a multiply and a horizontal sum per key, the softmax 16
+// keys at a time, weighted values and all gradients by broadcast FMAs.
+void attention_forward(const AttentionItem<float>& a) {
+  const long E = a.heads * 16;
+  const Drop drop = drop_of(a.drop);
+  const __m512 ninf = set1(-__builtin_inff());
+  for (long h = 0; h < a.heads; ++h)
+    for (long i = 0; i < a.Lq; ++i) {
+      const __m512 qv = load(a.q + i * a.ldq + h * 16);
+      float* pi = a.p + (h * a.Lq + i) * a.Lk;
+      float m = -__builtin_inff();
+      for (long j = 0; j < a.Lk; ++j) {
+        if (a.mask && a.mask[j]) {
+          pi[j] = -__builtin_inff();
+          continue;
+        }
+        pi[j] = _mm512_reduce_add_ps(_mm512_mul_ps(qv, load(a.k + j * a.ldkv + h * 16))) * a.scale;
+        m = pi[j] > m ? pi[j] : m;
+      }
+      float* oi = a.out + i * E + h * 16;
+      if (m == -__builtin_inff()) {
+        for (long j = 0; j < a.Lk; ++j) pi[j] = 0.0f;
+        store(oi, _mm512_setzero_ps());
+        continue;
+      }
+      __m512 sum = _mm512_setzero_ps();
+      for (long j = 0; j < a.Lk; j += 16) {
+        const __mmask16 in = tail(a.Lk - j);
+        const __m512 x = _mm512_mask_loadu_ps(ninf, in, pi + j);
+        const __mmask16 live = _mm512_cmp_ps_mask(x, ninf, _CMP_NEQ_OQ);  // ignored keys weigh exactly 0
+        const __m512 e = _mm512_maskz_mov_ps(live, exp_v(_mm512_sub_ps(x, set1(m))));
+        _mm512_mask_storeu_ps(pi + j, in, e);
+        sum = _mm512_add_ps(sum, e);
+      }
+      const float inv = 1.0f / _mm512_reduce_add_ps(sum);
+      const std::uint32_t idx = a.index0 + static_cast<std::uint32_t>((h * a.Lq + i) * a.Lk);
+      __m512 acc = _mm512_setzero_ps();
+      for (long j = 0; j < a.Lk; ++j) {
+        pi[j] *= inv;
+        const float w = drop.apply(pi[j], idx + static_cast<std::uint32_t>(j));
+        if (w != 0.0f) acc = _mm512_fmadd_ps(set1(w), load(a.v + j * a.ldkv + h * 16), acc);
+      }
+      store(oi, acc);
+    }
+}
+
+void attention_backward(const AttentionItem<float>& a) {
+  const long E = a.heads * 16;
+  const Drop drop = drop_of(a.drop);
+  for (long h = 0; h < a.heads; ++h) {
+    for (long j = 0; j < a.Lk; ++j) {
+      store(a.dk + j * a.ldkv + h * 16, _mm512_setzero_ps());
+      store(a.dv + j * a.ldkv + h * 16, _mm512_setzero_ps());
+    }
+    for (long i = 0; i < a.Lq; ++i) {
+      const float* pi = a.p + (h * a.Lq + i) * a.Lk;
+      const __m512 gv = load(a.dout + i * E + h * 16);
+      const __m512 qv = load(a.q + i * a.ldq + h * 16);
+      const std::uint32_t idx = a.index0 + static_cast<std::uint32_t>((h * a.Lq + i) * a.Lk);
+      float rowdot = 0.0f;
+      for (long j = 0; j < a.Lk; ++j) {
+        const float w = drop.apply(pi[j], idx + static_cast<std::uint32_t>(j));
+        float* dvj = a.dv + j * a.ldkv + h * 16;
+        store(dvj, _mm512_fmadd_ps(set1(w), gv, load(dvj)));
+        const float dot = _mm512_reduce_add_ps(_mm512_mul_ps(gv, load(a.v + j * a.ldkv + h * 16)));
+        a.scratch[j] = pi[j] == 0.0f ? 0.0f : drop.apply(dot, idx + static_cast<std::uint32_t>(j));  // through the dropout
+        rowdot += a.scratch[j] * pi[j];
+      }
+      __m512 dq = _mm512_setzero_ps();
+      for (long j = 0; j < a.Lk; ++j) {
+        const float ds = pi[j] * (a.scratch[j] - rowdot) * a.scale;
+        if (ds == 0.0f) continue;
+        const __m512 dsv = set1(ds);
+        dq = _mm512_fmadd_ps(dsv, load(a.k + j * a.ldkv + h * 16), dq);
+        float* dkj = a.dk + j * a.ldkv + h * 16;
+        store(dkj, _mm512_fmadd_ps(dsv, qv, load(dkj)));
+      }
+      store(a.dq + i * a.ldq + h * 16, dq);
+    }
+  }
+}
+
 void gru_forward(const GruForward<float>& g) {
   const long H = g.hidden;
   const std::uint32_t thr = threshold_of(g.drop.p);

@@ -14,6 +14,8 @@ void gemm(long m, const float* a, long lda, const float* packed, long k, long n,
 void gemm_tn(long m, const float* a, long lda, const float* packed, long k, long n, float* c, long ldc);
 void reduce_rows(long k, const float* a, long lda, long m, const float* z, long ldz, long nz, float* out);
 void dropout(long n, const float* x, float* y, Dropout drop, std::uint32_t index0);
+void attention_forward(const AttentionItem<float>& a);  ///< d == 16
+void attention_backward(const AttentionItem<float>& a); ///< d == 16
 void gru_forward(const GruForward<float>& a);
 void head_forward(const HeadForward<float>& a);
 void head_backward(const HeadBackward<float>& a);

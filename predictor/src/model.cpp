@@ -7,7 +7,7 @@
 
 #include "fused_attention.hpp"
 #include "fused_decoder.hpp"
-#include "fused_linear.hpp"
+#include "fused_layers.hpp"
 
 namespace interplay::predictor {
 
@@ -26,6 +26,7 @@ std::uint32_t draw_seed() {
 }
 
 Tensor linear(const nn::LinearImpl& l, const Tensor& x) { return fused_linear(x, l.weight, l.bias); }
+Tensor layer_norm(const nn::LayerNormImpl& l, const Tensor& x) { return fused_layer_norm(x, l.weight, l.bias, l.options.eps()); }
 
 // Linear -> ReLU -> Linear (the reference's two-layer MLPs), through fused_linear.
 Tensor mlp(nn::Sequential& s, const Tensor& x) {
@@ -78,11 +79,11 @@ Tensor AttentionBlockImpl::forward(const Tensor& query, const Tensor& key, const
                                           heads, p, seed);
   const Tensor out = fused_linear(att, attention->out_proj->weight, attention->out_proj->bias);
   // ffn: LayerNorm, Linear, ReLU, Dropout, Linear, LayerNorm.
-  Tensor x = ffn[0]->as<nn::LayerNorm>()->forward(out);
+  Tensor x = layer_norm(*ffn[0]->as<nn::LayerNorm>(), out);
   x = torch::relu(linear(*ffn[1]->as<nn::Linear>(), x));
   x = hashed_dropout(x, p, p > 0.0 ? draw_seed() : 0);
   x = linear(*ffn[4]->as<nn::Linear>(), x);
-  return ffn[5]->as<nn::LayerNorm>()->forward(x);
+  return layer_norm(*ffn[5]->as<nn::LayerNorm>(), x);
 }
 
 AgentEncoderImpl::AgentEncoderImpl(const ModelConfig& c) {
@@ -179,24 +180,29 @@ Tensor PredictorNetImpl::decode(const Encoded& e, const Tensor& plan) {
   return torch::stack(out, 1).reshape({B, N, config.future, 3});
 }
 
-Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan) {
-  const int64_t B = e.decoder_init_hidden.size(0), N = e.decoder_init_hidden.size(1);
+DecoderParams decoder_params(PredictorNetImpl& net) {
   DecoderParams p;
-  p.w_ih = cell->weight_ih;
-  p.b_ih = cell->bias_ih;
-  p.w_hh = cell->weight_hh;
-  p.b_hh = cell->bias_hh;
-  if (config.use_interaction) {
-    p.w_state = state_input->weight;
-    p.b_state = state_input->bias;
-    p.w_plan = plan_input->weight;
-    p.b_plan = plan_input->bias;
+  p.w_ih = net.cell->weight_ih;
+  p.b_ih = net.cell->bias_ih;
+  p.w_hh = net.cell->weight_hh;
+  p.b_hh = net.cell->bias_hh;
+  if (net.config.use_interaction) {
+    p.w_state = net.state_input->weight;
+    p.b_state = net.state_input->bias;
+    p.w_plan = net.plan_input->weight;
+    p.b_plan = net.plan_input->bias;
   }
-  const auto lin1 = decode_head[1]->as<nn::Linear>(), lin2 = decode_head[3]->as<nn::Linear>();
+  const auto lin1 = net.decode_head[1]->as<nn::Linear>(), lin2 = net.decode_head[3]->as<nn::Linear>();
   p.w1 = lin1->weight;
   p.b1 = lin1->bias;
   p.w2 = lin2->weight;
   p.b2 = lin2->bias;
+  return p;
+}
+
+Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan) {
+  const int64_t B = e.decoder_init_hidden.size(0), N = e.decoder_init_hidden.size(1);
+  const DecoderParams p = decoder_params(*this);
   const double dropout = is_training() ? config.dropout : 0.0;
   const std::uint32_t seed = dropout > 0.0 ? draw_seed() : 0;
   const Tensor gate = config.use_interaction ? e.gate.reshape({B * N, 1}) : Tensor();

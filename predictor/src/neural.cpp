@@ -7,10 +7,12 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
-#include "gemm.hpp"
+#include "fused_decoder.hpp"
+#include "kernels.hpp"
 #include "interplay/sim/hash.hpp"
 #include "interplay/predictor/torch_model.hpp"
 
@@ -140,13 +142,12 @@ Tensor from_floats(const float* p, std::vector<int64_t> shape) {
 
 // ---------------------------------------------------------------- the predictor
 
+std::string kernel_isa() { return kernels::active_isa() == kernels::Isa::kAvx512 ? "avx512" : "portable"; }
+
 struct NeuralPredictor::Impl {
   ModelConfig config;
   PredictorNet net{nullptr};
   NeuralOptions options;
-  // Decoder folded for inference: W_ih (state_input), W_ih (plan_input) and the constant terms.
-  Tensor w_state, w_plan, c_state, c_plan, w_hh_t, b_hh, w_ih_t, b_ih;
-  bool folded = false;
 
   void init(const ModelConfig& c, NeuralOptions o) {
     if (o.device != "cpu") {
@@ -162,86 +163,26 @@ struct NeuralPredictor::Impl {
     net->eval();
   }
 
-  // Exact algebra on the GRU input: W_ih (A s + a + g (B p + b)) + b_ih = (W_ih A) s + (W_ih a + b_ih)
-  // + g ((W_ih B) p + W_ih b): the 128-wide input layer disappears from the per-step work.
-  void fold() {
-    torch::NoGradGuard ng;
-    const Tensor w_ih = net->cell->weight_ih, bi = net->cell->bias_ih;
-    w_hh_t = net->cell->weight_hh.t().contiguous();
-    b_hh = net->cell->bias_hh.clone();
-    if (config.use_interaction) {
-      w_state = torch::matmul(w_ih, net->state_input->weight).t().contiguous();  // (3, 1152)
-      c_state = torch::matmul(w_ih, net->state_input->bias) + bi;
-      w_plan = torch::matmul(w_ih, net->plan_input->weight).t().contiguous();
-      c_plan = torch::matmul(w_ih, net->plan_input->bias);
-    } else {
-      w_ih_t = w_ih.t().contiguous();
-      b_ih = bi.clone();
-    }
-    folded = true;
-  }
+  // The planning decoder (folded input layer, packed weights), built from the current weights on
+  // first use and dropped whenever the weights may change (net_of).
+  std::optional<DecoderInference> decoder;
 
-  // Decodes K plans for the given agents of one encoded scene (B = 1): (K, n, 30, 3).
-  // Rows are candidate-major (k * n + agent). Per step the work is one GEMM for the hidden state
-  // plus a few fused element-wise passes; everything that does not depend on the step is done
-  // once before the loop.
+  // Decodes K plans for the given agents of one encoded scene (B = 1): (K, n, 30, 3). Rows are
+  // candidate-major (k * n + agent): the K candidates are the batch of one fused decode.
   Tensor fast_decode(const Encoded& e, const Tensor& idx, const Tensor& plans) {
-    if (!folded) fold();
-    const int64_t K = plans.size(0), n = idx.size(0), H = config.hidden, T = config.future;
-    const int64_t R = K * n;
-    const Tensor h0 = e.decoder_init_hidden[0].index_select(0, idx);  // (n, H)
-    Tensor s = e.current_state[0].index_select(0, idx).narrow(-1, 0, 3).repeat({K, 1});  // (R, 3)
-    // The plan's part of the GRU input for every candidate and step in one GEMM:
-    // W_ih B p_t + W_ih b, (T, K, 3H); per step it is scaled by each agent's gate.
-    Tensor plan_term, g;
-    if (config.use_interaction) {
-      g = e.gate[0].index_select(0, idx).reshape({1, n, 1});
-      plan_term = (torch::matmul(plans.narrow(-1, 0, 3), w_plan) + c_plan).transpose(0, 1).contiguous();
-    }
-    const auto& head = *net->decode_head;
-    const auto lin1 = head[1]->as<torch::nn::Linear>(), lin2 = head[3]->as<torch::nn::Linear>();
-    const Tensor w1t = lin1->weight.t().contiguous(), w2t = lin2->weight.t().contiguous();
-    Tensor out = torch::empty({R, T, 3});
-    // Step 0: every candidate of an agent starts from the same hidden state, so its hidden GEMM is
-    // done once per agent.
-    Tensor gh = torch::addmm(b_hh, h0, w_hh_t).repeat({K, 1});
-    Tensor h = h0.repeat({K, 1});
-    const bool fast_gemm = avx512_available();
-    for (int64_t t = 0; t < T; ++t) {
-      if (t > 0) {
-        if (fast_gemm) {
-          gh = torch::empty({R, 3 * H});
-          const Tensor hc = h.contiguous();
-          gemm_bias_avx512(hc.data_ptr<float>(), R, H, w_hh_t.data_ptr<float>(), 3 * H, b_hh.data_ptr<float>(),
-                           gh.data_ptr<float>());
-        } else {
-          gh = torch::addmm(b_hh, h, w_hh_t);
-        }
-      }
-      Tensor gi;
-      if (config.use_interaction) {
-        gi = torch::addmm(c_state, s, w_state);
-        gi.view({K, n, 3 * H}).addcmul_(plan_term[t].unsqueeze(1), g);
-      } else {
-        gi = torch::addmm(b_ih, s, w_ih_t);
-      }
-      // In place on the GEMM outputs: r, z = sigmoid(gi + gh); n = tanh(gi_n + r gh_n);
-      // h = (1 - z) n + z h = lerp(n, h, z).
-      Tensor rz = gi.narrow(1, 0, 2 * H).add_(gh.narrow(1, 0, 2 * H)).sigmoid_();
-      Tensor n_gate = gi.narrow(1, 2 * H, H).addcmul_(rz.narrow(1, 0, H), gh.narrow(1, 2 * H, H)).tanh_();
-      h = torch::lerp(n_gate, h, rz.narrow(1, H, H));
-      Tensor e1 = torch::addmm(lin1->bias, h, w1t);
-      s = torch::addmm(s + lin2->bias, torch::elu_(e1), w2t);
-      out.select(1, t).copy_(s);
-    }
-    return out.reshape({K, n, T, 3});
+    if (!decoder) decoder.emplace(decoder_params(*net));
+    const int64_t K = plans.size(0), n = idx.size(0);
+    const Tensor h0 = e.decoder_init_hidden[0].index_select(0, idx).repeat({K, 1});
+    const Tensor s0 = e.current_state[0].index_select(0, idx).narrow(-1, 0, 3).repeat({K, 1});
+    const Tensor gate = config.use_interaction ? e.gate[0].index_select(0, idx).repeat({K, 1}) : Tensor();
+    return decoder->decode(h0, gate, s0, plans.narrow(-1, 0, 3), n).reshape({K, n, config.future, 3});
   }
 };
 
 NeuralPredictor::NeuralPredictor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 PredictorNet& net_of(NeuralPredictor& p) {
-  p.impl().folded = false;  // the caller may change the weights
+  p.impl().decoder.reset();  // the caller may change the weights
   return p.impl().net;
 }
 NeuralPredictor::~NeuralPredictor() = default;

@@ -145,7 +145,7 @@ TEST_CASE("resume equals an uninterrupted run; a corrupt checkpoint is a clear e
   std::atomic<bool> stop{false};
   learn::run_training(c, part, [&](const learn::EpisodeReport& r) { if (r.episode == 2) stop = true; }, &stop);
   CHECK_THROWS_WITH(learn::run_training(c, part, {}), doctest::Contains("already holds a training run"));
-  learn::resume_training(part, 0, {});
+  learn::resume_training(part, 0, 0, {});
   auto read = [](const fs::path& f) {
     std::ifstream in(f, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
@@ -158,10 +158,10 @@ TEST_CASE("resume equals an uninterrupted run; a corrupt checkpoint is a clear e
   std::string buf = read(part / "buffer.bin");
   buf[buf.size() / 2] ^= 0x20;
   std::ofstream(part / "buffer.bin", std::ios::binary) << buf;
-  CHECK_THROWS_WITH(learn::resume_training(part, 0, {}), doctest::Contains("buffer.bin: episode record"));
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("buffer.bin: episode record"));
   std::ofstream(part / "checkpoint" / "state.json") << "{\"format\": ";
-  CHECK_THROWS_WITH(learn::resume_training(part, 0, {}), doctest::Contains("state.json: corrupt checkpoint state"));
-  CHECK_THROWS_WITH(learn::resume_training(fs::temp_directory_path() / "interplay_no_run", 0, {}), doctest::Contains("no checkpoint"));
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: corrupt checkpoint state"));
+  CHECK_THROWS_WITH(learn::resume_training(fs::temp_directory_path() / "interplay_no_run", 0, 0, {}), doctest::Contains("no checkpoint"));
 }
 
 TEST_CASE("training configuration: configs/train.yaml is the paper's protocol; bad keys are errors") {
@@ -181,4 +181,25 @@ TEST_CASE("training configuration: configs/train.yaml is the paper's protocol; b
   CHECK_THROWS_WITH(learn::load_train_config(bad), doctest::Contains("interplay_bad_train.yaml:3: optim.lr: unknown key"));
   std::ofstream(bad) << "batch: -4\n";
   CHECK_THROWS_WITH(learn::load_train_config(bad), doctest::Contains("batch: expected an integer in [1, 4096], got -4"));
+}
+
+TEST_CASE("gradient steps: bit-identical for a fixed thread count, and across 1 and 2 threads") {
+  auto sc = scenario("merge");
+  learn::ReplayBuffer buf;
+  buf.add(sc, episode(sc, 4));
+  sim::Rng rng(1);
+  const learn::TrainingBatch b = buf.sample(16, rng);
+  auto run = [&](int threads) {
+    auto model = predictor::NeuralPredictor::create(true, 21);  // seeds torch's generator: the same dropout masks
+    learn::Trainer trainer(*model, learn::OptimParams{}, threads);
+    for (int k = 0; k < 3; ++k) trainer.step(b);
+    const fs::path f = fs::temp_directory_path() / ("interplay_threads_" + std::to_string(threads) + ".ipred");
+    model->save(f);
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string one = run(1), two = run(2);
+  CHECK(one == run(1));
+  CHECK(two == run(2));
+  CHECK(one == two);
 }

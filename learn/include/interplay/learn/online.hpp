@@ -29,6 +29,7 @@ struct TrainConfig {
   int replan_every = 15;          ///< executed steps per plan while training
   std::uint64_t seed = 1;
   int checkpoint_every = 50;      ///< episodes between model checkpoints
+  int threads = 0;                ///< torch threads for gradient steps (0: every core); planning keeps 1
   OptimParams optim;
 };
 
@@ -62,9 +63,10 @@ void run_training(const TrainConfig& config, const std::filesystem::path& run_di
                   const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop = nullptr);
 
 /// Continues the run in `run_dir` from its last checkpoint with its saved configuration (and
-/// `episodes` raised to `episodes_override` when > 0): the result equals an uninterrupted run.
-/// Throws std::runtime_error naming the file for a missing or corrupt checkpoint.
-void resume_training(const std::filesystem::path& run_dir, int episodes_override,
+/// `episodes` raised to `episodes_override`, `threads` replaced by `threads_override`, when > 0):
+/// with the saved thread count the result equals an uninterrupted run. Throws std::runtime_error
+/// naming the file for a missing or corrupt checkpoint.
+void resume_training(const std::filesystem::path& run_dir, int episodes_override, int threads_override,
                      const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace interplay::learn

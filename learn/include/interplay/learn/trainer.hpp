@@ -27,6 +27,17 @@ struct OptimParams {
   }
 };
 
+/// Where one gradient step's time went (ms); filled when asked for (perf train).
+struct StepTiming {
+  double encoder_forward = 0.0;   ///< scene encoder (agents, map, attention, gate)
+  double decoder_forward = 0.0;   ///< the fused 30-step GRU decoder
+  double loss = 0.0;              ///< masked smooth-L1 and the ADE/FDE figures
+  double decoder_backward = 0.0;  ///< from the loss to the decoder's input gradients
+  double encoder_backward = 0.0;  ///< the rest of the backward pass
+  double optimizer = 0.0;         ///< gradient-norm clip and Adam over the flat parameter buffer
+  double total() const { return encoder_forward + decoder_forward + loss + decoder_backward + encoder_backward + optimizer; }
+};
+
 struct StepStats {
   long step = 0;       ///< gradient steps taken so far
   double loss = 0.0;   ///< smooth-L1 over valid targets
@@ -35,17 +46,23 @@ struct StepStats {
   double learning_rate = 0.0;
 };
 
+/// Adam (PyTorch's formula, β = 0.9 / 0.999, ε = 1e-8) over one flat buffer that holds every
+/// parameter of the model (the model's tensors become views into it), with the gradient-norm clip
+/// on one flat gradient buffer. Gradient steps run on `threads` torch threads; the caller's thread
+/// setting (e.g. 1 for planning) is restored after each step.
 class Trainer {
  public:
-  Trainer(predictor::NeuralPredictor& model, OptimParams params);
+  Trainer(predictor::NeuralPredictor& model, OptimParams params, int threads = 1);
   ~Trainer();
   /// One step: forward in training mode, loss, backward, clip, Adam, schedule.
-  StepStats step(const TrainingBatch& batch);
+  StepStats step(const TrainingBatch& batch, StepTiming* timing = nullptr);
   /// Loss and errors without updating (evaluation mode).
   StepStats evaluate(const TrainingBatch& batch);
   long steps() const;
+  int threads() const;
   /// The optimizer's moments, the step count and the torch random stream (dropout), written
-  /// atomically; load_state() throws std::runtime_error naming the file when it is corrupt.
+  /// atomically; load_state() throws std::runtime_error naming the file when it is corrupt or from
+  /// another version.
   void save_state(const std::filesystem::path& file) const;
   void load_state(const std::filesystem::path& file);
 

@@ -14,8 +14,6 @@ struct PredictorPerf {
   double planning_cycle_gflops = 0.0;   ///< useful work / time
   double reference_pattern_ms = 0.0;    ///< K separate B = 1 full forward passes (the reference planner)
   double batched_forward_ms = 0.0;      ///< one full forward pass with B = K
-  double training_step_ms = 0.0;        ///< forward + smooth-L1 + backward + clip + Adam, B = 32
-  double training_gflops = 0.0;
   double flop_per_cycle = 0.0;
 };
 

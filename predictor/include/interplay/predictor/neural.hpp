@@ -30,6 +30,10 @@ struct ParityReport {
 /// std::runtime_error naming the file and the problem for missing, truncated or mismatched files.
 ParityReport check_parity(const std::filesystem::path& weights_json, const std::filesystem::path& case_dir);
 
+/// The implementation the float kernels of training and planning use on this CPU: "avx512", or
+/// "portable" (plain loops and LibTorch's GEMM; also when INTERPLAY_KERNELS=portable is set).
+std::string kernel_isa();
+
 struct NeuralOptions {
   int threads = 1;  ///< torch intra-op threads, set explicitly
   std::string device = "cpu";

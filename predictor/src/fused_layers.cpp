@@ -1,9 +1,10 @@
-// Linear layers on the packed GEMM kernels. Forward: y = x Wᵀ + b with Wᵀ packed once per call.
+// Linear layers on the packed GEMM kernels, and LayerNorm with ordered parameter-gradient sums.
+// Forward: y = x Wᵀ + b with Wᵀ packed once per call.
 // Backward: dx = dy W (W packed), dW = dyᵀ x as one product over all rows (x packed), db the
 // ordered column sums. Every output row, and every weight-gradient entry, is summed in the same
 // order whatever the split among threads.
 
-#include "fused_linear.hpp"
+#include "fused_layers.hpp"
 
 #include <ATen/Parallel.h>
 
@@ -19,6 +20,23 @@ using torch::autograd::variable_list;
 namespace k = kernels;
 
 constexpr int64_t kRowGrain = 48;  // rows per thread at least (8 register tiles)
+
+// Column sums of a (rows, n) contiguous tensor, each summed over rows in order.
+Tensor column_sums(const Tensor& a) {
+  const Tensor x = a.contiguous();
+  const long n = x.size(-1), rows = x.numel() / n;
+  Tensor out = torch::empty({n}, x.options());
+  const Tensor ones = torch::ones({rows}, x.options());
+  AT_DISPATCH_FLOATING_TYPES(x.scalar_type(), "column_sums", [&] {
+    scalar_t* o = out.data_ptr<scalar_t>();
+    const scalar_t* p = x.data_ptr<scalar_t>();
+    at::parallel_for(0, (n + 31) / 32, 1, [&](int64_t b0, int64_t b1) {
+      const long j0 = b0 * 32, j1 = std::min<long>(n, b1 * 32);
+      k::reduce_rows<scalar_t>(rows, p + j0, n, j1 - j0, ones.data_ptr<scalar_t>(), 1, 1, o + j0);
+    });
+  });
+  return out;
+}
 
 // y (rows, n) = a (rows, kk) · B, rows split among threads.
 void rows_times(const float* a, long rows, long kk, const k::PackedB<float>& b, float* y, const float* bias) {
@@ -57,18 +75,35 @@ class FusedLinear : public torch::autograd::Function<FusedLinear> {
     const auto xp = k::pack<float>(x.data_ptr<float>(), in, rows, in, false);
     float* dwp = dw.data_ptr<float>();
     at::parallel_for(0, out, 16, [&](int64_t m0, int64_t m1) { k::gemm_tn<float>(m1 - m0, g + m0, out, xp, dwp + m0 * in, in); });
-    Tensor db = torch::empty({out}, w.options());
-    const Tensor ones = torch::ones({rows}, w.options());
-    float* dbp = db.data_ptr<float>();
-    at::parallel_for(0, (out + 31) / 32, 1, [&](int64_t b0, int64_t b1) {
-      const long j0 = b0 * 32, j1 = std::min<long>(out, b1 * 32);
-      k::reduce_rows<float>(rows, g + j0, out, j1 - j0, ones.data_ptr<float>(), 1, 1, dbp + j0);
-    });
-    return {dx, dw, db};
+    return {dx, dw, column_sums(dy)};
+  }
+};
+
+class FusedLayerNorm : public torch::autograd::Function<FusedLayerNorm> {
+ public:
+  static Tensor forward(AutogradContext* ctx, Tensor x, Tensor gamma, Tensor beta, double eps) {
+    const Tensor mu = x.mean(-1, true);
+    const Tensor xc = x - mu;
+    const Tensor rstd = ((xc * xc).mean(-1, true) + eps).rsqrt();
+    const Tensor xhat = xc * rstd;
+    ctx->save_for_backward({xhat, rstd, gamma});
+    return xhat * gamma + beta;
+  }
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const Tensor &xhat = saved[0], &rstd = saved[1], &gamma = saved[2];
+    const Tensor& dy = grads[0];
+    const Tensor dxhat = dy * gamma;
+    const Tensor dx = rstd * (dxhat - dxhat.mean(-1, true) - xhat * (dxhat * xhat).mean(-1, true));
+    return {dx, column_sums(dy * xhat), column_sums(dy), Tensor()};
   }
 };
 
 }  // namespace
+
+Tensor fused_layer_norm(const Tensor& x, const Tensor& gamma, const Tensor& beta, double eps) {
+  return FusedLayerNorm::apply(x, gamma, beta, eps);
+}
 
 Tensor fused_linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
   if (x.scalar_type() != torch::kFloat || k::active_isa() != k::Isa::kAvx512 || !bias.defined())
