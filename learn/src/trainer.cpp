@@ -95,11 +95,13 @@ struct Trainer::Impl {
     if (train) net->train();
     else net->eval();
     const int64_t B = b.size;
+    // Absent agents (padded slots) have no targets and influence nothing: left out (skip_absent).
+    const bool skip = net->fused();
     const predictor::Encoded e = net->encode(t(b.ego_state, {B, 11, 5}), t(b.neighbors_state, {B, 5, 11, 5}),
-                                             t(b.ego_map, {B, 3, 51, 4}), t(b.neighbors_map, {B, 5, 3, 51, 4}));
+                                             t(b.ego_map, {B, 3, 51, 4}), t(b.neighbors_map, {B, 5, 3, 51, 4}), skip);
     if (timing) timing->encoder_forward = ms_since(clock);
     const Tensor plan = t(b.plan, {B, 30, 5});
-    const Tensor pred = net->fused() ? net->decode_fused(e, plan) : net->decode(e, plan);
+    const Tensor pred = skip ? net->decode_fused(e, plan, true) : net->decode(e, plan);
     if (timing) {
       timing->decoder_forward = ms_since(clock);
       if (train && e.decoder_init_hidden.requires_grad()) {

@@ -46,13 +46,13 @@ void for_row_blocks(long rows, F&& f) {
 }
 
 struct Shapes {
-  long M, H, T, B, agents, width;
+  long M, H, T, B, width;
   bool interaction;
 };
 
-Shapes shapes_of(const Tensor& h0, const Tensor& plan, int64_t agents, const Tensor& w1, bool interaction) {
-  Shapes s{h0.size(0), h0.size(1), plan.size(1), plan.size(0), static_cast<long>(agents), w1.size(0), interaction};
-  if (s.M != s.B * s.agents) throw std::invalid_argument("fused_decode: rows != batch x agents");
+Shapes shapes_of(const Tensor& h0, const Tensor& plan, const Tensor& batch, const Tensor& w1, bool interaction) {
+  Shapes s{h0.size(0), h0.size(1), plan.size(1), plan.size(0), w1.size(0), interaction};
+  if (batch.numel() != s.M || batch.scalar_type() != torch::kLong) throw std::invalid_argument("fused_decode: one int64 batch index per row");
   if (s.H % 16 != 0 || s.width % 16 != 0) throw std::invalid_argument("fused_decode: hidden and head widths must be multiples of 16");
   return s;
 }
@@ -77,18 +77,6 @@ Folded fold(const Shapes& s, const Tensor& plan, const DecoderParams& p) {
   return f;
 }
 
-template <class T>
-k::PlanTerm<T> plan_term(const Shapes& s, const Tensor& plan_term, long t, long row0) {
-  k::PlanTerm<T> pt;
-  if (s.interaction) {
-    pt.data = cptr<T>(plan_term) + t * 3 * s.H;
-    pt.ld = s.T * 3 * s.H;
-    pt.agents = s.agents;
-    pt.row0 = row0;
-  }
-  return pt;
-}
-
 // Where step t of a row block reads and writes (already offset to the block's first row).
 template <class T>
 struct Slots {
@@ -101,7 +89,7 @@ struct Slots {
 // pass, inference reuses one set. `y` is (M, T, 3).
 template <class T, class SlotsOf>
 void forward_rows(const Shapes& s, long r0, long r1, const T* s0, const T* gate, const T* w_state, const T* c_state,
-                  const T* plan_term, const k::PackedB<T>& whh, const k::PackedB<T>& w1, const T* b_hh, const T* b1,
+                  const T* plan_term, const std::int64_t* batch, const k::PackedB<T>& whh, const k::PackedB<T>& w1, const T* b_hh, const T* b1,
                   const T* w2, const T* b2, k::Dropout drop, SlotsOf&& slots_of, T* y) {
   const long rows = r1 - r0, H = s.H;
   k::Buffer<T> gh(static_cast<std::size_t>(rows * 3 * H));
@@ -118,7 +106,7 @@ void forward_rows(const Shapes& s, long r0, long r1, const T* s0, const T* gate,
     g.w_state = w_state;
     g.c_state = c_state;
     g.gate = s.interaction ? gate + r0 : nullptr;
-    if (s.interaction) g.plan = {plan_term + t * 3 * H, s.T * 3 * H, s.agents, r0};
+    if (s.interaction) g.plan = {plan_term + t * 3 * H, s.T * 3 * H, batch + r0};
     g.h_prev = sl.h_prev;
     g.h = sl.h;
     g.r = sl.r;
@@ -145,7 +133,8 @@ void forward_rows(const Shapes& s, long r0, long r1, const T* s0, const T* gate,
 }
 
 template <class T>
-void backward_rows(const Shapes& s, long r0, long r1, const Tensor& dy, const Folded& f, const k::PackedB<T>& whh,
+void backward_rows(const Shapes& s, long r0, long r1, const Tensor& dy, const Folded& f, const std::int64_t* batch,
+                   const k::PackedB<T>& whh,
                    const k::PackedB<T>& w1, const DecoderParams& p, k::Dropout drop, const Tensor& hs, const Tensor& rg,
                    const Tensor& zg, const Tensor& ng, const Tensor& ghn, const Tensor& e, Tensor& dgh, Tensor& dgi_n,
                    Tensor& da, Tensor& ds_all, Tensor& dh0, Tensor& dgate) {
@@ -182,7 +171,7 @@ void backward_rows(const Shapes& s, long r0, long r1, const Tensor& dy, const Fo
     g.ghn = cptr<T>(ghn) + o;
     g.h_prev = cptr<T>(hs) + o;
     g.w_state = cptr<T>(f.w_state);
-    g.plan = plan_term<T>(s, f.plan_term, t, r0);
+    if (s.interaction) g.plan = {cptr<T>(f.plan_term) + t * 3 * H, s.T * 3 * H, batch + r0};
     g.dgh = ptr<T>(dgh) + (t * s.M + r0) * 3 * H;
     g.dgi_n = ptr<T>(dgi_n) + o;
     g.dh_prev = dh.data();  // in place: each element is read before it is written
@@ -223,7 +212,7 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
  public:
   static Tensor forward(AutogradContext* ctx, Tensor h0, Tensor gate, Tensor s0, Tensor plan, Tensor w_ih, Tensor b_ih,
                         Tensor w_hh, Tensor b_hh, Tensor w_state, Tensor b_state, Tensor w_plan, Tensor b_plan, Tensor w1,
-                        Tensor b1, Tensor w2, Tensor b2, int64_t agents, double dropout, int64_t seed) {
+                        Tensor b1, Tensor w2, Tensor b2, Tensor batch, double dropout, int64_t seed) {
     DecoderParams p;
     p.w_ih = w_ih.contiguous();
     p.b_ih = b_ih.contiguous();
@@ -241,7 +230,8 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     s0 = s0.contiguous();
     plan = plan.contiguous();
     gate = gate.contiguous();
-    const Shapes s = shapes_of(h0, plan, agents, w1, w_state.numel() > 0);
+    batch = batch.contiguous();
+    const Shapes s = shapes_of(h0, plan, batch, w1, w_state.numel() > 0);
     const Folded f = fold(s, plan, p);
     const auto opt = h0.options();
     Tensor hs = torch::empty({s.T + 1, s.M, s.H}, opt);
@@ -263,11 +253,11 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
                           ptr<T>(ghn) + o, ptr<T>(u) + o, ptr<T>(e) + (t * s.M + r0) * s.width, static_cast<std::uint32_t>(o)};
         };
         forward_rows<T>(s, r0, r1, cptr<T>(s0), s.interaction ? cptr<T>(gate) : nullptr, cptr<T>(f.w_state), cptr<T>(f.c_state),
-                        s.interaction ? cptr<T>(f.plan_term) : nullptr, whh, w1p, cptr<T>(p.b_hh), cptr<T>(p.b1),
+                        s.interaction ? cptr<T>(f.plan_term) : nullptr, cptr<std::int64_t>(batch), whh, w1p, cptr<T>(p.b_hh), cptr<T>(p.b1),
                         cptr<T>(p.w2), cptr<T>(p.b2), drop, slots, ptr<T>(y));
       });
     });
-    ctx->save_for_backward({h0, gate, s0, plan, w_ih, w_hh, w_state, b_state, w_plan, b_plan, w1, w2});
+    ctx->save_for_backward({h0, gate, s0, plan, w_ih, w_hh, w_state, b_state, w_plan, b_plan, w1, w2, batch});
     auto& sd = ctx->saved_data;
     sd["hs"] = hs;
     sd["r"] = rg;
@@ -279,7 +269,6 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     sd["y"] = y.detach();  // not the output itself: that would tie the graph to itself
     sd["w_state_folded"] = f.w_state;
     sd["plan_term"] = f.plan_term.defined() ? f.plan_term : torch::empty({0}, opt);
-    sd["agents"] = agents;
     sd["dropout"] = dropout;
     sd["seed"] = seed;
     return y;
@@ -291,7 +280,8 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     const Tensor &w_state = saved[6], &b_state = saved[7], &w_plan = saved[8], &b_plan = saved[9], &w1 = saved[10],
                  &w2 = saved[11];
     auto& sd = ctx->saved_data;
-    const Shapes s = shapes_of(h0, plan, sd["agents"].toInt(), w1, w_state.numel() > 0);
+    const Tensor& batch = saved[12];
+    const Shapes s = shapes_of(h0, plan, batch, w1, w_state.numel() > 0);
     DecoderParams p;
     p.w2 = w2.contiguous();
     Folded f;
@@ -310,7 +300,7 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     const Tensor s_seq = torch::cat({s0.unsqueeze(0), y.transpose(0, 1).narrow(0, 0, s.T - 1)}, 0);  // (T, M, 3)
     std::vector<Tensor> zcols{s_seq, torch::ones({s.T, s.M, 1}, opt)};
     if (s.interaction) {
-      const Tensor p_rows = plan.unsqueeze(1).expand({s.B, s.agents, s.T, 3}).reshape({s.M, s.T, 3}).transpose(0, 1);
+      const Tensor p_rows = plan.index_select(0, batch).transpose(0, 1);  // (T, M, 3)
       const Tensor g = gate.view({1, s.M, 1}).expand({s.T, s.M, 1});
       zcols.push_back(p_rows * g);
       zcols.push_back(g);
@@ -323,7 +313,7 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
       const auto whh = k::pack<scalar_t>(cptr<scalar_t>(whh_c), s.H, 3 * s.H, s.H, false);
       const auto w1p = k::pack<scalar_t>(cptr<scalar_t>(w1_c), s.H, s.width, s.H, false);
       for_row_blocks(s.M, [&](long r0, long r1) {
-        backward_rows<scalar_t>(s, r0, r1, dy, f, whh, w1p, p, drop, hs, rg, zg, ng, ghn, e, dgh, dgi_n, da, ds_all, dh0, dgate);
+        backward_rows<scalar_t>(s, r0, r1, dy, f, cptr<std::int64_t>(batch), whh, w1p, p, drop, hs, rg, zg, ng, ghn, e, dgh, dgi_n, da, ds_all, dh0, dgate);
       });
       dw_hh = weight_gradient<scalar_t>(dgh, hs, TM, 3 * s.H, s.H);  // hs's first T x M rows are h_prev
       dw1 = weight_gradient<scalar_t>(da, u, TM, s.width, s.H);
@@ -353,7 +343,7 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     }
     sd.clear();  // the buffers are large: free them now rather than with the graph
     return {dh0,     s.interaction ? dgate : Tensor(), Tensor(), Tensor(), dw_ih, db_ih, dw_hh, db_hh, dw_state, db_state,
-            dw_plan, db_plan, dw1, db1.view({-1}), dw2, db2.view({-1}), Tensor(), Tensor(), Tensor()};
+            dw_plan, db_plan, dw1, db1.view({-1}), dw2, db2.view({-1}), Tensor(), Tensor(), Tensor()};  // no gradient for the batch index
   }
 };
 
@@ -392,10 +382,12 @@ DecoderInference::DecoderInference(const DecoderParams& p) {
   state_ = std::move(state);
 }
 
-Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, int64_t agents) const {
+Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, const Tensor& batch) const {
   const State& st = *state_;
   const Tensor h = h0.contiguous(), s = s0.contiguous(), g = st.interaction ? gate.contiguous() : Tensor();
-  const Shapes sh{h.size(0), st.H, plan.size(1), plan.size(0), static_cast<long>(agents), st.width, st.interaction};
+  const Tensor bi = batch.contiguous();
+  const Shapes sh{h.size(0), st.H, plan.size(1), plan.size(0), st.width, st.interaction};
+  if (bi.numel() != sh.M || bi.scalar_type() != torch::kLong) throw std::invalid_argument("DecoderInference: one int64 batch index per row");
   Tensor plan_term;
   if (st.interaction)
     plan_term = torch::addmm(st.c_plan, plan.contiguous().reshape({sh.B * sh.T, 3}), st.w_plan).reshape({sh.B, sh.T, 3 * sh.H}).contiguous();
@@ -414,19 +406,24 @@ Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tens
     };
     forward_rows<float>(sh, r0, r1, s.data_ptr<float>(), st.interaction ? g.data_ptr<float>() : nullptr,
                         st.w_state.data_ptr<float>(), st.c_state.data_ptr<float>(),
-                        st.interaction ? plan_term.data_ptr<float>() : nullptr, st.whh, st.w1, st.b_hh.data_ptr<float>(),
+                        st.interaction ? plan_term.data_ptr<float>() : nullptr, bi.data_ptr<std::int64_t>(), st.whh, st.w1,
+                        st.b_hh.data_ptr<float>(),
                         st.b1.data_ptr<float>(), st.w2.data_ptr<float>(), st.b2.data_ptr<float>(), k::Dropout{}, slots,
                         y.data_ptr<float>());
   });
   return y;
 }
 
-Tensor fused_decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, int64_t agents,
+Tensor dense_batch_index(int64_t batch, int64_t agents) {
+  return torch::arange(batch, torch::kLong).repeat_interleave(agents);
+}
+
+Tensor fused_decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, const Tensor& batch,
                     const DecoderParams& p, double dropout, std::uint32_t seed) {
   // Autograd functions take defined tensors only: the no-interaction variant passes empty ones.
   const auto or_empty = [&](const Tensor& t) { return t.defined() ? t : torch::empty({0}, h0.options()); };
   return FusedDecoder::apply(h0, or_empty(gate), s0, plan, p.w_ih, p.b_ih, p.w_hh, p.b_hh, or_empty(p.w_state),
-                             or_empty(p.b_state), or_empty(p.w_plan), or_empty(p.b_plan), p.w1, p.b1, p.w2, p.b2, agents,
+                             or_empty(p.b_state), or_empty(p.w_plan), or_empty(p.b_plan), p.w1, p.b1, p.w2, p.b2, batch,
                              dropout, static_cast<int64_t>(seed));
 }
 

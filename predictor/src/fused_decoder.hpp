@@ -25,11 +25,14 @@ DecoderParams decoder_params(PredictorNetImpl& net);
 /// The reference decoder's predictions, (M, T, 3), differentiable with respect to h0, gate and
 /// every parameter. h0 (M, H) initial hidden states, gate (M, 1) the interaction gates (undefined
 /// without interaction), s0 (M, 3) the current states, plan (B, T, 3) the ego's planned states;
-/// row m belongs to batch element m / agents. Dropout (probability `dropout`, before the head's
-/// first layer) uses a mask hashed from `seed`. float32 or float64.
+/// row m belongs to batch element batch[m] (int64, M). Dropout (probability `dropout`, before the
+/// head's first layer) uses a mask hashed from `seed`. float32 or float64.
 torch::Tensor fused_decode(const torch::Tensor& h0, const torch::Tensor& gate, const torch::Tensor& s0,
-                           const torch::Tensor& plan, int64_t agents, const DecoderParams& params, double dropout,
-                           std::uint32_t seed);
+                           const torch::Tensor& plan, const torch::Tensor& batch, const DecoderParams& params,
+                           double dropout, std::uint32_t seed);
+
+/// Row m = b * agents + i of a dense (B, agents) layout belongs to batch element b.
+torch::Tensor dense_batch_index(int64_t batch, int64_t agents);
 
 /// The same decoder for planning (float32, no autograd, no dropout): the input layer folded and
 /// W_hh, W1 packed once at construction (build it again when the weights change); per call only
@@ -37,9 +40,9 @@ torch::Tensor fused_decode(const torch::Tensor& h0, const torch::Tensor& gate, c
 class DecoderInference {
  public:
   explicit DecoderInference(const DecoderParams& params);
-  /// As fused_decode: (M, T, 3) for h0 (M, H), gate (M, 1), s0 (M, 3), plan (B, T, 3), M = B x agents.
+  /// As fused_decode: (M, T, 3) for h0 (M, H), gate (M, 1), s0 (M, 3), plan (B, T, 3), batch (M).
   torch::Tensor decode(const torch::Tensor& h0, const torch::Tensor& gate, const torch::Tensor& s0, const torch::Tensor& plan,
-                       int64_t agents) const;
+                       const torch::Tensor& batch) const;
 
  private:
   struct State;

@@ -95,14 +95,13 @@ inline bool Dropout::keep(std::uint32_t index) const { return dropout_hash(index
 template <class T>
 void dropout(long n, const T* x, T* y, Dropout drop, std::uint32_t index0);
 
-/// Where row i of a block finds its batch element's plan term: plan + ((row0 + i) / agents) * ld.
+/// Where row i of a block finds its batch element's plan term: data + batch[i] * ld.
 template <class T>
 struct PlanTerm {
-  const T* data = nullptr;  ///< null: no plan input (the no-interaction variant)
+  const T* data = nullptr;             ///< null: no plan input (the no-interaction variant)
   long ld = 0;
-  long agents = 1;
-  long row0 = 0;
-  const T* row(long i) const { return data + ((row0 + i) / agents) * ld; }
+  const std::int64_t* batch = nullptr;  ///< the batch element of each row of the block
+  const T* row(long i) const { return data + batch[i] * ld; }
 };
 
 /// One decoder step's GRU cell for a block of rows, with the input layer folded in:

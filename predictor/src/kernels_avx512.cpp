@@ -405,7 +405,7 @@ void gru_forward(const GruForward<float>& g) {
   for (long i = 0; i < g.rows; ++i) {
     const float* st = g.state + i * g.state_ld;
     const __m512 s0 = set1(st[0]), s1 = set1(st[1]), s2 = set1(st[2]);
-    const float* pt = g.plan.data ? g.plan.data + ((g.plan.row0 + i) / g.plan.agents) * g.plan.ld : nullptr;
+    const float* pt = g.plan.data ? g.plan.data + g.plan.batch[i] * g.plan.ld : nullptr;
     const __m512 gv = set1(pt ? g.gate[i] : 0.0f);
     const float* gh = g.gh + i * 3 * H;
     const float* ws = g.w_state;
@@ -485,7 +485,7 @@ void gru_backward(const GruBackward<float>& g) {
   const float* ws = g.w_state;
   for (long i = 0; i < g.rows; ++i) {
     const long o = i * H;
-    const float* pt = g.plan.data ? g.plan.data + ((g.plan.row0 + i) / g.plan.agents) * g.plan.ld : nullptr;
+    const float* pt = g.plan.data ? g.plan.data + g.plan.batch[i] * g.plan.ld : nullptr;
     float* dgh = g.dgh + i * 3 * H;
     __m512 as0 = _mm512_setzero_ps(), as1 = as0, as2 = as0, ag = as0;
     for (long j = 0; j < H; j += 16) {

@@ -124,33 +124,53 @@ PredictorNetImpl::PredictorNetImpl(const ModelConfig& c) : config(c) {
 }
 
 Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbors_state, const Tensor& ego_map,
-                                 const Tensor& neighbors_map) {
+                                 const Tensor& neighbors_map, bool skip_absent) {
   (void)ego_map;  // the reference encodes it and never uses it: skipping it changes nothing
   Encoded e;
   const int64_t B = neighbors_state.size(0), N = neighbors_state.size(1), L = neighbors_map.size(2),
                 W = neighbors_map.size(3), D = config.dim;
   e.encoded_ego = ego_net(ego_state);
-  e.encoded_neighbors = neighbor_net(neighbors_state.reshape({B * N, config.history, 5})).reshape({B, N, D});
   e.current_state = neighbors_state.select(2, config.history - 1);
+  const Tensor absent = e.current_state.select(-1, 0).eq(0);  // (B, N): a padded slot
+  if (skip_absent) {
+    // Absent agents are ignored keys in every attention that sees them and have no targets: their
+    // encodings influence nothing, so they are not computed (zeros instead).
+    const Tensor rows = absent.logical_not().reshape({B * N}).nonzero().squeeze(1);
+    const Tensor enc = neighbor_net(neighbors_state.reshape({B * N, config.history, 5}).index_select(0, rows));
+    e.encoded_neighbors = torch::zeros({B * N, D}, enc.options()).index_copy(0, rows, enc).reshape({B, N, D});
+  } else {
+    e.encoded_neighbors = neighbor_net(neighbors_state.reshape({B * N, config.history, 5})).reshape({B, N, D});
+  }
 
   // Agent-agent: the ego (never masked) and the neighbours (absent where the current x == 0).
   Tensor agents = torch::cat({e.encoded_ego.unsqueeze(1), e.encoded_neighbors}, 1);
-  Tensor agent_mask = torch::cat({torch::zeros({B, 1}, torch::kBool), e.current_state.select(-1, 0).eq(0)}, 1);
+  Tensor agent_mask = torch::cat({torch::zeros({B, 1}, torch::kBool), absent}, 1);
   const Tensor o1 = interaction_1(agents, agents, agent_mask);
   const Tensor x2 = agents + o1;
   e.agent_agent = interaction_2(x2, x2, agent_mask);
 
   // Agent-map: per neighbour and lane, cross-attention over the waypoints, then over the lanes.
-  e.encoded_neighbor_map = fused_ ? mlp(map_waypoint, neighbors_map) : map_waypoint->forward(neighbors_map);
   Tensor wp_mask = neighbors_map.select(-1, 3).eq(0);  // (B, N, L, W)
   wp_mask.select(-1, 0).fill_(false);
   Tensor lane_mask = wp_mask.select(-1, 10).clone();  // a lane with < 11 real waypoints is ignored
   lane_mask.select(-1, 0).fill_(false);
-  const Tensor query = e.agent_agent.narrow(1, 1, N).unsqueeze(2).expand({B, N, L, D}).reshape({B * N * L, 1, D});
-  const Tensor keys = map_position(e.encoded_neighbor_map.reshape({B * N * L, W, D}));
-  const Tensor lanes = lane_block(query, keys, wp_mask.reshape({B * N * L, W})).reshape({B * N, L, D});
-  e.agent_map = map_block(e.agent_agent.narrow(1, 1, N).reshape({B * N, 1, D}), lanes, lane_mask.reshape({B * N, L}))
-                    .reshape({B, N, D});
+  const Tensor agent_query = e.agent_agent.narrow(1, 1, N).reshape({B * N, D});
+  Tensor lanes;
+  if (skip_absent) {
+    // Only the lanes the lane-level attention looks at (of present agents) are encoded.
+    const Tensor groups = (lane_mask.logical_not() & absent.logical_not().unsqueeze(-1)).reshape({B * N * L}).nonzero().squeeze(1);
+    const Tensor wp = neighbors_map.reshape({B * N * L, W, 4}).index_select(0, groups);
+    const Tensor keys = map_position(fused_ ? mlp(map_waypoint, wp) : map_waypoint->forward(wp));
+    const Tensor query = agent_query.index_select(0, groups.div(L, "floor")).unsqueeze(1);
+    const Tensor out = lane_block(query, keys, wp_mask.reshape({B * N * L, W}).index_select(0, groups)).reshape({-1, D});
+    lanes = torch::zeros({B * N * L, D}, out.options()).index_copy(0, groups, out).reshape({B * N, L, D});
+  } else {
+    e.encoded_neighbor_map = fused_ ? mlp(map_waypoint, neighbors_map) : map_waypoint->forward(neighbors_map);
+    const Tensor query = agent_query.unsqueeze(1).expand({B * N, L, D}).reshape({B * N * L, 1, D});
+    const Tensor keys = map_position(e.encoded_neighbor_map.reshape({B * N * L, W, D}));
+    lanes = lane_block(query, keys, wp_mask.reshape({B * N * L, W})).reshape({B * N, L, D});
+  }
+  e.agent_map = map_block(agent_query.unsqueeze(1), lanes, lane_mask.reshape({B * N, L})).reshape({B, N, D});
 
   const Tensor pair = torch::cat({e.encoded_ego.unsqueeze(1).expand({B, N, D}), e.encoded_neighbors}, -1);
   e.gate = torch::sigmoid(fused_ ? mlp(gate, pair) : gate->forward(pair));
@@ -200,15 +220,25 @@ DecoderParams decoder_params(PredictorNetImpl& net) {
   return p;
 }
 
-Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan) {
+Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan, bool skip_absent) {
   const int64_t B = e.decoder_init_hidden.size(0), N = e.decoder_init_hidden.size(1);
   const DecoderParams p = decoder_params(*this);
   const double dropout = is_training() ? config.dropout : 0.0;
   const std::uint32_t seed = dropout > 0.0 ? draw_seed() : 0;
-  const Tensor gate = config.use_interaction ? e.gate.reshape({B * N, 1}) : Tensor();
-  const Tensor y = fused_decode(e.decoder_init_hidden.reshape({B * N, config.hidden}), gate,
-                                e.current_state.narrow(-1, 0, 3).reshape({B * N, 3}), plan.narrow(-1, 0, 3), N, p, dropout, seed);
-  return y.reshape({B, N, config.future, 3});
+  Tensor h0 = e.decoder_init_hidden.reshape({B * N, config.hidden});
+  Tensor gate = config.use_interaction ? e.gate.reshape({B * N, 1}) : Tensor();
+  Tensor s0 = e.current_state.narrow(-1, 0, 3).reshape({B * N, 3});
+  if (!skip_absent) {
+    const Tensor y = fused_decode(h0, gate, s0, plan.narrow(-1, 0, 3), dense_batch_index(B, N), p, dropout, seed);
+    return y.reshape({B, N, config.future, 3});
+  }
+  // Only present agents are decoded; absent ones get zeros (they have no targets).
+  const Tensor rows = e.current_state.select(-1, 0).ne(0).reshape({B * N}).nonzero().squeeze(1);
+  h0 = h0.index_select(0, rows);
+  if (gate.defined()) gate = gate.index_select(0, rows);
+  s0 = s0.index_select(0, rows);
+  const Tensor y = fused_decode(h0, gate, s0, plan.narrow(-1, 0, 3), rows.div(N, "floor"), p, dropout, seed);
+  return torch::zeros({B * N, config.future, 3}, y.options()).index_copy(0, rows, y).reshape({B, N, config.future, 3});
 }
 
 Tensor PredictorNetImpl::forward(const Tensor& ego_state, const Tensor& neighbors_state, const Tensor& ego_map,

@@ -86,7 +86,7 @@ void check_against_reference(bool interaction) {
 // The decoder alone in float64 on a tiny problem: parameters, h0 and gate as leaves.
 struct TinyDecoder {
   DecoderParams p;
-  Tensor h0, gate, s0, plan, weight;
+  Tensor h0, gate, s0, plan, weight, batch;
   int64_t agents = 3;
   std::vector<Tensor*> leaves;
 
@@ -114,11 +114,12 @@ struct TinyDecoder {
     s0 = torch::randn({M, 3}, o);
     plan = torch::randn({B, T, 3}, o);
     weight = torch::randn({M, T, 3}, o);
+    batch = dense_batch_index(B, agents);
     for (Tensor* t : {&p.w_ih, &p.b_ih, &p.w_hh, &p.b_hh, &p.w_state, &p.b_state, &p.w_plan, &p.b_plan, &p.w1, &p.b1, &p.w2,
                       &p.b2, &h0, &gate})
       if (t->defined()) leaves.push_back(t);
   }
-  Tensor loss(double dropout) const { return (fused_decode(h0, gate, s0, plan, agents, p, dropout, 99) * weight).sum(); }
+  Tensor loss(double dropout) const { return (fused_decode(h0, gate, s0, plan, batch, p, dropout, 99) * weight).sum(); }
 };
 
 void check_finite_differences(bool interaction, double dropout) {
@@ -178,9 +179,9 @@ TEST_CASE("fused decoder: float64 gradients equal central finite differences") {
 TEST_CASE("fused decoder: dropout keeps about 1 - p of the units and its mask follows the seed") {
   TinyDecoder d(true);
   torch::NoGradGuard ng;
-  const Tensor a = fused_decode(d.h0, d.gate, d.s0, d.plan, d.agents, d.p, 0.3, 1);
-  const Tensor b = fused_decode(d.h0, d.gate, d.s0, d.plan, d.agents, d.p, 0.3, 1);
-  const Tensor c = fused_decode(d.h0, d.gate, d.s0, d.plan, d.agents, d.p, 0.3, 2);
+  const Tensor a = fused_decode(d.h0, d.gate, d.s0, d.plan, d.batch, d.p, 0.3, 1);
+  const Tensor b = fused_decode(d.h0, d.gate, d.s0, d.plan, d.batch, d.p, 0.3, 1);
+  const Tensor c = fused_decode(d.h0, d.gate, d.s0, d.plan, d.batch, d.p, 0.3, 2);
   CHECK(torch::equal(a, b));
   CHECK_FALSE(torch::equal(a, c));
   kernels::Dropout drop{0.3f, 7};
@@ -244,5 +245,34 @@ TEST_CASE("fused decoder: the AVX-512 and portable kernels agree") {
   for (const auto& [name, t] : fast) {
     CAPTURE(name);
     CHECK(relative(t, portable.at(name)) < kIsaAgreement);
+  }
+}
+
+TEST_CASE("training's sparse path (absent agents and ignored lanes left out) is the same function for present agents") {
+  ModelConfig c;
+  torch::manual_seed(12);
+  PredictorNet net(c);
+  net->eval();  // the same (no) dropout on both paths
+  Inputs in = random_inputs(6, torch::kFloat, 21);
+  // Some lanes with fewer than 11 real waypoints (ignored by the lane attention except lane 0).
+  in.neighbors_map.index_put_({2, 1, 1, torch::indexing::Slice(8, torch::indexing::None)}, 0);
+  in.neighbors_map.index_put_({3, 0, 0, torch::indexing::Slice(5, torch::indexing::None)}, 0);
+  const Tensor present = in.neighbors.select(2, 10).select(-1, 0).ne(0).to(torch::kFloat);  // (B, 5)
+  auto run = [&](bool sparse) {
+    for (auto& p : net->parameters()) p.mutable_grad() = Tensor();
+    const Encoded e = net->encode(in.ego, in.neighbors, in.ego_map, in.neighbors_map, sparse);
+    const Tensor out = net->decode_fused(e, in.plan, sparse);
+    (out * in.weight * (in.mask * present.unsqueeze(-1)).unsqueeze(-1)).sum().backward();
+    std::map<std::string, Tensor> g;
+    for (const auto& p : net->named_parameters())
+      if (p.value().grad().defined()) g[p.key()] = p.value().grad().clone();
+    g["(present outputs)"] = (out * present.view({6, 5, 1, 1})).detach();
+    return g;
+  };
+  const auto dense = run(false), sparse = run(true);
+  for (const auto& [name, t] : dense) {
+    CAPTURE(name);
+    REQUIRE(sparse.count(name));
+    CHECK(relative(sparse.at(name), t) < 1e-5);
   }
 }

@@ -74,14 +74,18 @@ struct Encoded {
 struct PredictorNetImpl : torch::nn::Module {
   explicit PredictorNetImpl(const ModelConfig& c);
 
-  /// Everything that does not depend on the plan.
+  /// Everything that does not depend on the plan. With `skip_absent` (training) the neighbour and
+  /// map encoders leave out agents absent at the current step and the lanes the lane attention
+  /// ignores: present agents get the same function, absent agents zero encodings, and
+  /// encoded_neighbor_map is not kept.
   Encoded encode(const torch::Tensor& ego_state, const torch::Tensor& neighbors_state, const torch::Tensor& ego_map,
-                 const torch::Tensor& neighbors_map);
+                 const torch::Tensor& neighbors_map, bool skip_absent = false);
   /// The reference decoder: (B, 5, 30, 3) from an encoding and plans (B, 30, 5).
   torch::Tensor decode(const Encoded& e, const torch::Tensor& plan);
   /// The same function as one fused autograd node (hand-written forward and backward, all agents
   /// x batch at once); dropout in training mode draws its mask seed from torch's CPU generator.
-  torch::Tensor decode_fused(const Encoded& e, const torch::Tensor& plan);
+  /// With `skip_absent` only present agents are decoded; absent ones get zeros.
+  torch::Tensor decode_fused(const Encoded& e, const torch::Tensor& plan, bool skip_absent = false);
   /// Full forward pass: (B, 5, 30, 3), through decode_fused unless `fused` is off.
   torch::Tensor forward(const torch::Tensor& ego_state, const torch::Tensor& neighbors_state, const torch::Tensor& ego_map,
                         const torch::Tensor& neighbors_map, const torch::Tensor& plan);
