@@ -1,6 +1,7 @@
 find_package(box2d REQUIRED)
 add_library(interplay_sim
   src/collision.cpp
+  src/config.cpp
   src/ego_driver.cpp
   src/ego_model.cpp
   src/episode.cpp

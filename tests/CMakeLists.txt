@@ -9,7 +9,7 @@ function(interplay_test name)
 endfunction()
 
 set(INTERPLAY_TEST_LIBS interplay_sim)
-interplay_test(test_sim sim/main.cpp sim/test_polyline.cpp sim/test_lane_graph.cpp sim/test_scenario_errors.cpp
+interplay_test(test_sim sim/main.cpp sim/test_config.cpp sim/test_polyline.cpp sim/test_lane_graph.cpp sim/test_scenario_errors.cpp
   sim/test_idm.cpp sim/test_world.cpp sim/test_reactive.cpp)
 set(INTERPLAY_TEST_LIBS interplay_planner interplay_predictor)
 interplay_test(test_planner planner/main.cpp planner/test_planner.cpp)
@@ -24,3 +24,4 @@ interplay_test(test_learn learn/main.cpp learn/test_learn.cpp)
 set(INTERPLAY_TEST_LIBS interplay_app)
 interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_errors.sh $<TARGET_FILE:interplay>)
+add_test(NAME config_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/config_docs.sh $<TARGET_FILE:interplay>)

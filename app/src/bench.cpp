@@ -8,7 +8,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "interplay/sim/config.hpp"
 #include "interplay/sim/scenario.hpp"
+#include "stats.hpp"
 
 namespace interplay::app {
 
@@ -91,10 +93,10 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
       DriverSpec d;
       d.kind = DriverSpec::Kind::kPlanner;
       d.predictor = cfg.methods[m];
-      d.closed_loop.replan_every = cfg.replan_every;
+      d.closed_loop = cfg.settings.driving;
       const std::size_t base = finished;
       const int workers = cfg.workers > 0 ? cfg.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-      const auto res = run_episodes(scenarios[s], seeds, workers, {}, d, nullptr, 0, nullptr, [&](std::size_t n) {
+      const auto res = run_episodes(scenarios[s], seeds, workers, cfg.settings.episode, d, nullptr, 0, nullptr, [&](std::size_t n) {
         if (progress) progress(base + n, total);
       });
       finished += seeds.size();
@@ -104,6 +106,13 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
     }
   sort_episodes(r);
   return r;
+}
+
+OutcomeStats stats_of(const BenchResult& r, const std::string& method, const std::string& scenario) {
+  OutcomeStats st;
+  for (const BenchEpisode& e : r.episodes)
+    if (e.method == method && (scenario.empty() || e.scenario == scenario)) st.add(e.outcome, e.time_s);
+  return st;
 }
 
 std::string table_markdown(const BenchResult& r) {
@@ -116,32 +125,20 @@ std::string table_markdown(const BenchResult& r) {
   char buf[64];
   for (const std::string& m : r.config.methods) {
     o << "| " << method_label(m) << " |";
-    int all = 0, all_ok = 0;
     for (const std::string& s : r.scenario_names) {
-      int n = 0, ok = 0, col = 0;
-      double t = 0.0;
-      for (const BenchEpisode& e : r.episodes)
-        if (e.scenario == s && e.method == m) {
-          ++n;
-          if (e.outcome == "reached_goal") {
-            ++ok;
-            t += e.time_s;
-          }
-          col += e.outcome == "collision";
-        }
-      all += n;
-      all_ok += ok;
-      if (n == 0) {
+      const OutcomeStats st = stats_of(r, m, s);
+      if (st.episodes == 0) {
         o << " - | - | - |";
         continue;
       }
-      std::snprintf(buf, sizeof buf, " %.1f%% | %.1f%% |", 100.0 * ok / n, 100.0 * col / n);
+      std::snprintf(buf, sizeof buf, " %.1f%% | %.1f%% |", 100.0 * st.success_rate(), 100.0 * st.collision_rate());
       o << buf;
-      if (ok) std::snprintf(buf, sizeof buf, " %.2f |", t / ok);
+      if (st.reached) std::snprintf(buf, sizeof buf, " %.2f |", st.mean_time_to_goal_s());
       else std::snprintf(buf, sizeof buf, " - |");
       o << buf;
     }
-    if (all) std::snprintf(buf, sizeof buf, " %.1f%% |\n", 100.0 * all_ok / all);
+    const OutcomeStats all = stats_of(r, m, "");
+    if (all.episodes) std::snprintf(buf, sizeof buf, " %.1f%% |\n", 100.0 * all.success_rate());
     else std::snprintf(buf, sizeof buf, " - |\n");
     o << buf;
   }
@@ -159,10 +156,11 @@ std::string episodes_csv(const BenchResult& r) {
 
 nlohmann::json to_json(const BenchResult& r) {
   nlohmann::json j;
-  j["format"] = "interplay-bench-1";
+  j["format"] = "interplay-bench-2";
+  RunSettings settings = r.config.settings;
   j["config"] = {{"scenario_files", r.config.scenario_files}, {"methods", r.config.methods},
                  {"seeds", r.config.seeds},                  {"shard", {r.config.shard_index, r.config.shard_count}},
-                 {"replan_every", r.config.replan_every}};
+                 {"settings", nlohmann::json::parse(sim::to_json_text(sim::describe(settings)))}};
   j["scenarios"] = r.scenario_names;
   nlohmann::json eps = nlohmann::json::array();
   for (const BenchEpisode& e : r.episodes)
@@ -175,8 +173,9 @@ nlohmann::json to_json(const BenchResult& r) {
 
 BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) {
   try {
-    if (j.value("format", "") != "interplay-bench-1")
-      throw std::runtime_error("not an interplay bench result (expected format interplay-bench-1)");
+    const std::string format = j.value("format", "");
+    if (format != "interplay-bench-1" && format != "interplay-bench-2")
+      throw std::runtime_error("not an interplay bench result (expected format interplay-bench-2)");
     BenchResult r;
     const auto& c = j.at("config");
     r.config.scenario_files = c.at("scenario_files").get<std::vector<std::string>>();
@@ -184,7 +183,8 @@ BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) 
     r.config.seeds = c.at("seeds").get<std::vector<std::uint64_t>>();
     r.config.shard_index = c.at("shard").at(0).get<int>();
     r.config.shard_count = c.at("shard").at(1).get<int>();
-    r.config.replan_every = c.at("replan_every").get<int>();
+    if (format == "interplay-bench-1") r.config.settings.driving.replan_every = c.at("replan_every").get<int>();  // the rest was the defaults
+    else sim::from_json_text(sim::describe(r.config.settings), c.at("settings").dump(), source + " (settings)");
     r.scenario_names = j.at("scenarios").get<std::vector<std::string>>();
     for (const auto& e : j.at("episodes"))
       r.episodes.push_back({e.at("scenario").get<std::string>(), e.at("method").get<std::string>(),
@@ -208,8 +208,9 @@ BenchResult merge_bench(const std::vector<BenchResult>& parts) {
   std::set<std::tuple<std::string, std::string, std::uint64_t>> seen;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const BenchResult& p = parts[k];
+    RunSettings a = p.config.settings, b = r.config.settings;
     if (p.config.methods != r.config.methods || p.config.seeds != r.config.seeds || p.scenario_names != r.scenario_names ||
-        p.config.replan_every != r.config.replan_every)
+        sim::to_json_text(sim::describe(a)) != sim::to_json_text(sim::describe(b)))
       throw std::runtime_error("bench-merge: part " + std::to_string(k + 1) + " is from a different benchmark configuration");
     for (const BenchEpisode& e : p.episodes) {
       if (!seen.insert({e.scenario, e.method, e.seed}).second)

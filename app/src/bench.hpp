@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "episodes.hpp"
+#include "settings.hpp"
+#include "stats.hpp"
 
 namespace interplay::app {
 
@@ -18,7 +20,7 @@ struct BenchConfig {
   std::vector<std::uint64_t> seeds;          ///< traffic-flow seeds, the same for every scenario
   int workers = 0;                           ///< 0: every core
   int shard_index = 0, shard_count = 1;      ///< this process runs jobs j with j % count == index
-  int replan_every = 5;
+  RunSettings settings;                      ///< world, execution, planner (the same for every method)
 };
 
 struct BenchEpisode {
@@ -45,6 +47,8 @@ std::pair<int, int> parse_shard(const std::string& text);
 
 BenchResult run_bench(const BenchConfig& config, const std::function<void(std::size_t, std::size_t)>& progress = {});
 
+/// One method's outcomes in one scenario ("" = all scenarios).
+OutcomeStats stats_of(const BenchResult& r, const std::string& method, const std::string& scenario);
 /// The paper's table: per scenario success, collision and mean time to goal; overall success.
 std::string table_markdown(const BenchResult& r);
 std::string episodes_csv(const BenchResult& r);

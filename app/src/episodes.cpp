@@ -88,10 +88,18 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
   if (driver.kind == DriverSpec::Kind::kPlanner) (void)make_predictor(driver.predictor, driver.device);  // fail before threads start
+  // An exception inside a worker would end the process: each episode's is kept and reported after
+  // the others have finished, with the scenario and seed it came from.
+  std::vector<std::string> errors(seeds.size());
   auto work = [&] {
     std::unique_ptr<sim::Predictor> predictor;
-    if (driver.kind == DriverSpec::Kind::kPlanner) predictor = make_predictor(driver.predictor, driver.device);
-    for (std::size_t k = next++; k < seeds.size(); k = next++) {
+    try {
+      if (driver.kind == DriverSpec::Kind::kPlanner) predictor = make_predictor(driver.predictor, driver.device);
+    } catch (const std::exception& e) {
+      for (std::size_t k = next++; k < seeds.size(); k = next++) errors[k] = e.what();
+      return;
+    }
+    for (std::size_t k = next++; k < seeds.size(); k = next++) try {
       sim::Episode ep(scenario, params);
       ep.reset(seeds[k]);
       if (driver.kind == DriverSpec::Kind::kRuleBased) {
@@ -124,6 +132,8 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
         std::lock_guard<std::mutex> lock(progress_mutex);
         progress(n);
       }
+    } catch (const std::exception& e) {
+      errors[k] = e.what();
     }
   };
   workers = std::max(1, std::min<int>(workers, static_cast<int>(seeds.size())));
@@ -131,6 +141,12 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
   for (int w = 1; w < workers; ++w) pool.emplace_back(work);
   work();
   for (auto& th : pool) th.join();
+  std::size_t failed = 0;
+  for (const auto& e : errors) failed += !e.empty();
+  for (std::size_t k = 0; k < seeds.size(); ++k)
+    if (!errors[k].empty())
+      throw std::runtime_error(scenario->name + ", seed " + std::to_string(seeds[k]) + ": " + errors[k] +
+                               (failed > 1 ? " (and " + std::to_string(failed - 1) + " more episodes failed)" : ""));
   return out;
 }
 

@@ -10,45 +10,14 @@
 #include "interplay/planner/closed_loop.hpp"
 #include "interplay/sim/config_error.hpp"
 #include "interplay/sim/scenario.hpp"
-#include "interplay/sim/yaml_reader.hpp"
+#include "interplay/sim/config.hpp"
 
 namespace interplay::learn {
 
 namespace fs = std::filesystem;
 
 TrainConfig load_train_config(const fs::path& file, TrainConfig c) {
-  std::ifstream in(file);
-  if (!in) throw sim::ConfigError({file.string(), 0, ""}, "cannot open the training configuration");
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
-  const sim::YamlReader r = sim::YamlReader::parse(text, file.string());
-  r.expect_map();
-  if (const auto sc = r.optional_child("scenarios")) {
-    c.scenario_files.clear();
-    for (const auto& x : sc->items()) c.scenario_files.push_back(x.as_string());
-    if (c.scenario_files.empty()) sc->fail("expected at least one scenario file");
-  }
-  c.episodes = r.integer("episodes", 1, 10000000, c.episodes);
-  c.min_buffer_episodes = r.integer("min_buffer_episodes", 1, 10000000, c.min_buffer_episodes);
-  c.steps_per_episode = r.integer("steps_per_episode", 0, 1000000, c.steps_per_episode);
-  c.batch = r.integer("batch", 1, 4096, c.batch);
-  c.epsilon_start = r.number("epsilon_start", 0.0, 1.0, c.epsilon_start);
-  c.epsilon_end = r.number("epsilon_end", 0.0, 1.0, c.epsilon_end);
-  c.epsilon_decay_episodes = r.integer("epsilon_decay_episodes", 0, 10000000, c.epsilon_decay_episodes);
-  c.exploration = r.boolean("exploration", c.exploration);
-  c.use_interaction = r.boolean("use_interaction", c.use_interaction);
-  c.replan_every = r.integer("replan_every", 1, 30, c.replan_every);
-  c.seed = static_cast<std::uint64_t>(r.number("seed", 0.0, 9.0e15, static_cast<double>(c.seed)));
-  c.checkpoint_every = r.integer("checkpoint_every", 1, 10000000, c.checkpoint_every);
-  c.threads = r.integer("threads", 0, 256, c.threads);
-  if (const auto o = r.optional_child("optim")) {
-    o->expect_map();
-    c.optim.learning_rate = o->number("learning_rate", 1e-7, 1.0, c.optim.learning_rate);
-    c.optim.decay = o->number("decay", 0.01, 1.0, c.optim.decay);
-    c.optim.decay_every_steps = o->integer("decay_every_steps", 1, 100000000, c.optim.decay_every_steps);
-    c.optim.grad_clip_norm = o->number("grad_clip_norm", 0.01, 1000.0, c.optim.grad_clip_norm);
-    o->finish();
-  }
-  r.finish();
+  sim::load_yaml_file(sim::describe(c), file);
   return c;
 }
 
@@ -62,64 +31,19 @@ namespace {
 
 constexpr const char* kStateFormat = "interplay-train-1";
 
-nlohmann::json config_json(const TrainConfig& c) {
-  return {{"scenarios", c.scenario_files},
-          {"episodes", c.episodes},
-          {"min_buffer_episodes", c.min_buffer_episodes},
-          {"steps_per_episode", c.steps_per_episode},
-          {"batch", c.batch},
-          {"epsilon_start", c.epsilon_start},
-          {"epsilon_end", c.epsilon_end},
-          {"epsilon_decay_episodes", c.epsilon_decay_episodes},
-          {"exploration", c.exploration},
-          {"use_interaction", c.use_interaction},
-          {"replan_every", c.replan_every},
-          {"seed", c.seed},
-          {"checkpoint_every", c.checkpoint_every},
-          {"threads", c.threads},
-          {"optim",
-           {{"learning_rate", c.optim.learning_rate},
-            {"decay", c.optim.decay},
-            {"decay_every_steps", c.optim.decay_every_steps},
-            {"grad_clip_norm", c.optim.grad_clip_norm}}}};
-}
+nlohmann::json config_json(TrainConfig c) { return nlohmann::json::parse(sim::to_json_text(sim::describe(c))); }
 
-TrainConfig config_from_json(const nlohmann::json& j) {
+TrainConfig config_from_json(const nlohmann::json& j, const fs::path& file) {
   TrainConfig c;
-  c.scenario_files = j.at("scenarios").get<std::vector<std::string>>();
-  c.episodes = j.at("episodes");
-  c.min_buffer_episodes = j.at("min_buffer_episodes");
-  c.steps_per_episode = j.at("steps_per_episode");
-  c.batch = j.at("batch");
-  c.epsilon_start = j.at("epsilon_start");
-  c.epsilon_end = j.at("epsilon_end");
-  c.epsilon_decay_episodes = j.at("epsilon_decay_episodes");
-  c.exploration = j.at("exploration");
-  c.use_interaction = j.at("use_interaction");
-  c.replan_every = j.at("replan_every");
-  c.seed = j.at("seed");
-  c.checkpoint_every = j.at("checkpoint_every");
-  c.threads = j.value("threads", 1);  // runs from before the key trained on one thread
-  const auto& o = j.at("optim");
-  c.optim.learning_rate = o.at("learning_rate");
-  c.optim.decay = o.at("decay");
-  c.optim.decay_every_steps = o.at("decay_every_steps");
-  c.optim.grad_clip_norm = o.at("grad_clip_norm");
+  c.threads = 1;  // runs from before the key trained on one thread
+  sim::from_json_text(sim::describe(c), j.dump(), file.string() + " (config)");
   return c;
 }
 
-void write_config_yaml(const TrainConfig& c, const fs::path& file) {
+void write_config_yaml(TrainConfig c, const fs::path& file) {
   std::ofstream o(file);
-  o << "# merged training configuration of this run\n";
-  o << "scenarios:\n";
-  for (const auto& s : c.scenario_files) o << "  - " << s << "\n";
-  o << "episodes: " << c.episodes << "\nmin_buffer_episodes: " << c.min_buffer_episodes
-    << "\nsteps_per_episode: " << c.steps_per_episode << "\nbatch: " << c.batch << "\nepsilon_start: " << c.epsilon_start
-    << "\nepsilon_end: " << c.epsilon_end << "\nepsilon_decay_episodes: " << c.epsilon_decay_episodes
-    << "\nexploration: " << (c.exploration ? "true" : "false") << "\nuse_interaction: " << (c.use_interaction ? "true" : "false")
-    << "\nreplan_every: " << c.replan_every << "\nseed: " << c.seed << "\ncheckpoint_every: " << c.checkpoint_every << "\nthreads: " << c.threads
-    << "\noptim:\n  learning_rate: " << c.optim.learning_rate << "\n  decay: " << c.optim.decay
-    << "\n  decay_every_steps: " << c.optim.decay_every_steps << "\n  grad_clip_norm: " << c.optim.grad_clip_norm << "\n";
+  o << "# merged training configuration of this run (interplay config --dump train lists every key)\n"
+    << sim::dump_yaml(sim::describe(c), true);
 }
 
 // Everything a run carries from episode to episode.
@@ -168,10 +92,11 @@ void loop(Run& run, const std::function<void(const EpisodeReport&)>& progress, c
     // The episode: the planner with the current predictor (evaluation mode), exploring with
     // probability epsilon; each episode has its own traffic and exploration streams.
     planner::ClosedLoopParams cl;
+    cl.planner = c.planner;
     cl.replan_every = c.replan_every;
     cl.planner.exploration_epsilon = epsilon_at(c, k);
     const std::uint64_t seed = sim::derive_seed(c.seed, 1000000 + static_cast<std::uint64_t>(k));
-    sim::Episode ep(sc);
+    sim::Episode ep(sc, c.episode);
     ep.reset(seed);
     sim::Rng rng(sim::derive_seed(seed, 0x504C414E));
     planner::drive_episode(ep, *run.model, cl, rng);
@@ -269,7 +194,7 @@ void resume_training(const fs::path& dir, int episodes_override, int threads_ove
   try {
     in >> s;
     if (s.at("format") != kStateFormat) throw std::runtime_error("unknown checkpoint format");
-    run.config = config_from_json(s.at("config"));
+    run.config = config_from_json(s.at("config"), state_file);
     run.next_episode = s.at("next_episode");
     const auto rng = s.at("sample_rng").get<std::vector<std::uint64_t>>();
     if (rng.size() != 4) throw std::runtime_error("bad random state");

@@ -6,6 +6,10 @@ namespace interplay::planner {
 
 PlanResult plan(const sim::Observation& obs, const sim::EgoState& ego, const sim::Scenario& sc,
                 sim::Predictor& predictor, const PlannerParams& params, sim::Rng& rng) {
+  // The safety features see the ego the scenario drives, whatever size that is.
+  CostParams cost = params.cost;
+  cost.ego_length_m = sc.ego.length_m;
+  cost.ego_width_m = sc.ego.width_m;
   PlanResult r;
   r.candidates = generate_candidates(obs, ego, sc.graph, params.sampling);
   if (r.candidates.empty()) return r;
@@ -20,7 +24,7 @@ PlanResult plan(const sim::Observation& obs, const sim::EgoState& ego, const sim
   for (int k = 0; k < n; ++k) {
     const Candidate& c = r.candidates[static_cast<std::size_t>(k)];
     r.costs[static_cast<std::size_t>(k)] =
-        evaluate(c, k, r.prediction, obs.frame, goals[static_cast<std::size_t>(c.path)], params.cost, !r.explored);
+        evaluate(c, k, r.prediction, obs.frame, goals[static_cast<std::size_t>(c.path)], cost, !r.explored);
     if (c.emergency) continue;  // chosen only when everything else collides
     all_collide &= r.costs[static_cast<std::size_t>(k)].collision > 0.0;
     if (r.costs[static_cast<std::size_t>(k)].total < best) {

@@ -5,6 +5,7 @@
 #include "interplay/sim/lane_graph_builder.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "interplay/sim/yaml_reader.hpp"
+#include "config_yaml.hpp"
 
 namespace interplay::sim {
 
@@ -22,63 +23,19 @@ namespace {
 
 constexpr double kCoordLimit_m = 1e6;
 
-// Reads the keys a parameter struct lists in visit(); absent keys keep their defaults.
-struct OverrideVisitor {
-  const YamlReader& r;
-  void field(const char* key, double& v, double lo, double hi, const char*) { v = r.number(key, lo, hi, v); }
-  void field(const char* key, int& v, int lo, int hi, const char*) { v = r.integer(key, lo, hi, v); }
-  void field(const char* key, bool& v) { v = r.boolean(key, v); }
-  void field(const char* key, Distribution& d, double lo, double hi, const char*) {
-    if (r.has(key)) d = r.distribution(key, lo, hi);
-    else r.optional_child(key);  // marks the key as known
-  }
-  template <class S>
-  void section(const char* key, S& s) {
-    if (const auto c = r.optional_child(key)) {
-      c->expect_map();
-      OverrideVisitor v{*c};
-      s.visit(v);
-      c->finish();
-    }
-  }
-};
-
+// A parameter section of the file: every key optional (absent keys keep their defaults), every
+// problem in it reported at once.
 template <class S>
 void read_overrides(const YamlReader& parent, const char* key, S& params) {
-  OverrideVisitor v{parent};
-  v.section(key, params);
+  if (const auto c = parent.optional_child(key)) load_schema(describe(params), *c);
 }
 
-// Writes the merged values as indented YAML.
-struct DumpVisitor {
-  std::ostringstream& out;
-  int depth = 0;
-  std::string pad() const { return std::string(static_cast<std::size_t>(2 * depth), ' '); }
-  void field(const char* key, double v, double, double, const char* unit) {
-    out << pad() << key << ": " << v << (unit && *unit ? std::string("  # ") + unit : "") << "\n";
-  }
-  void field(const char* key, int v, int, int, const char* unit) {
-    out << pad() << key << ": " << v << (unit && *unit ? std::string("  # ") + unit : "") << "\n";
-  }
-  void field(const char* key, bool v) { out << pad() << key << ": " << (v ? "true" : "false") << "\n"; }
-  void field(const char* key, const Distribution& d, double, double, const char* unit) {
-    out << pad() << key << ": ";
-    switch (d.kind) {
-      case Distribution::Kind::kConstant: out << d.a; break;
-      case Distribution::Kind::kUniform: out << "{uniform: [" << d.a << ", " << d.b << "]}"; break;
-      case Distribution::Kind::kNormal:
-        out << "{normal: {mean: " << d.a << ", std: " << d.b << ", min: " << d.min << ", max: " << d.max << "}}";
-        break;
-    }
-    out << (unit && *unit ? std::string("  # ") + unit : "") << "\n";
-  }
-  template <class S>
-  void section(const char* key, S& s) {
-    out << pad() << key << ":\n";
-    DumpVisitor v{out, depth + 1};
-    s.visit(v);
-  }
-};
+std::string indented(const std::string& text, int depth) {
+  std::string out, pad(static_cast<std::size_t>(2 * depth), ' ');
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out += pad + line + "\n";
+  return out;
+}
 
 std::vector<double> per_lane(const YamlReader& road, const char* scalar_key, const char* list_key, int lanes,
                              double fallback, double lo, double hi) {
@@ -307,27 +264,21 @@ Scenario load_scenario(const std::filesystem::path& file) {
 }
 
 std::string dump_parameters(const Scenario& scenario) {
-  std::ostringstream out;
-  DumpVisitor v{out, 0};
-  // visit() takes non-const references (one key list for load and dump): dump copies.
+  // describe() takes non-const references (one key list for load and dump): dump copies.
   SimulationParams simulation = scenario.simulation;
   VehicleParams vehicle = scenario.traffic.vehicle;
   DriverParams driver = scenario.traffic.driver;
-  v.section("simulation", simulation);
-  out << "traffic:\n";
-  DumpVisitor t{out, 1};
-  t.section("vehicle", vehicle);
-  t.section("driver", driver);
+  std::string out = "simulation:\n" + indented(dump_yaml(describe(simulation), true), 1);
+  out += "traffic:\n  vehicle:\n" + indented(dump_yaml(describe(vehicle), true), 2);
+  out += "  driver:\n" + indented(dump_yaml(describe(driver), true), 2);
   if (!scenario.traffic.flows.empty()) {
-    out << "  flows:\n";
+    out += "  flows:\n";
     for (const FlowSpec& f : scenario.traffic.flows) {
-      out << "    " << f.id << ":\n";
-      DumpVisitor fv{out, 3};
       DriverParams flow_driver = f.driver;
-      fv.section("driver", flow_driver);
+      out += "    " + f.id + ":\n      driver:\n" + indented(dump_yaml(describe(flow_driver), false), 4);
     }
   }
-  return out.str();
+  return out;
 }
 
 }  // namespace interplay::sim

@@ -47,6 +47,48 @@ YamlReader YamlReader::parse(const std::string& text, const std::string& file_la
   }
 }
 
+YamlReader YamlReader::parse_allow_empty(const std::string& text, const std::string& file_label) {
+  auto file = std::make_shared<const std::string>(file_label);
+  try {
+    return YamlReader(YAML::Load(text), "", file);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError({file_label, e.mark.line >= 0 ? e.mark.line + 1 : 0, ""}, "YAML syntax error: " + e.msg);
+  }
+}
+
+YamlReader YamlReader::parse_value(const std::string& text, const std::string& origin, const std::string& key_path) {
+  auto file = std::make_shared<const std::string>(origin);
+  try {
+    YAML::Node n = YAML::Load(text);
+    return YamlReader(n.IsDefined() ? n : YAML::Node(""), key_path, file);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError({origin, 0, key_path}, "not a valid value (YAML syntax): " + e.msg);
+  }
+}
+
+std::vector<std::pair<std::string, int>> YamlReader::keys_with_lines() const {
+  std::vector<std::pair<std::string, int>> out;
+  if (!node_.IsMap()) return out;
+  for (const auto& kv : node_) out.emplace_back(kv.first.Scalar(), kv.first.Mark().line + 1);
+  return out;
+}
+
+std::uint64_t YamlReader::as_unsigned(double lo, double hi) const {
+  const std::string what = "expected an integer in " + range_text(lo, hi) + ", got ";
+  if (!node_.IsScalar()) fail(what + describe_value());
+  const std::string& t = node_.Scalar();
+  // Digits only: no sign, no exponent, no wrap-around of a negative number.
+  if (t.empty() || t.size() > 20 || t.find_first_not_of("0123456789") != std::string::npos) fail(what + describe_value());
+  unsigned long long v = 0;
+  try {
+    v = std::stoull(t);
+  } catch (const std::exception&) {
+    fail(what + describe_value());
+  }
+  if (static_cast<double>(v) < lo || static_cast<double>(v) > hi) fail(what + t);
+  return v;
+}
+
 std::string YamlReader::key_path(const std::string& key) const {
   if (path_.empty()) return key;
   if (!key.empty() && key.front() == '[') return path_ + key;
@@ -225,7 +267,11 @@ std::pair<double, double> YamlReader::range(const std::string& key, double lo_bo
 }
 
 Distribution YamlReader::distribution(const std::string& key, double lo, double hi) const {
-  const YamlReader c = child(key);
+  return child(key).as_distribution(lo, hi);
+}
+
+Distribution YamlReader::as_distribution(double lo, double hi) const {
+  const YamlReader& c = *this;
   if (c.is_scalar()) return Distribution::constant(c.as_number(lo, hi));
   if (!c.is_map() || c.keys().size() != 1)
     c.fail("expected a number, {uniform: [lo, hi]} or {normal: {mean, std, min, max}}");
@@ -252,8 +298,11 @@ Distribution YamlReader::distribution(const std::string& key, double lo, double 
 
 void YamlReader::finish() const {
   if (!node_.IsMap()) return;
+  std::set<std::string> seen;
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
+    if (!seen.insert(k).second)
+      throw ConfigError({*file_, kv.first.Mark().line + 1, key_path(k)}, "duplicate key (each key may appear once)");
     if (!used_.count(k)) {
       SourceRef w{*file_, kv.first.Mark().line + 1, key_path(k)};
       std::string known;

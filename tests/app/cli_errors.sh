@@ -37,6 +37,28 @@ expect_error "render into a missing folder" 1 "$tmp/no/such/dir/x.png" "$bin" re
 expect_error "unknown flag" 2 "--bogus" "$bin" validate "$scenario" --bogus
 expect_error "bad flag value" 2 "--episodes" "$bin" run "$scenario" --episodes -3
 
+printf 'planner:\n  cost:\n    weights: {speed: -1}\n' >"$tmp/bad_config.yaml"
+expect_error "run: bad --config" 2 "bad_config.yaml:3: planner.cost.weights.speed: expected a number in [0, 1000], got -1" \
+  "$bin" run "$scenario" --predictor cvtr --config "$tmp/bad_config.yaml"
+expect_error "run: unknown --set key" 2 "--set: planner.cost.weight.speed: unknown key; did you mean" \
+  "$bin" run "$scenario" --predictor cvtr --set planner.cost.weight.speed=1
+expect_error "run: alias checked by the schema" 2 "--scheme: world.scheme: expected one of ballistic, euler" \
+  "$bin" run "$scenario" --predictor cvtr --scheme bogus
+expect_error "train: bad --set" 2 "--set: optim.learning_rate: expected a number" \
+  "$bin" train --set optim.learning_rate=fast -o "$tmp/t"
+expect_error "train: flags that do not apply to --resume" 1 "--batch: not with --resume" \
+  "$bin" train --resume "$tmp/t" --batch 4
+# Several problems in one file: all of them, one line each.
+printf 'replan_every: 0
+world: {scheme: x}
+' >"$tmp/two_errors.yaml"
+"$bin" bench --predictor cvtr --seeds 0 --config "$tmp/two_errors.yaml" >"$tmp/out" 2>"$tmp/err"
+if [ $? -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 2 ] && grep -q "two_errors.yaml:1: replan_every" "$tmp/err" && grep -q "two_errors.yaml:2: world.scheme" "$tmp/err"; then
+  echo "ok   every error of a file at once"
+else
+  echo "FAIL every error of a file at once"; cat "$tmp/err"; fails=$((fails + 1))
+fi
+
 printf 't,position,speed\n0,30,10\n0.1,31,10\n0.2,32,10\n' >"$tmp/leader.csv"
 printf 't,position,speed\n0,30,10\n0.1,oops,10\n' >"$tmp/bad_leader.csv"
 expect_error "follow: bad CSV" 1 "bad_leader.csv:3: position: expected a number" "$bin" follow "$tmp/bad_leader.csv"

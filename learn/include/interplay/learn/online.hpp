@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "interplay/learn/trainer.hpp"
+#include "interplay/planner/params.hpp"
+#include "interplay/sim/episode.hpp"
 
 namespace interplay::learn {
 
@@ -31,6 +33,30 @@ struct TrainConfig {
   int checkpoint_every = 50;      ///< episodes between model checkpoints
   int threads = 0;                ///< torch threads for gradient steps (0: every core); planning keeps 1
   OptimParams optim;
+  sim::EpisodeParams episode;     ///< world stepping and the ego's execution in training episodes
+  planner::PlannerParams planner; ///< the planner of training episodes (exploration_epsilon follows the schedule)
+
+  template <class V>
+  void visit(V& v) {
+    v.list("scenarios", scenario_files, "scenario files; episodes cycle through them");
+    v.field("episodes", episodes, 1, 10000000, "", "training episodes");
+    v.field("min_buffer_episodes", min_buffer_episodes, 1, 10000000, "", "no gradient step before this many episodes are stored");
+    v.field("steps_per_episode", steps_per_episode, 0, 1000000, "", "gradient steps after each episode");
+    v.field("batch", batch, 1, 4096, "", "samples per gradient step");
+    v.field("epsilon_start", epsilon_start, 0.0, 1.0, "", "probability that a planning cycle ignores the safety cost, first episode");
+    v.field("epsilon_end", epsilon_end, 0.0, 1.0, "", "the same after the decay");
+    v.field("epsilon_decay_episodes", epsilon_decay_episodes, 0, 10000000, "", "episodes of the linear decay");
+    v.field("exploration", exploration, "false: epsilon = 0 throughout (the w/o exploration ablation)");
+    v.field("use_interaction", use_interaction, "false: the decoder does not see the plan (the w/o interaction ablation)");
+    v.field("replan_every", replan_every, 1, 30, "steps", "executed steps per plan while training");
+    v.field("seed", seed, 0.0, 9.0e15, "run seed: traffic, exploration, initial weights, sampling");
+    v.field("checkpoint_every", checkpoint_every, 1, 10000000, "", "episodes between checkpoints");
+    v.field("threads", threads, 0, 256, "", "torch threads for gradient steps; 0 = every core (planning uses 1)");
+    v.section("optim", optim, "the paper's optimisation");
+    v.section("world", episode.world, "traffic stepping in training episodes");
+    v.section("execution", episode.execution, "how the ego follows its plan in training episodes");
+    v.section("planner", planner, "the planner of training episodes (its exploration_epsilon is replaced by the schedule)");
+  }
 };
 
 /// Reads a training configuration (YAML; every key optional, defaulting to `base`): unknown keys,

@@ -20,10 +20,10 @@ struct OptimParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("learning_rate", learning_rate, 1e-7, 1.0, "");
-    v.field("decay", decay, 0.01, 1.0, "");
-    v.field("decay_every_steps", decay_every_steps, 1, 100000000, "steps");
-    v.field("grad_clip_norm", grad_clip_norm, 0.01, 1000.0, "");
+    v.field("learning_rate", learning_rate, 1e-7, 1.0, "", "Adam's initial learning rate");
+    v.field("decay", decay, 0.01, 1.0, "", "learning-rate factor every decay_every_steps (StepLR)");
+    v.field("decay_every_steps", decay_every_steps, 1, 100000000, "steps", "gradient steps between decays");
+    v.field("grad_clip_norm", grad_clip_norm, 0.01, 1000.0, "", "gradients are scaled to at most this 2-norm");
   }
 };
 

@@ -11,6 +11,12 @@ namespace interplay::planner {
 struct ClosedLoopParams {
   PlannerParams planner;
   int replan_every = 5;  ///< steps between plans: 5 testing, 15 training
+
+  template <class V>
+  void visit(V& v) {
+    v.section("planner", planner, "the sampling planner (paper Section III-A)");
+    v.field("replan_every", replan_every, 1, 30, "steps", "executed steps per plan (the paper: 5 testing, 15 training)");
+  }
 };
 
 /// Runs an episode (already reset) to its end with the planner and predictor. `on_plan`, when set,

@@ -27,12 +27,14 @@ struct EgoExecutionParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("wheelbase_m", wheelbase_m, 1.5, 4.0, "m");
-    v.field("max_accel_mps2", max_accel_mps2, 0.5, 10.0, "m/s^2");
-    v.field("max_decel_mps2", max_decel_mps2, 0.5, 12.0, "m/s^2");
-    v.field("max_steer_rad", max_steer_rad, 0.1, 1.2, "rad");
-    v.field("max_steer_rate_rps", max_steer_rate_rps, 0.1, 10.0, "rad/s");
-    v.field("max_step_m", max_step_m, 0.1, 10.0, "m");
+    v.choice("mode", mode, {{"bicycle", Mode::kBicycle}, {"target-pose", Mode::kTargetPose}},
+             "bicycle: kinematic bicycle with pure pursuit; target-pose: SMARTS's exact next pose");
+    v.field("wheelbase_m", wheelbase_m, 1.5, 4.0, "m", "bicycle: axle distance");
+    v.field("max_accel_mps2", max_accel_mps2, 0.5, 10.0, "m/s^2", "bicycle: actuator limit");
+    v.field("max_decel_mps2", max_decel_mps2, 0.5, 12.0, "m/s^2", "bicycle: actuator limit");
+    v.field("max_steer_rad", max_steer_rad, 0.1, 1.2, "rad", "bicycle: front wheel angle limit");
+    v.field("max_steer_rate_rps", max_steer_rate_rps, 0.1, 10.0, "rad/s", "bicycle: steering rate limit");
+    v.field("max_step_m", max_step_m, 0.1, 10.0, "m", "target-pose: move cap per step (28 m/s at 0.1 s)");
   }
 };
 

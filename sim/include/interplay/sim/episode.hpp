@@ -18,6 +18,12 @@ const char* to_string(EpisodeEvent e);
 struct EpisodeParams {
   WorldOptions world;
   EgoExecutionParams execution;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("world", world, "traffic stepping");
+    v.section("execution", execution, "how the ego follows its plan");
+  }
 };
 
 /// Every agent's state at one step.

@@ -1,8 +1,7 @@
 #pragma once
 // Parameter structs with documented defaults. Each lists its keys once, in visit(), so one
-// mechanism loads overrides from YAML, validates ranges and dumps the merged configuration.
-// A visitor provides: field(key, double&, lo, hi, unit), field(key, int&, lo, hi, unit),
-// field(key, bool&), field(key, Distribution&, lo, hi, unit) and section(key, Struct&).
+// mechanism (sim/config.hpp) loads overrides from YAML, validates ranges, dumps the merged
+// configuration and writes the reference in docs/configuration.md.
 
 #include "interplay/sim/distribution.hpp"
 
@@ -20,13 +19,13 @@ struct IdmParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("desired_speed_factor", desired_speed_factor, 0.1, 2.0, "");
-    v.field("max_accel_mps2", max_accel_mps2, 0.1, 10.0, "m/s^2");
-    v.field("comfort_decel_mps2", comfort_decel_mps2, 0.5, 12.0, "m/s^2");
-    v.field("time_headway_s", time_headway_s, 0.1, 5.0, "s");
-    v.field("min_gap_m", min_gap_m, 0.1, 20.0, "m");
-    v.field("delta", delta, 1.0, 10.0, "");
-    v.field("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "m/s^2");
+    v.field("desired_speed_factor", desired_speed_factor, 0.1, 2.0, "", "desired speed v0 as a factor of the lane limit, drawn per driver");
+    v.field("max_accel_mps2", max_accel_mps2, 0.1, 10.0, "m/s^2", "IDM maximum acceleration a");
+    v.field("comfort_decel_mps2", comfort_decel_mps2, 0.5, 12.0, "m/s^2", "IDM comfortable deceleration b");
+    v.field("time_headway_s", time_headway_s, 0.1, 5.0, "s", "IDM desired time headway T");
+    v.field("min_gap_m", min_gap_m, 0.1, 20.0, "m", "IDM bumper-to-bumper gap at standstill s0");
+    v.field("delta", delta, 1.0, 10.0, "", "IDM acceleration exponent");
+    v.field("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "m/s^2", "floor of every command (strongest braking)");
   }
 };
 
@@ -40,11 +39,11 @@ struct MobilParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("politeness", politeness, 0.0, 1.0, "");
-    v.field("threshold_mps2", threshold_mps2, 0.0, 5.0, "m/s^2");
-    v.field("safe_decel_mps2", safe_decel_mps2, 0.5, 12.0, "m/s^2");
-    v.field("keep_right_bias_mps2", keep_right_bias_mps2, 0.0, 5.0, "m/s^2");
-    v.field("mandatory_safety_factor", mandatory_safety_factor, 1.0, 5.0, "");
+    v.field("politeness", politeness, 0.0, 1.0, "", "MOBIL politeness p: weight of the followers' disadvantage");
+    v.field("threshold_mps2", threshold_mps2, 0.0, 5.0, "m/s^2", "MOBIL incentive threshold");
+    v.field("safe_decel_mps2", safe_decel_mps2, 0.5, 12.0, "m/s^2", "MOBIL safety: the new follower may have to brake at most this hard");
+    v.field("keep_right_bias_mps2", keep_right_bias_mps2, 0.0, 5.0, "m/s^2", "MOBIL bias toward the right lane");
+    v.field("mandatory_safety_factor", mandatory_safety_factor, 1.0, 5.0, "", "mandatory changes accept up to this factor x the safe deceleration near the lane end");
   }
 };
 
@@ -56,9 +55,9 @@ struct LaneChangeParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("decision_period_s", decision_period_s, 0.1, 10.0, "s");
-    v.field("duration_s", duration_s, 0.5, 10.0, "s");
-    v.field("hold_s", hold_s, 0.0, 30.0, "s");
+    v.field("decision_period_s", decision_period_s, 0.1, 10.0, "s", "MOBIL is evaluated this often (random phase per car)");
+    v.field("duration_s", duration_s, 0.5, 10.0, "s", "duration of the lateral move of a lane change");
+    v.field("hold_s", hold_s, 0.0, 30.0, "s", "minimum time between two lane changes");
   }
 };
 
@@ -70,9 +69,9 @@ struct JunctionParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("gap_s", gap_s, 0.0, 10.0, "s");
-    v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s");
-    v.field("decision_zone_m", decision_zone_m, 0.0, 50.0, "m");
+    v.field("gap_s", gap_s, 0.0, 10.0, "s", "safety gap kept after a priority foe leaves a conflict zone");
+    v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s", "accepted time gap before an approaching priority foe (turns)");
+    v.field("decision_zone_m", decision_zone_m, 0.0, 50.0, "m", "distance before the stop line inside which a decision to go is final");
   }
 };
 
@@ -85,10 +84,10 @@ struct DriverParams {
 
   template <class V>
   void visit(V& v) {
-    v.section("idm", idm);
-    v.section("mobil", mobil);
-    v.section("lane_change", lane_change);
-    v.section("junction", junction);
+    v.section("idm", idm, "car following (Treiber et al. 2000)");
+    v.section("mobil", mobil, "lane-change decisions (Kesting et al. 2007)");
+    v.section("lane_change", lane_change, "timing of continuous lane changes");
+    v.section("junction", junction, "gap acceptance at unsignalized junctions");
   }
 };
 
@@ -101,10 +100,10 @@ struct VehicleParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("length_m", length_m, 1.0, 20.0, "m");
-    v.field("width_m", width_m, 0.5, 4.0, "m");
-    v.field("collision_length_m", collision_length_m, 0.5, 20.0, "m");
-    v.field("collision_width_m", collision_width_m, 0.5, 4.0, "m");
+    v.field("length_m", length_m, 1.0, 20.0, "m", "traffic car body length (SUMO: 5)");
+    v.field("width_m", width_m, 0.5, 4.0, "m", "traffic car body width");
+    v.field("collision_length_m", collision_length_m, 0.5, 20.0, "m", "collision box length at the car's front (SMARTS: 3.68)");
+    v.field("collision_width_m", collision_width_m, 0.5, 4.0, "m", "collision box width (SMARTS: 1.47)");
   }
 };
 
@@ -116,9 +115,9 @@ struct SimulationParams {
 
   template <class V>
   void visit(V& v) {
-    v.field("step_s", step_s, 0.01, 1.0, "s");
-    v.field("episode_steps", episode_steps, 1, 100000, "steps");
-    v.field("off_road_margin_m", off_road_margin_m, 0.0, 2.0, "m");
+    v.field("step_s", step_s, 0.01, 1.0, "s", "simulation step");
+    v.field("episode_steps", episode_steps, 1, 100000, "steps", "episode limit, counted from the ego's appearance");
+    v.field("off_road_margin_m", off_road_margin_m, 0.0, 2.0, "m", "lane strips are widened by this for the off-road test");
   }
 };
 

@@ -39,6 +39,15 @@ struct WorldOptions {
   double lookahead_m = 150.0;   ///< leaders are searched this far along the route
   double junction_range_m = 80.0;  ///< foes approaching a conflict are considered this far out
   bool collisions = true;       ///< run the collision checks each step
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("scheme", scheme, {{"ballistic", UpdateScheme::kBallistic}, {"euler", UpdateScheme::kEuler}},
+             "IDM update: ballistic (stops inside a step) or semi-implicit Euler");
+    v.field("lookahead_m", lookahead_m, 10.0, 2000.0, "m", "leaders are searched this far along the route");
+    v.field("junction_range_m", junction_range_m, 5.0, 1000.0, "m", "foes approaching a conflict are considered this far out");
+    v.field("collisions", collisions, "run the collision checks every step");
+  }
 };
 
 /// A flow as drawn for one episode.

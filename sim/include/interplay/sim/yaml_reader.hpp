@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <memory>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
@@ -23,6 +24,11 @@ class YamlReader {
 
   /// Parses text; a syntax error becomes a ConfigError at its line.
   static YamlReader parse(const std::string& text, const std::string& file_label);
+  /// The same, but an empty document is allowed (defined() is then false).
+  static YamlReader parse_allow_empty(const std::string& text, const std::string& file_label);
+  /// One value given on the command line (e.g. `--set key=VALUE`): errors name `origin` and `key_path`.
+  static YamlReader parse_value(const std::string& text, const std::string& origin, const std::string& key_path);
+  bool defined() const { return node_.IsDefined() && !node_.IsNull(); }
 
   SourceRef where() const;
   SourceRef where(const std::string& key) const;
@@ -40,12 +46,17 @@ class YamlReader {
   std::vector<YamlReader> items() const;  ///< a sequence's elements
   std::vector<YamlReader> list(const std::string& key) const;
   std::vector<std::string> keys() const;
+  /// A map's keys in file order with their lines (duplicates included).
+  std::vector<std::pair<std::string, int>> keys_with_lines() const;
 
   // Scalars of this node.
   double as_number(double lo, double hi) const;
   int as_integer(int lo, int hi) const;
   std::string as_string() const;
   bool as_bool() const;
+  std::uint64_t as_unsigned(double lo, double hi) const;
+  /// a number, {uniform: [lo, hi]} or {normal: {mean, std, min, max}}
+  Distribution as_distribution(double lo, double hi) const;
 
   // Keyed scalars: required, or defaulted when absent.
   double number(const std::string& key, double lo, double hi) const;
@@ -63,7 +74,7 @@ class YamlReader {
   /// a number, {uniform: [lo, hi]} or {normal: {mean, std, min, max}}
   Distribution distribution(const std::string& key, double lo, double hi) const;
 
-  /// Every key of this map must have been read.
+  /// Every key of this map must have been read, and none may appear twice.
   void finish() const;
 
  private:

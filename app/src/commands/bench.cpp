@@ -1,0 +1,116 @@
+// `interplay bench` and `interplay bench-merge`: the paper's protocol headless, in shards if wished.
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "bench.hpp"
+#include "commands.hpp"
+#include "paths.hpp"
+
+namespace interplay::app {
+
+namespace {
+
+int write_bench(const BenchResult& result, const std::string& out_dir, const Output& out) {
+  if (!out_dir.empty()) {
+    std::filesystem::create_directories(out_dir);
+    const std::filesystem::path d(out_dir);
+    write_file((d / "bench.md").string(), table_markdown(result));
+    write_file((d / "episodes.csv").string(), episodes_csv(result));
+    write_file((d / "bench.json").string(), to_json(result).dump(2) + "\n");
+    RunSettings settings = result.config.settings;
+    write_file((d / "config.yaml").string(),
+               "# merged configuration of this benchmark\n" + sim::dump_yaml(sim::describe(settings), true));
+  }
+  out.emit(to_json(result), [&] {
+    std::printf("%s", table_markdown(result).c_str());
+    std::map<std::string, int> failures;
+    for (const auto& e : result.episodes)
+      if (e.outcome != "reached_goal") ++failures[e.scenario + ": " + e.outcome];
+    if (!failures.empty()) {
+      std::printf("\nfailures:");
+      for (const auto& [k, n] : failures) std::printf(" %s x%d;", k.c_str(), n);
+      std::printf("\n");
+    }
+    if (!out_dir.empty()) std::printf("wrote %s/bench.md, episodes.csv, bench.json, config.yaml\n", out_dir.c_str());
+  });
+  return 0;
+}
+
+}  // namespace
+
+void add_bench(CLI::App& cli, Commands& c) {
+  struct Opts {
+    BenchConfig cfg;
+    std::vector<std::string> predictors, models;
+    std::string seeds = "0-49", shard = "0/1", out_dir;
+    ConfigOptions config;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = cli.add_subcommand("bench", "scenarios x methods x seeded flows, the paper's table");
+  cmd->add_option("scenarios", o->cfg.scenario_files, "scenario files (default: the three paper scenarios)");
+  cmd->add_option("--predictor", o->predictors, "methods: cvtr and/or neural (each --model is one neural method)")
+      ->check(CLI::IsMember({"cvtr", "neural"}));
+  cmd->add_option("--model", o->models, "checkpoints (.ipred) or reference weights (.json), one method each");
+  cmd->add_option("--seeds", o->seeds, "traffic-flow seeds, e.g. 0-49 or 1,5,9");
+  cmd->add_option("--workers", o->cfg.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
+  cmd->add_option("--shard", o->shard, "run only shard i of n (i/n); combine with bench-merge");
+  cmd->add_option("-o,--out", o->out_dir, "folder for bench.md, episodes.csv, bench.json, config.yaml");
+  o->config.add_to(cmd);
+  o->config.alias(cmd, "--replan-every", "replan_every", "steps between plans");
+  c.add(cmd, [o, &out = c.out] {
+    BenchConfig cfg = o->cfg;
+    o->config.apply(sim::describe(cfg.settings));
+    if (cfg.scenario_files.empty()) cfg.scenario_files = paper_scenarios();
+    // Methods in the order given: cvtr, then one neural method per model; by default the paper's
+    // comparison, CVTR and the shipped model.
+    std::vector<std::string> predictors = o->predictors, models = o->models;
+    if (predictors.empty() && models.empty()) predictors = {"cvtr", "neural"};
+    const bool neural = std::find(predictors.begin(), predictors.end(), "neural") != predictors.end();
+    if (neural && models.empty()) models = {data_file("models/interplay.ipred").string()};
+    cfg.methods.clear();
+    if (std::find(predictors.begin(), predictors.end(), "cvtr") != predictors.end()) cfg.methods.push_back("cvtr");
+    for (const auto& f : models) cfg.methods.push_back("neural:" + f);
+    cfg.seeds = parse_seed_list(o->seeds);
+    std::tie(cfg.shard_index, cfg.shard_count) = parse_shard(o->shard);
+    if (cfg.workers <= 0) cfg.workers = default_workers();
+    for (const auto& m : cfg.methods) (void)make_predictor(m);  // an unknown method or a bad model fails now
+    const bool tty = out.progress();
+    const auto result = run_bench(cfg, [&](std::size_t done, std::size_t total) {
+      if (tty) std::fprintf(stderr, "\r[bench] %zu/%zu episodes", done, total);
+    });
+    if (tty) std::fprintf(stderr, "\n");
+    return write_bench(result, o->out_dir, out);
+  });
+}
+
+void add_bench_merge(CLI::App& cli, Commands& c) {
+  struct Opts {
+    std::vector<std::string> files;
+    std::string out_dir;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = cli.add_subcommand("bench-merge", "combine bench shards (bench.json files) exactly");
+  cmd->add_option("results", o->files, "bench.json of each shard")->required();
+  cmd->add_option("-o,--out", o->out_dir, "folder for the combined bench.md, episodes.csv, bench.json");
+  c.add(cmd, [o, &out = c.out] {
+    std::vector<BenchResult> parts;
+    for (const std::string& f : o->files) {
+      std::ifstream in(f);
+      if (!in) throw std::runtime_error(f + ": cannot open the bench result");
+      nlohmann::json j;
+      try {
+        in >> j;
+      } catch (const nlohmann::json::exception& e) {
+        throw std::runtime_error(f + ": not valid JSON: " + e.what());
+      }
+      parts.push_back(bench_from_json(j, f));
+    }
+    return write_bench(merge_bench(parts), o->out_dir, out);
+  });
+}
+
+}  // namespace interplay::app

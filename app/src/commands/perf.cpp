@@ -1,0 +1,228 @@
+// `interplay perf ...`: speed benchmarks. They print figures; tests never assert on wall time.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "episodes.hpp"
+#include "interplay/learn/benchmark.hpp"
+#include "interplay/planner/candidates.hpp"
+#include "interplay/planner/cost.hpp"
+#include "interplay/predictor/benchmark.hpp"
+#include "interplay/predictor/neural.hpp"
+#include "interplay/sim/ego_driver.hpp"
+#include "interplay/sim/observation.hpp"
+#include "interplay/sim/scenario.hpp"
+#include "perf.hpp"
+
+namespace interplay::app {
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+double p95(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, v.size() * 95 / 100)];
+}
+
+void add_perf_frenet(CLI::App* perf, Commands& c) {
+  struct Opts {
+    std::string file;
+    long queries = 1000000;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("frenet", "Frenet projection speed");
+  cmd->add_option("scenario", o->file, "scenario YAML")->required();
+  cmd->add_option("--queries", o->queries, "number of queries")->check(CLI::Range(1L, 100000000L));
+  c.add(cmd, [o, &out = c.out] {
+    const sim::Scenario sc = sim::load_scenario(o->file);
+    const FrenetPerf p = benchmark_frenet(sc, o->queries, 12345);
+    nlohmann::json j = to_json(p);
+    j["scenario"] = sc.name;
+    j["lanes"] = sc.graph.lanes().size();
+    out.emit(j, [&] {
+      std::printf("frenet projection on %s (%zu lanes), %ld queries, 1 thread\n", sc.name.c_str(), sc.graph.lanes().size(), p.queries);
+      std::printf("  points on lanes:      %10.0f queries/s (%.3f us each)\n", p.on_lane_per_s, 1e6 / p.on_lane_per_s);
+      std::printf("  points anywhere:      %10.0f queries/s (%.3f us each)\n", p.anywhere_per_s, 1e6 / p.anywhere_per_s);
+      std::printf("  round-trip max error: %.3g m, misses %.3g%%\n", p.max_roundtrip_error_m, 100 * p.miss_fraction);
+    });
+    return 0;
+  });
+}
+
+void add_perf_plan(CLI::App* perf, Commands& c) {
+  struct Opts {
+    std::string file;
+    int cycles = 2000;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("plan", "planning-cycle time with CVTR");
+  cmd->add_option("scenario", o->file, "scenario YAML")->required();
+  cmd->add_option("--cycles", o->cycles, "planning cycles")->check(CLI::Range(1, 1000000));
+  c.add(cmd, [o, &out = c.out] {
+    auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(o->file));
+    // Observations from a real episode (the rule-based ego drives), one planning cycle on each.
+    sim::Episode ep(sc);
+    ep.reset(1);
+    std::vector<sim::Observation> obs;
+    std::vector<sim::EgoState> egos;
+    while (!ep.done() && static_cast<int>(obs.size()) < 60) {
+      ep.step(sim::rule_based_plan(ep.world()));
+      obs.push_back(sim::observe(ep.log(), ep.log().frames.size() - 1, *sc));
+      egos.push_back(ep.world().ego_state());
+    }
+    if (obs.empty()) throw std::runtime_error(o->file + ": the episode ended before the ego planned once: nothing to time");
+    auto predictor = make_predictor("cvtr");
+    planner::PlannerParams params;
+    using Clock = std::chrono::steady_clock;
+    std::vector<double> gen_us, pred_us, cost_us, total_us;
+    int candidates = 0;
+    for (int k = 0; k < o->cycles; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k) % obs.size();
+      const auto t0 = Clock::now();
+      const auto cands = planner::generate_candidates(obs[i], egos[i], sc->graph, params.sampling);
+      const auto t1 = Clock::now();
+      const auto pred = predictor->predict(obs[i], planner::to_plan_batch(cands, obs[i].frame));
+      const auto t2 = Clock::now();
+      const auto goals = planner::path_goals(obs[i], sc->graph, sc->ego.goal_lane);
+      double sink = 0.0;
+      for (int q = 0; q < static_cast<int>(cands.size()); ++q)
+        sink += planner::evaluate(cands[static_cast<std::size_t>(q)], q, pred, obs[i].frame,
+                                  goals[static_cast<std::size_t>(cands[static_cast<std::size_t>(q)].path)], params.cost).total;
+      const auto t3 = Clock::now();
+      (void)sink;
+      candidates = static_cast<int>(cands.size());
+      gen_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      pred_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+      cost_us.push_back(std::chrono::duration<double, std::micro>(t3 - t2).count());
+      total_us.push_back(std::chrono::duration<double, std::micro>(t3 - t0).count());
+    }
+    out.emit({{"benchmark", "plan"}, {"scenario", sc->name}, {"predictor", "cvtr"}, {"cycles", o->cycles}, {"candidates", candidates},
+              {"median_us", {{"generate", median(gen_us)}, {"predict", median(pred_us)}, {"cost", median(cost_us)}, {"total", median(total_us)}}},
+              {"p95_total_us", p95(total_us)}},
+             [&] {
+               std::printf("planning cycle on %s with CVTR, %d candidates, %d cycles, 1 thread\n", sc->name.c_str(), candidates, o->cycles);
+               std::printf("  median: candidates %.1f us, prediction %.1f us, cost %.1f us, total %.1f us (p95 %.1f us)\n",
+                           median(gen_us), median(pred_us), median(cost_us), median(total_us), p95(total_us));
+             });
+    return 0;
+  });
+}
+
+void add_perf_predictor(CLI::App* perf, Commands& c) {
+  struct Opts {
+    std::string model;
+    int threads = 1, candidates = 21, repeats = 20;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("predictor", "neural predictor speed: the planning cycle and the reference's patterns");
+  cmd->add_option("--model", o->model, "checkpoint or reference weights.json (default: random weights)");
+  cmd->add_option("--threads", o->threads, "torch threads")->check(CLI::Range(1, 64));
+  cmd->add_option("--candidates", o->candidates, "candidates per cycle")->check(CLI::Range(1, 200));
+  cmd->add_option("--repeats", o->repeats, "timed repeats")->check(CLI::Range(1, 1000));
+  c.add(cmd, [o, &out = c.out] {
+    const predictor::PredictorPerf p = predictor::benchmark_predictor(o->model, o->threads, o->candidates, o->repeats, 7);
+    out.emit({{"benchmark", "predictor"}, {"threads", p.threads}, {"candidates", p.candidates}, {"agents", p.agents},
+              {"planning_cycle_ms", p.planning_cycle_ms}, {"planning_cycle_gflops", p.planning_cycle_gflops},
+              {"reference_pattern_ms", p.reference_pattern_ms}, {"batched_forward_ms", p.batched_forward_ms},
+              {"kernels", predictor::kernel_isa()}},
+             [&] {
+               std::printf("neural predictor, paper-size model, %d thread%s, K = %d candidates x %d agents (median)\n", p.threads,
+                           p.threads == 1 ? "" : "s", p.candidates, p.agents);
+               std::printf("  planning cycle (encode once, one batched folded decode): %7.2f ms  (%.1f GFLOP/s)\n",
+                           p.planning_cycle_ms, p.planning_cycle_gflops);
+               std::printf("  reference pattern (%d separate B = 1 forwards):          %7.2f ms\n", p.candidates, p.reference_pattern_ms);
+               std::printf("  one full forward with B = %d:                            %7.2f ms\n", p.candidates, p.batched_forward_ms);
+               std::printf("  kernels: %s (training steps: interplay perf train)\n", predictor::kernel_isa().c_str());
+             });
+    return 0;
+  });
+}
+
+void add_perf_train(CLI::App* perf, Commands& c) {
+  struct Opts {
+    std::vector<std::string> scenarios;
+    int threads = default_workers(), batch = 32, steps = 20, reference = 5;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("train", "gradient-step speed: ms per step, GFLOP/s, time per part, the reference's step");
+  cmd->add_option("scenarios", o->scenarios, "scenarios whose episodes fill the replay buffer (default: the paper's three)");
+  cmd->add_option("--threads", o->threads, "torch threads (default: every core)")->check(CLI::Range(1, 256));
+  cmd->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
+  cmd->add_option("--steps", o->steps, "timed steps")->check(CLI::Range(1, 100000));
+  cmd->add_option("--reference-steps", o->reference, "timed steps of the reference implementation (0: skip)")->check(CLI::Range(0, 1000));
+  c.add(cmd, [o, &out = c.out] {
+    const auto scenarios = o->scenarios.empty() ? paper_scenarios() : o->scenarios;
+    const learn::TrainPerf p = learn::benchmark_training(scenarios, o->threads, o->batch, o->steps, o->reference, 7);
+    const learn::StepTiming& t = p.parts;
+    const std::vector<std::pair<const char*, double>> parts{
+        {"encoder_forward", t.encoder_forward}, {"decoder_forward", t.decoder_forward}, {"loss", t.loss},
+        {"decoder_backward", t.decoder_backward}, {"encoder_backward", t.encoder_backward}, {"optimizer", t.optimizer}};
+    const double sum = t.total();
+    nlohmann::json jp;
+    for (const auto& [k, v] : parts) jp[k] = {{"ms", v}, {"share", sum > 0 ? v / sum : 0.0}};
+    out.emit({{"benchmark", "train"}, {"threads", p.threads}, {"batch", p.batch}, {"steps", p.steps}, {"kernels", p.kernels},
+              {"step_ms", p.step_ms}, {"step_min_ms", p.step_min_ms}, {"gflops", p.gflops}, {"sample_ms", p.sample_ms},
+              {"parts", jp}, {"reference_step_ms", p.reference_step_ms}, {"reference_steps", p.reference_steps},
+              {"speedup", p.reference_step_ms > 0 ? p.reference_step_ms / p.step_ms : 0.0}},
+             [&] {
+               std::printf("gradient step, paper-size model, B = %d, %d thread%s, %s kernels (median of %d steps)\n", p.batch,
+                           p.threads, p.threads == 1 ? "" : "s", p.kernels.c_str(), p.steps);
+               std::printf("  step (forward, loss, backward, clip, Adam): %7.1f ms  (min %.1f; %.0f GFLOP/s of the reference's work)\n",
+                           p.step_ms, p.step_min_ms, p.gflops);
+               for (const auto& [k, v] : parts) std::printf("    %-18s %7.1f ms  %5.1f %%\n", k, v, sum > 0 ? 100.0 * v / sum : 0.0);
+               std::printf("  batch from the replay buffer:               %7.1f ms\n", p.sample_ms);
+               if (p.reference_steps > 0)
+                 std::printf("  reference modules + torch::optim::Adam:     %7.1f ms  (%.1fx slower)\n", p.reference_step_ms,
+                             p.reference_step_ms / p.step_ms);
+             });
+    return 0;
+  });
+}
+
+void add_perf_sim(CLI::App* perf, Commands& c) {
+  struct Opts {
+    std::vector<int> sizes{30, 100, 1000};
+    long steps = 6000;
+    bool no_collisions = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("sim", "traffic simulation speed (vehicle-updates/s)");
+  cmd->add_option("--vehicles", o->sizes, "vehicle counts")->check(CLI::Range(1, 100000));
+  cmd->add_option("--steps", o->steps, "steps")->check(CLI::Range(1L, 10000000L));
+  cmd->add_flag("--no-collisions", o->no_collisions, "skip the collision checks");
+  c.add(cmd, [o, &out = c.out] {
+    std::vector<SimPerf> results;
+    for (int n : o->sizes) results.push_back(benchmark_sim(n, o->steps, !o->no_collisions, 2024));
+    nlohmann::json arr = nlohmann::json::array();
+    for (const auto& p : results) arr.push_back(to_json(p));
+    out.emit({{"benchmark", "sim"}, {"results", arr}}, [&] {
+      std::printf("traffic: 3-lane straight road, IDM + MOBIL, 0.1 s steps, %ld steps, 1 thread, collision checks %s\n", o->steps,
+                  o->no_collisions ? "off" : "on");
+      for (const auto& p : results)
+        std::printf("  N = %5d on %5.0f m: %9.0f steps/s  %6.2f M vehicle-updates/s  (%.0f ns each)  lane changes %ld, collisions %ld\n",
+                    p.vehicles, p.road_length_m, p.steps_per_s, p.vehicle_updates_per_s / 1e6, p.ns_per_vehicle_update,
+                    p.lane_changes, p.traffic_collisions);
+    });
+    return 0;
+  });
+}
+
+}  // namespace
+
+void add_perf(CLI::App& cli, Commands& c) {
+  auto* perf = cli.add_subcommand("perf", "speed benchmarks");
+  perf->require_subcommand(1);
+  add_perf_frenet(perf, c);
+  add_perf_plan(perf, c);
+  add_perf_predictor(perf, c);
+  add_perf_train(perf, c);
+  add_perf_sim(perf, c);
+}
+
+}  // namespace interplay::app

@@ -1,0 +1,113 @@
+// `interplay train`: online learning (paper Algorithm 1), resumable; Ctrl-C saves a checkpoint.
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "interplay/learn/online.hpp"
+
+namespace interplay::app {
+
+namespace {
+
+// Ctrl-C during training: the loop polls this between episodes, saves and returns. A signal handler
+// can only reach a global; it is the app's, not a library's.
+std::atomic<bool> g_stop_training{false};
+extern "C" void on_sigint(int) { g_stop_training.store(true); }
+
+// YAML flow text of a list of strings.
+std::string yaml_list(const std::vector<std::string>& items) {
+  std::string o = "[";
+  for (const auto& s : items) {
+    o += o.size() > 1 ? ", \"" : "\"";
+    for (char ch : s) o += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+    o += "\"";
+  }
+  return o + "]";
+}
+
+}  // namespace
+
+void add_train(CLI::App& cli, Commands& c) {
+  struct Opts {
+    std::vector<std::string> scenarios;
+    std::string out_dir = "runs/train", resume;
+    ConfigOptions config;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = cli.add_subcommand("train", "online learning of the interaction-aware predictor (paper Algorithm 1)");
+  cmd->add_option("scenarios", o->scenarios, "scenario files (default: the three paper scenarios)");
+  cmd->add_option("-o,--out", o->out_dir, "run folder (model, logs, merged config)");
+  cmd->add_option("--resume", o->resume, "continue the run in this folder from its last checkpoint (only --episodes and --threads apply)");
+  o->config.add_to(cmd);
+  auto& a = o->config;
+  a.alias(cmd, "--episodes", "episodes", "episodes");
+  a.alias(cmd, "--steps-per-episode", "steps_per_episode", "gradient steps after each episode");
+  a.alias(cmd, "--min-buffer", "min_buffer_episodes", "episodes stored before training starts");
+  a.alias(cmd, "--batch", "batch", "batch size");
+  a.alias(cmd, "--seed", "seed", "run seed");
+  a.alias(cmd, "--checkpoint-every", "checkpoint_every", "episodes between checkpoints");
+  a.alias(cmd, "--threads", "threads", "torch threads for the gradient steps (default: every core; planning uses 1)");
+  a.alias_flag(cmd, "--no-interaction", "use_interaction", "false", "ablation: the decoder does not see the plan");
+  a.alias_flag(cmd, "--no-exploration", "exploration", "false", "ablation: epsilon = 0");
+  c.add(cmd, [o, cmd, &out = c.out] {
+    learn::TrainConfig cfg;
+    cfg.scenario_files = paper_scenarios();
+    const sim::Schema schema = sim::describe(cfg);
+    if (!o->scenarios.empty()) sim::apply_assignment(schema, "scenarios=" + yaml_list(o->scenarios), "scenario arguments");
+    o->config.apply(schema);
+    int episodes_override = 0, threads_override = 0;
+    if (!o->resume.empty()) {
+      // A resumed run keeps its own configuration: only the length and the thread count may change.
+      for (const char* f : {"--config", "--set", "--steps-per-episode", "--min-buffer", "--batch", "--seed", "--checkpoint-every",
+                            "--no-interaction", "--no-exploration", "scenarios"})
+        if (cmd->count(f)) throw std::runtime_error(std::string(f) + ": not with --resume (the run keeps its saved configuration)");
+      if (cmd->count("--episodes")) episodes_override = cfg.episodes;
+      if (cmd->count("--threads")) threads_override = cfg.threads;
+    }
+    std::signal(SIGINT, on_sigint);
+    const bool tty = isatty(2);
+    const auto start = std::chrono::steady_clock::now();
+    nlohmann::json reports = nlohmann::json::array();
+    const int total = o->resume.empty() ? cfg.episodes : (episodes_override > 0 ? episodes_override : 0);
+    int first_trained = 0;
+    double elapsed_at_first = 0.0;
+    const auto report = [&](const learn::EpisodeReport& r) {
+      // ETA from the mean pace since training started (episodes before it are much faster).
+      if (r.gradient_steps > 0 && first_trained == 0) first_trained = r.episode;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (r.episode == first_trained) elapsed_at_first = elapsed - r.seconds;
+      const int trained = first_trained ? r.episode - first_trained + 1 : 0;
+      const double pace = trained ? (elapsed - elapsed_at_first) / trained : r.seconds;
+      const double eta = total > 0 ? pace * (total - r.episode) : 0.0;
+      if (out.json) {
+        reports.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"outcome", r.outcome}, {"epsilon", r.epsilon},
+                           {"success_rate", r.success_rate}, {"gradient_steps", r.gradient_steps}, {"loss", r.loss},
+                           {"ade", r.ade}, {"fde", r.fde}, {"seconds", r.seconds}});
+      } else if (tty || r.episode % 10 == 0 || r.episode == total) {
+        const std::string of = total > 0 ? "/" + std::to_string(total) : "";
+        const std::string eta_text = total > 0 ? ", ETA " + std::to_string(static_cast<int>(eta / 60.0 + 0.5)) + " min" : "";
+        std::fprintf(stderr,
+                     "%s[train] episode %d%s %-12s %-12s eps %.2f success(60) %.2f steps %ld loss %.4f ADE %.2f FDE %.2f  %.1f s/ep%s%s",
+                     tty ? "\r" : "", r.episode, of.c_str(), r.scenario.c_str(), r.outcome.c_str(), r.epsilon, r.success_rate,
+                     r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta_text.c_str(), tty ? "" : "\n");
+      }
+    };
+    if (o->resume.empty()) learn::run_training(cfg, o->out_dir, report, &g_stop_training);
+    else learn::resume_training(o->resume, episodes_override, threads_override, report, &g_stop_training);
+    if (tty && !out.json) std::fprintf(stderr, "\n");
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
+    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", g_stop_training.load()}}, [&] {
+      std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",
+                  g_stop_training.load() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
+    });
+    return 0;
+  });
+}
+
+}  // namespace interplay::app

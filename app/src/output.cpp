@@ -1,0 +1,64 @@
+#include "output.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+namespace interplay::app {
+
+void Output::emit(const nlohmann::json& doc, const std::function<void()>& text) const {
+  if (json) std::cout << doc.dump(2) << "\n";
+  else text();
+}
+
+bool Output::progress() const { return !json && isatty(2); }
+
+void ConfigOptions::add_to(CLI::App* cmd) {
+  cmd->add_option("--config", file_, "YAML file of configuration keys (interplay config --dump lists them)");
+  cmd->add_option("--set", sets_, "KEY.PATH=VALUE, applied after --config and the flags (repeatable)");
+}
+
+void ConfigOptions::alias(CLI::App* cmd, const std::string& flag, const std::string& key, const std::string& help) {
+  auto a = std::make_unique<Alias>();
+  a->flag = flag;
+  a->key = key;
+  a->option = cmd->add_option(flag, a->value, help + " (= --set " + key + "=VALUE)");
+  aliases_.push_back(std::move(a));
+}
+
+void ConfigOptions::alias_flag(CLI::App* cmd, const std::string& flag, const std::string& key, const std::string& value,
+                               const std::string& help) {
+  auto a = std::make_unique<Alias>();
+  a->flag = flag;
+  a->key = key;
+  a->fixed = value;
+  a->option = cmd->add_flag(flag)->description(help + " (= --set " + key + "=" + value + ")");
+  aliases_.push_back(std::move(a));
+}
+
+void ConfigOptions::apply(const sim::Schema& schema) const {
+  if (!file_.empty()) sim::load_yaml_file(schema, file_);
+  for (const auto& a : aliases_)
+    if (a->option->count() > 0) sim::apply_assignment(schema, a->key + "=" + (a->fixed.empty() ? a->value : a->fixed), a->flag);
+  for (const auto& s : sets_) sim::apply_assignment(schema, s, "--set");
+}
+
+void write_file(const std::string& file, const std::string& text) {
+  const std::string tmp = file + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(file + ": cannot write (does its folder exist?)");
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(file + ": write failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw std::runtime_error(file + ": cannot write: " + ec.message());
+}
+
+}  // namespace interplay::app

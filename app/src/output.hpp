@@ -1,0 +1,54 @@
+#pragma once
+// What every command shares: printing (text, or one JSON document on stdout with --json) and the
+// configuration options (--config FILE, --set key.path=value) applied onto a parameter struct.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "interplay/sim/config.hpp"
+
+namespace interplay::app {
+
+/// Text or JSON: a command builds its result once and hands both renderings here.
+class Output {
+ public:
+  bool json = false;
+  /// Prints `doc` as JSON, or runs `text` (which prints with printf/cout).
+  void emit(const nlohmann::json& doc, const std::function<void()>& text) const;
+  /// Progress on stderr, only on a terminal and never in JSON mode.
+  bool progress() const;
+};
+
+/// --config FILE and --set KEY=VALUE (repeatable), plus command-specific flag aliases of keys.
+class ConfigOptions {
+ public:
+  /// Adds --config and --set to `cmd`.
+  void add_to(CLI::App* cmd);
+  /// A flag that is shorthand for `--set key=VALUE` (its value is checked by the schema).
+  void alias(CLI::App* cmd, const std::string& flag, const std::string& key, const std::string& help);
+  /// A boolean flag that is shorthand for `--set key=value`.
+  void alias_flag(CLI::App* cmd, const std::string& flag, const std::string& key, const std::string& value,
+                  const std::string& help);
+  /// Applies, in order, the file, the aliases given and the --set assignments; every problem is a
+  /// ConfigError naming the file/flag and the key.
+  void apply(const sim::Schema& schema) const;
+  bool has_file() const { return !file_.empty(); }
+
+ private:
+  struct Alias {
+    std::string flag, key, fixed;
+    std::string value;
+    CLI::Option* option = nullptr;
+  };
+  std::string file_;
+  std::vector<std::string> sets_;
+  std::vector<std::unique_ptr<Alias>> aliases_;
+};
+
+/// Writes `text` to `file` atomically (temporary file + rename); throws naming the file.
+void write_file(const std::string& file, const std::string& text);
+
+}  // namespace interplay::app
