@@ -11,6 +11,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The static libraries also go into libinterplay_neural.so.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_program(INTERPLAY_CCACHE ccache)
 if(INTERPLAY_CCACHE)
@@ -22,7 +24,6 @@ add_library(interplay_warnings INTERFACE)
 target_compile_options(interplay_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 find_package(yaml-cpp REQUIRED)
-find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
@@ -34,6 +35,28 @@ add_subdirectory(planner)
 add_subdirectory(predictor)
 add_subdirectory(learn)
 add_subdirectory(app)
+
+# ---------------------------------------------------------------- install
+# <prefix>/bin/interplay, <prefix>/lib/interplay/libinterplay_neural.so (loaded by the binary
+# relative to itself), <prefix>/share/interplay/{scenarios,configs,models} (found relative to the
+# binary or through INTERPLAY_DATA), and the CMake package interplay (interplay::sim, ::planner).
+# The build tree has the same layout: share/interplay links to the sources' data.
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/interplay)
+foreach(dir scenarios configs models)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${CMAKE_BINARY_DIR}/share/interplay/${dir} SYMBOLIC)
+endforeach()
+install(DIRECTORY scenarios configs models DESTINATION share/interplay)
+install(TARGETS interplay RUNTIME DESTINATION bin)
+install(TARGETS interplay_neural LIBRARY DESTINATION lib/interplay)
+install(TARGETS interplay_sim interplay_planner EXPORT interplayTargets ARCHIVE DESTINATION lib)
+install(DIRECTORY sim/include/ planner/include/ DESTINATION include)
+install(EXPORT interplayTargets NAMESPACE interplay:: DESTINATION lib/cmake/interplay)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/interplayConfig.cmake.in ${CMAKE_BINARY_DIR}/interplayConfig.cmake
+  INSTALL_DESTINATION lib/cmake/interplay)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/interplayConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/interplayConfig.cmake ${CMAKE_BINARY_DIR}/interplayConfigVersion.cmake
+  DESTINATION lib/cmake/interplay)
 
 include(CTest)
 if(BUILD_TESTING)

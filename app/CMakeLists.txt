@@ -1,14 +1,14 @@
 # The app's commands live in a library so tests exercise them without spawning the binary.
-add_library(interplay_app STATIC src/bench.cpp src/episodes.cpp src/follow.cpp src/output.cpp src/paths.cpp src/perf.cpp
+add_library(interplay_app STATIC src/bench.cpp src/episodes.cpp src/follow.cpp src/neural_plugin.cpp src/output.cpp src/paths.cpp src/perf.cpp
   src/render.cpp src/stats.cpp src/summary.cpp
   src/commands/bench.cpp src/commands/check_parity.cpp src/commands/config.cpp src/commands/follow.cpp src/commands/perf.cpp
   src/commands/run.cpp src/commands/train.cpp src/commands/validate.cpp)
 target_include_directories(interplay_app PUBLIC src)
 target_link_libraries(interplay_app
   PUBLIC interplay_learn interplay_planner interplay_predictor interplay_sim nlohmann_json::nlohmann_json CLI11::CLI11
-  PRIVATE PkgConfig::CAIRO Threads::Threads interplay_warnings)
+  PRIVATE PkgConfig::CAIRO Threads::Threads ${CMAKE_DL_LIBS} interplay_warnings)
 
 add_executable(interplay src/main.cpp)
 target_link_libraries(interplay PRIVATE interplay_app CLI11::CLI11 interplay_warnings)
-# The source tree is the last place shipped data is looked for (paths.cpp), after an install's.
-target_compile_definitions(interplay_app PRIVATE INTERPLAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(interplay interplay_neural)  # loaded at run time, not linked
+

@@ -1,5 +1,6 @@
 find_package(box2d REQUIRED)
 add_library(interplay_sim
+  src/benchmark.cpp
   src/collision.cpp
   src/config.cpp
   src/ego_driver.cpp
@@ -16,5 +17,10 @@ add_library(interplay_sim
   src/scenario_loader.cpp
   src/spatial_index.cpp
   src/yaml_reader.cpp)
-target_include_directories(interplay_sim PUBLIC include PRIVATE src)
-target_link_libraries(interplay_sim PUBLIC yaml-cpp PRIVATE box2d::box2d interplay_warnings)
+target_include_directories(interplay_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE src)
+# yaml-cpp and Box2D are behind our own types: no public header includes them.
+target_link_libraries(interplay_sim PRIVATE yaml-cpp box2d::box2d $<BUILD_INTERFACE:interplay_warnings>)
+# interplay::sim for other projects (the installed CMake package) and inside this one alike.
+set_target_properties(interplay_sim PROPERTIES EXPORT_NAME sim)
+add_library(interplay::sim ALIAS interplay_sim)

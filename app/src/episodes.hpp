@@ -1,13 +1,13 @@
 #pragma once
-// Running seeded episodes headless, in parallel over worker threads, with identical results for
-// any worker count (each episode owns its world; results are stored by episode index).
+// The app's side of running episodes: predictors named by method strings (the neural one from
+// the plugin), and pictures of episodes. The parallel runner itself is planner::run_episodes.
 
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <vector>
 
-#include "interplay/planner/closed_loop.hpp"
+#include "interplay/planner/episode_runner.hpp"
 #include "interplay/sim/episode.hpp"
 #include "render.hpp"
 
@@ -21,6 +21,8 @@ struct DriverSpec {
   planner::ClosedLoopParams closed_loop;
   std::string device = "cpu";
   std::string label() const;
+  /// The runner's driver: each worker makes its predictor with make_predictor(predictor, device).
+  planner::EpisodeDriver driver() const;
 };
 
 /// A predictor from a method string: "cvtr", or "neural:FILE" (an interplay checkpoint or the
@@ -30,24 +32,8 @@ std::unique_ptr<sim::Predictor> make_predictor(const std::string& method, const 
 /// "w/ CVTR", "neural (model.ipred)".
 std::string method_label(const std::string& method);
 
-/// The last planning cycle of an episode, for pictures.
-struct PlanTrace {
-  std::size_t frame = 0;  ///< log frame the plan was made at
-  std::vector<std::vector<sim::Vec2>> candidates;
-  std::vector<sim::Vec2> chosen;
-  std::vector<std::vector<sim::Vec2>> predictions;  ///< per valid neighbour (world frame)
-};
-
-struct EpisodeSummary {
-  std::uint64_t seed = 0;
-  sim::EpisodeEvent outcome = sim::EpisodeEvent::kNone;
-  long steps = 0;            ///< since the ego appeared
-  double time_s = 0.0;
-  long traffic_collisions = 0;
-  long vehicles = 0;         ///< traffic cars that appeared
-  std::uint64_t log_hash = 0;
-  std::string reason;        ///< why it ended, in words
-};
+using planner::EpisodeSummary;
+using planner::PlanTrace;
 
 /// Runs one episode per seed. `keep_log` / `keep_traces` (optional) receive the full log and every
 /// planning cycle of the episode with index `keep_index`. `progress` (optional) is called

@@ -8,7 +8,13 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "paths.hpp"
+
 namespace interplay::app {
+
+CLI::Option* shipped_data(CLI::Option* option) {
+  return option->transform([](std::string path) { return data_file(path).string(); }, "", "shipped data");
+}
 
 void Output::emit(const nlohmann::json& doc, const std::function<void()>& text) const {
   if (json) std::cout << doc.dump(2) << "\n";

@@ -22,6 +22,11 @@ class Output {
   bool progress() const;
 };
 
+/// A scenario argument (or a list of them): a path that does not exist from the working directory
+/// is looked up among the shipped data (paths.hpp), so `interplay run scenarios/merge.yaml` works
+/// from any folder and from an installed copy.
+CLI::Option* shipped_data(CLI::Option* option);
+
 /// --config FILE and --set KEY=VALUE (repeatable), plus command-specific flag aliases of keys.
 class ConfigOptions {
  public:

@@ -22,9 +22,6 @@ std::vector<fs::path> data_roots() {
   std::vector<fs::path> roots;
   if (const char* env = std::getenv("INTERPLAY_DATA"); env && *env) roots.emplace_back(env);
   if (const fs::path bin = executable_dir(); !bin.empty()) roots.push_back(bin.parent_path() / "share" / "interplay");
-#ifdef INTERPLAY_SOURCE_DIR
-  roots.emplace_back(INTERPLAY_SOURCE_DIR);
-#endif
   return roots;
 }
 

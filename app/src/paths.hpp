@@ -9,8 +9,8 @@ namespace interplay::app {
 
 /// A shipped file by its path relative to the data folder ("models/interplay.ipred"): the working
 /// directory's copy when there is one, else $INTERPLAY_DATA/<relative>, else
-/// <folder of the binary>/../share/interplay/<relative> (an install), else the source tree the binary
-/// was built from. When none exists, the relative path itself (so errors name it).
+/// <folder of the binary>/../share/interplay/<relative> (an install; the build tree has the same
+/// layout, linked to the sources). When none exists, the relative path itself (so errors name it).
 std::filesystem::path data_file(const std::string& relative);
 
 /// The folder data_file() found, or "" (for `interplay config --paths` and errors).

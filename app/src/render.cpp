@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
@@ -262,6 +263,12 @@ void render_scenario(const sim::Scenario& sc, const RenderOptions& o, const std:
 
   const std::string ext = out.extension().string();
   std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface;
+  // The picture's folder is made as the -o folders are (`run -o out --render out/a.png` works).
+  if (out.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(out.parent_path(), ec);
+    if (ec) throw std::runtime_error(out.parent_path().string() + ": cannot create the folder: " + ec.message());
+  }
   if (ext == ".svg") {
     surface.reset(cairo_svg_surface_create(out.string().c_str(), v.width(), v.height()));
   } else if (ext == ".png") {

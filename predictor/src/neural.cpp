@@ -323,12 +323,6 @@ std::unique_ptr<NeuralPredictor> NeuralPredictor::load(const fs::path& file, Neu
 
 // ---------------------------------------------------------------- parity
 
-bool ParityReport::ok() const {
-  for (const TensorCheck& t : tensors)
-    if (!t.ok()) return false;
-  return !tensors.empty();
-}
-
 ParityReport check_parity(const fs::path& weights_json, const fs::path& case_dir) {
   auto pred = NeuralPredictor::from_reference(weights_json);
   NeuralPredictor::Impl& m = pred->impl();

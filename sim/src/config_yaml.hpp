@@ -2,7 +2,7 @@
 // Loading a schema from a node of a file the sim module is already reading (scenario files).
 
 #include "interplay/sim/config.hpp"
-#include "interplay/sim/yaml_reader.hpp"
+#include "yaml_reader.hpp"
 
 namespace interplay::sim {
 

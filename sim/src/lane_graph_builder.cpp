@@ -1,4 +1,4 @@
-#include "interplay/sim/lane_graph_builder.hpp"
+#include "lane_graph_builder.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -2,9 +2,9 @@
 #include <set>
 #include <sstream>
 
-#include "interplay/sim/lane_graph_builder.hpp"
+#include "lane_graph_builder.hpp"
 #include "interplay/sim/scenario.hpp"
-#include "interplay/sim/yaml_reader.hpp"
+#include "yaml_reader.hpp"
 #include "config_yaml.hpp"
 
 namespace interplay::sim {

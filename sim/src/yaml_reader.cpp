@@ -1,4 +1,4 @@
-#include "interplay/sim/yaml_reader.hpp"
+#include "yaml_reader.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -5,10 +5,12 @@
 
 #include "interplay/planner/candidates.hpp"
 #include "interplay/planner/cost.hpp"
+#include "interplay/planner/episode_runner.hpp"
 #include "interplay/planner/planner.hpp"
 #include "interplay/predictor/cvtr.hpp"
-#include "interplay/sim/lane_graph_builder.hpp"
+#include "lane_graph_builder.hpp"
 #include "interplay/sim/polynomial.hpp"
+#include "interplay/sim/scenario.hpp"
 
 using namespace interplay;
 using sim::Polynomial1d;
@@ -207,4 +209,56 @@ TEST_CASE("the planner avoids a collision it predicts, and brakes when every can
   const planner::PlanResult wall = planner::plan(obs, ego, sc, cvtr, params, rng);
   CHECK(wall.emergency);
   CHECK(wall.candidates[static_cast<std::size_t>(wall.chosen)].emergency);
+}
+
+namespace {
+
+// Predicts like CVTR but throws on its `fail_at`-th call: a bug inside one episode's planning.
+class FailingPredictor : public sim::Predictor {
+ public:
+  explicit FailingPredictor(int fail_at) : fail_at_(fail_at) {}
+  sim::Prediction predict(const sim::Observation& o, const sim::PlanBatch& p) override {
+    if (++calls_ == fail_at_) throw std::runtime_error("predictor exploded");
+    return cvtr_.predict(o, p);
+  }
+  std::string name() const override { return "failing"; }
+
+ private:
+  predictor::CvtrPredictor cvtr_;
+  int fail_at_;
+  int calls_ = 0;
+};
+
+}  // namespace
+
+TEST_CASE("episode runner: same results for 1 and 2 workers; an exception names scenario and seed") {
+  const auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(INTERPLAY_SOURCE_DIR "/scenarios/merge.yaml"));
+  const std::vector<std::uint64_t> seeds = {3, 4, 5};
+  planner::EpisodeDriver d;
+  d.make_predictor = [] { return std::make_unique<predictor::CvtrPredictor>(); };
+  planner::EpisodeRunOptions one, two;
+  two.workers = 2;
+  const auto a = planner::run_episodes(sc, seeds, {}, d, one);
+  const auto b = planner::run_episodes(sc, seeds, {}, d, two);
+  REQUIRE(a.size() == 3);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    CHECK(a[k].seed == seeds[k]);
+    CHECK(a[k].log_hash == b[k].log_hash);
+    CHECK(a[k].outcome != sim::EpisodeEvent::kNone);
+    CHECK(!a[k].reason.empty());
+  }
+  // Every episode's predictor fails on its 3rd call (one predictor per worker, so with one worker
+  // only the first episode fails: its predictor is then past call 3).
+  d.make_predictor = [] { return std::make_unique<FailingPredictor>(3); };
+  std::string message;
+  try {
+    planner::run_episodes(sc, {7, 8}, {}, d, one);
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  CHECK(message.find(sc->name + ", seed 7: predictor exploded") == 0);
+  CHECK(message.find("more episodes failed") == std::string::npos);
+  // A planner driver without a factory is a programming error, reported before any thread starts.
+  d.make_predictor = nullptr;
+  CHECK_THROWS_AS(planner::run_episodes(sc, seeds, {}, d, one), std::invalid_argument);
 }

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "interplay/sim/lane_graph_builder.hpp"
+#include "lane_graph_builder.hpp"
 #include "interplay/sim/polyline.hpp"
 #include "test_util.hpp"
 

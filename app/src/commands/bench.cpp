@@ -51,7 +51,7 @@ void add_bench(CLI::App& cli, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("bench", "scenarios x methods x seeded flows, the paper's table");
-  cmd->add_option("scenarios", o->cfg.scenario_files, "scenario files (default: the three paper scenarios)");
+  shipped_data(cmd->add_option("scenarios", o->cfg.scenario_files, "scenario files (default: the three paper scenarios)"));
   cmd->add_option("--predictor", o->predictors, "methods: cvtr and/or neural (each --model is one neural method)")
       ->check(CLI::IsMember({"cvtr", "neural"}));
   cmd->add_option("--model", o->models, "checkpoints (.ipred) or reference weights (.json), one method each");

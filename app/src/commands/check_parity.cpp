@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "interplay/predictor/neural.hpp"
+#include "neural_plugin.hpp"
 
 namespace interplay::app {
 
@@ -21,7 +21,7 @@ void add_check_parity(CLI::App& cli, Commands& c) {
     nlohmann::json arr = nlohmann::json::array();
     std::vector<predictor::ParityReport> reports;
     for (const std::string& dir : o->cases) {
-      reports.push_back(predictor::check_parity(o->weights, dir));
+      reports.push_back(neural().check_parity(o->weights, dir));
       const auto& r = reports.back();
       all_ok &= r.ok();
       nlohmann::json jt = nlohmann::json::array();

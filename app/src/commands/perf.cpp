@@ -6,11 +6,9 @@
 
 #include "commands.hpp"
 #include "episodes.hpp"
-#include "interplay/learn/benchmark.hpp"
 #include "interplay/planner/candidates.hpp"
 #include "interplay/planner/cost.hpp"
-#include "interplay/predictor/benchmark.hpp"
-#include "interplay/predictor/neural.hpp"
+#include "neural_plugin.hpp"
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/observation.hpp"
 #include "interplay/sim/scenario.hpp"
@@ -37,7 +35,7 @@ void add_perf_frenet(CLI::App* perf, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = perf->add_subcommand("frenet", "Frenet projection speed");
-  cmd->add_option("scenario", o->file, "scenario YAML")->required();
+  shipped_data(cmd->add_option("scenario", o->file, "scenario YAML")->required());
   cmd->add_option("--queries", o->queries, "number of queries")->check(CLI::Range(1L, 100000000L));
   c.add(cmd, [o, &out = c.out] {
     const sim::Scenario sc = sim::load_scenario(o->file);
@@ -62,7 +60,7 @@ void add_perf_plan(CLI::App* perf, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = perf->add_subcommand("plan", "planning-cycle time with CVTR");
-  cmd->add_option("scenario", o->file, "scenario YAML")->required();
+  shipped_data(cmd->add_option("scenario", o->file, "scenario YAML")->required());
   cmd->add_option("--cycles", o->cycles, "planning cycles")->check(CLI::Range(1, 1000000));
   c.add(cmd, [o, &out = c.out] {
     auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(o->file));
@@ -126,11 +124,11 @@ void add_perf_predictor(CLI::App* perf, Commands& c) {
   cmd->add_option("--candidates", o->candidates, "candidates per cycle")->check(CLI::Range(1, 200));
   cmd->add_option("--repeats", o->repeats, "timed repeats")->check(CLI::Range(1, 1000));
   c.add(cmd, [o, &out = c.out] {
-    const predictor::PredictorPerf p = predictor::benchmark_predictor(o->model, o->threads, o->candidates, o->repeats, 7);
+    const predictor::PredictorPerf p = neural().benchmark_predictor(o->model, o->threads, o->candidates, o->repeats, 7);
     out.emit({{"benchmark", "predictor"}, {"threads", p.threads}, {"candidates", p.candidates}, {"agents", p.agents},
               {"planning_cycle_ms", p.planning_cycle_ms}, {"planning_cycle_gflops", p.planning_cycle_gflops},
               {"reference_pattern_ms", p.reference_pattern_ms}, {"batched_forward_ms", p.batched_forward_ms},
-              {"kernels", predictor::kernel_isa()}},
+              {"kernels", neural().kernel_isa()}},
              [&] {
                std::printf("neural predictor, paper-size model, %d thread%s, K = %d candidates x %d agents (median)\n", p.threads,
                            p.threads == 1 ? "" : "s", p.candidates, p.agents);
@@ -138,7 +136,7 @@ void add_perf_predictor(CLI::App* perf, Commands& c) {
                            p.planning_cycle_ms, p.planning_cycle_gflops);
                std::printf("  reference pattern (%d separate B = 1 forwards):          %7.2f ms\n", p.candidates, p.reference_pattern_ms);
                std::printf("  one full forward with B = %d:                            %7.2f ms\n", p.candidates, p.batched_forward_ms);
-               std::printf("  kernels: %s (training steps: interplay perf train)\n", predictor::kernel_isa().c_str());
+               std::printf("  kernels: %s (training steps: interplay perf train)\n", neural().kernel_isa().c_str());
              });
     return 0;
   });
@@ -151,14 +149,14 @@ void add_perf_train(CLI::App* perf, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = perf->add_subcommand("train", "gradient-step speed: ms per step, GFLOP/s, time per part, the reference's step");
-  cmd->add_option("scenarios", o->scenarios, "scenarios whose episodes fill the replay buffer (default: the paper's three)");
+  shipped_data(cmd->add_option("scenarios", o->scenarios, "scenarios whose episodes fill the replay buffer (default: the paper's three)"));
   cmd->add_option("--threads", o->threads, "torch threads (default: every core)")->check(CLI::Range(1, 256));
   cmd->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
   cmd->add_option("--steps", o->steps, "timed steps")->check(CLI::Range(1, 100000));
   cmd->add_option("--reference-steps", o->reference, "timed steps of the reference implementation (0: skip)")->check(CLI::Range(0, 1000));
   c.add(cmd, [o, &out = c.out] {
     const auto scenarios = o->scenarios.empty() ? paper_scenarios() : o->scenarios;
-    const learn::TrainPerf p = learn::benchmark_training(scenarios, o->threads, o->batch, o->steps, o->reference, 7);
+    const learn::TrainPerf p = neural().benchmark_training(scenarios, o->threads, o->batch, o->steps, o->reference, 7);
     const learn::StepTiming& t = p.parts;
     const std::vector<std::pair<const char*, double>> parts{
         {"encoder_forward", t.encoder_forward}, {"decoder_forward", t.decoder_forward}, {"loss", t.loss},

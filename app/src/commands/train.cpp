@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "interplay/learn/online.hpp"
+#include "neural_plugin.hpp"
 
 namespace interplay::app {
 
@@ -40,7 +41,7 @@ void add_train(CLI::App& cli, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("train", "online learning of the interaction-aware predictor (paper Algorithm 1)");
-  cmd->add_option("scenarios", o->scenarios, "scenario files (default: the three paper scenarios)");
+  shipped_data(cmd->add_option("scenarios", o->scenarios, "scenario files (default: the three paper scenarios)"));
   cmd->add_option("-o,--out", o->out_dir, "run folder (model, logs, merged config)");
   cmd->add_option("--resume", o->resume, "continue the run in this folder from its last checkpoint (only --episodes and --threads apply)");
   o->config.add_to(cmd);
@@ -97,8 +98,8 @@ void add_train(CLI::App& cli, Commands& c) {
                      r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta_text.c_str(), tty ? "" : "\n");
       }
     };
-    if (o->resume.empty()) learn::run_training(cfg, o->out_dir, report, &g_stop_training);
-    else learn::resume_training(o->resume, episodes_override, threads_override, report, &g_stop_training);
+    if (o->resume.empty()) neural().run_training(cfg, o->out_dir, report, &g_stop_training);
+    else neural().resume_training(o->resume, episodes_override, threads_override, report, &g_stop_training);
     if (tty && !out.json) std::fprintf(stderr, "\n");
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string dir = o->resume.empty() ? o->out_dir : o->resume;

@@ -22,7 +22,7 @@ void add_validate(CLI::App& cli, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("validate", "check a scenario file and print a summary");
-  cmd->add_option("scenario", o->file, "scenario YAML")->required();
+  shipped_data(cmd->add_option("scenario", o->file, "scenario YAML")->required());
   cmd->add_flag("--params", o->params, "also print the merged parameters");
   c.add(cmd, [o, &out = c.out] {
     const sim::Scenario sc = sim::load_scenario(o->file);
@@ -43,7 +43,7 @@ void add_render(CLI::App& cli, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("render", "draw a scenario (SVG or PNG by extension)");
-  cmd->add_option("scenario", o->file, "scenario YAML")->required();
+  shipped_data(cmd->add_option("scenario", o->file, "scenario YAML")->required());
   cmd->add_option("-o,--output", o->out, "output picture (.svg or .png)")->required();
   add_render_flags(cmd, o->render);
   c.add(cmd, [o, &out = c.out] {

@@ -22,7 +22,11 @@ struct ParityReport {
   std::string case_dir;
   int batch = 0;
   std::vector<TensorCheck> tensors;
-  bool ok() const;
+  bool ok() const {
+    for (const TensorCheck& t : tensors)
+      if (!t.ok()) return false;
+    return !tensors.empty();
+  }
 };
 
 /// Loads reference weights (weights.json + its .bin) and runs one reference case directory
@@ -38,6 +42,8 @@ struct NeuralOptions {
   int threads = 1;  ///< torch intra-op threads, set explicitly
   std::string device = "cpu";
 };
+
+class PredictorNet;  // torch_model.hpp (LibTorch)
 
 class NeuralPredictor final : public sim::Predictor {
  public:
@@ -58,9 +64,12 @@ class NeuralPredictor final : public sim::Predictor {
   void save(const std::filesystem::path& checkpoint) const;
 
   struct Impl;
-  Impl& impl() { return *impl_; }
 
  private:
+  // The torch side (training, benchmarks, the parity check) reaches the module through these.
+  friend PredictorNet& net_of(NeuralPredictor& predictor);
+  friend ParityReport check_parity(const std::filesystem::path& weights_json, const std::filesystem::path& case_dir);
+  Impl& impl() { return *impl_; }
   explicit NeuralPredictor(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -1,6 +1,6 @@
 #pragma once
-// For the modules' configuration loaders (it includes yaml-cpp): a yaml-cpp node with its key
-// path and file: typed reads that fail with file, line, key and the
+// Private to sim/ (the scenario loader and config.cpp; yaml-cpp stays out of the public headers):
+// a yaml-cpp node with its key path and file: typed reads that fail with file, line, key and the
 // expectation, and a finish() that rejects keys nobody read (so typos are errors, not defaults).
 
 #include <yaml-cpp/yaml.h>
