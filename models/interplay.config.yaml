@@ -3,7 +3,7 @@ scenarios:
   - scenarios/intersection.yaml
   - scenarios/merge.yaml
   - scenarios/overtake.yaml
-episodes: 120
+episodes: 1000
 min_buffer_episodes: 20
 steps_per_episode: 50
 batch: 32
@@ -15,6 +15,7 @@ use_interaction: true
 replan_every: 15
 seed: 1
 checkpoint_every: 50
+threads: 2
 optim:
   learning_rate: 0.0002
   decay: 0.8
