@@ -33,7 +33,11 @@ expect_error "binary garbage" 2 "binary.yaml" "$bin" validate "$tmp/binary.yaml"
 expect_error "missing file" 2 "cannot open" "$bin" validate "$tmp/none.yaml"
 scenario="$(dirname "$0")/../../scenarios/overtake.yaml"
 expect_error "render to unknown format" 1 "x.gif: unknown picture format" "$bin" render "$scenario" -o "$tmp/x.gif"
-expect_error "render into a missing folder" 1 "$tmp/no/such/dir/x.png" "$bin" render "$scenario" -o "$tmp/no/such/dir/x.png"
+# A missing folder is made (as -o folders are); one that cannot be made is an error naming it.
+"$bin" render "$scenario" -o "$tmp/new/dir/x.png" >/dev/null 2>&1 && [ -s "$tmp/new/dir/x.png" ] \
+  && echo "ok   render into a new folder" || { echo "FAIL render into a new folder"; fails=$((fails + 1)); }
+touch "$tmp/plainfile"
+expect_error "render below a plain file" 1 "$tmp/plainfile/dir: cannot create the folder" "$bin" render "$scenario" -o "$tmp/plainfile/dir/x.png"
 expect_error "unknown flag" 2 "--bogus" "$bin" validate "$scenario" --bogus
 expect_error "bad flag value" 2 "--episodes" "$bin" run "$scenario" --episodes -3
 
