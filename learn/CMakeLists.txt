@@ -9,7 +9,9 @@ find_package(Torch REQUIRED)
 find_package(OpenMP REQUIRED)  # ATen's parallel_for is a header template over `omp parallel`
 add_library(interplay_neural SHARED src/benchmark.cpp src/neural_api.cpp src/online.cpp src/trainer.cpp
   $<TARGET_OBJECTS:interplay_predictor_torch>)
-target_include_directories(interplay_neural PUBLIC include ${PROJECT_SOURCE_DIR}/predictor/include)
+# The plugin is the torch side: its learn/ sources see the predictor's private LibTorch module.
+target_include_directories(interplay_neural PUBLIC include ${PROJECT_SOURCE_DIR}/predictor/include
+  PRIVATE ${PROJECT_SOURCE_DIR}/predictor/src)
 target_link_libraries(interplay_neural PUBLIC interplay_learn PRIVATE ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX
   nlohmann_json::nlohmann_json interplay_warnings)
 # <bin>/../lib/interplay/ in the build tree as in an install: where the binary looks for it.

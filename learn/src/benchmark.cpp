@@ -6,7 +6,7 @@
 #include <chrono>
 
 #include "interplay/learn/replay_buffer.hpp"
-#include "interplay/predictor/torch_model.hpp"
+#include "torch_model.hpp"
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/scenario.hpp"
 

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "interplay/predictor/torch_model.hpp"
+#include "torch_model.hpp"
 
 namespace interplay::learn {
 

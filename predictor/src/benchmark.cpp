@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "interplay/predictor/neural.hpp"
-#include "interplay/predictor/torch_model.hpp"
+#include "torch_model.hpp"
 
 namespace interplay::predictor {
 

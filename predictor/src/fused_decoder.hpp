@@ -4,7 +4,7 @@
 
 #include <torch/torch.h>
 
-#include "interplay/predictor/torch_model.hpp"
+#include "torch_model.hpp"
 
 #include <cstdint>
 #include <memory>

@@ -1,4 +1,4 @@
-#include "interplay/predictor/torch_model.hpp"
+#include "torch_model.hpp"
 
 #include <ATen/CPUGeneratorImpl.h>
 

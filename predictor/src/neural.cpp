@@ -14,7 +14,7 @@
 #include "fused_decoder.hpp"
 #include "kernels.hpp"
 #include "interplay/sim/hash.hpp"
-#include "interplay/predictor/torch_model.hpp"
+#include "torch_model.hpp"
 
 namespace interplay::predictor {
 

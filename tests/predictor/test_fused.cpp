@@ -12,7 +12,7 @@
 #include <string>
 
 #include "fused_decoder.hpp"
-#include "interplay/predictor/torch_model.hpp"
+#include "torch_model.hpp"
 #include "kernels.hpp"
 
 using namespace interplay::predictor;

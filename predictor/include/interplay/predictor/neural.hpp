@@ -43,7 +43,7 @@ struct NeuralOptions {
   std::string device = "cpu";
 };
 
-class PredictorNet;  // torch_model.hpp (LibTorch)
+class PredictorNet;  // the LibTorch module (predictor/src/torch_model.hpp, private to the torch side)
 
 class NeuralPredictor final : public sim::Predictor {
  public:

@@ -1,8 +1,8 @@
 #pragma once
 // The paper's interaction-aware predictor (Huang et al. 2023, Section III-B) as LibTorch modules
 // whose parameter names and shapes are those of the authors' PyTorch state_dict
-// (../shared/reference/params.txt), so its weights map 1:1. This header includes LibTorch: only
-// predictor/ and learn/ sources may include it.
+// (../shared/reference/params.txt), so its weights map 1:1. Private to the torch side (predictor/
+// and the learn/ sources of libinterplay_neural): it includes LibTorch.
 
 #include <torch/torch.h>
 
