@@ -6,6 +6,7 @@ add_library(interplay_sim
   src/ego_driver.cpp
   src/ego_model.cpp
   src/episode.cpp
+  src/fcd.cpp
   src/observation.cpp
   src/polynomial.cpp
   src/reference_path.cpp

@@ -53,7 +53,8 @@ class ConfigOptions {
   std::vector<std::unique_ptr<Alias>> aliases_;
 };
 
-/// Writes `text` to `file` atomically (temporary file + rename); throws naming the file.
+/// Writes `text` to `file` atomically (temporary file + rename), making its folder; throws naming
+/// the file.
 void write_file(const std::string& file, const std::string& text);
 
 }  // namespace interplay::app

@@ -7,6 +7,7 @@
 #include "interplay/sim/collision.hpp"
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/episode.hpp"
+#include "interplay/sim/fcd.hpp"
 #include "interplay/sim/observation.hpp"
 #include "test_util.hpp"
 
@@ -281,4 +282,42 @@ TEST_CASE("ego execution: target pose caps the move at 2.8 m; the bicycle tracks
   // An empty plan brakes.
   const EgoState stop = execute_plan(ego, Trajectory{}, p, 0.1);
   CHECK(stop.speed_mps < ego.speed_mps);
+}
+
+TEST_CASE("fcd CSV: one row per vehicle and step, values as logged, parseable back") {
+  const auto sc = std::make_shared<const Scenario>(load("merge"));
+  Episode ep(sc);
+  ep.reset(4);
+  while (!ep.done()) ep.step(rule_based_plan(ep.world()));
+  std::string csv = fcd_csv_header();
+  append_fcd_csv(ep.log(), *sc, csv);
+  std::size_t expected_rows = 0;
+  for (const EpisodeFrame& f : ep.log().frames) expected_rows += f.agents.size();
+  std::vector<std::string> lines;
+  for (std::size_t a = 0, b; a < csv.size(); a = b + 1) {
+    b = csv.find('\n', a);
+    REQUIRE(b != std::string::npos);  // every row ends with a newline
+    lines.push_back(csv.substr(a, b - a));
+  }
+  REQUIRE(lines.size() == expected_rows + 1);
+  CHECK(lines[0] == "seed,step,time_s,id,ego,flow,lane,s_m,d_m,x_m,y_m,heading_rad,speed_mps,accel_mps2,length_m,width_m");
+  // The ego's row in its last frame, field by field.
+  const EpisodeFrame& last = ep.log().frames.back();
+  const auto ego = std::find_if(last.agents.begin(), last.agents.end(), [](const AgentState& a) { return a.is_ego; });
+  REQUIRE(ego != last.agents.end());
+  const std::size_t row = expected_rows - last.agents.size() + static_cast<std::size_t>(ego - last.agents.begin()) + 1;
+  std::vector<std::string> f;
+  for (std::size_t a = 0, b = 0; b != std::string::npos; a = b + 1) {
+    b = lines[row].find(',', a);
+    f.push_back(lines[row].substr(a, b == std::string::npos ? std::string::npos : b - a));
+  }
+  REQUIRE(f.size() == 16);
+  CHECK(f[0] == "4");
+  CHECK(std::stol(f[1]) == last.step);
+  CHECK(f[4] == "1");
+  CHECK(f[5] == "-1");
+  CHECK(f[6] == (ego->lane != kNoLane ? sc->graph.lane(ego->lane).name : std::string()));
+  CHECK(std::stod(f[9]) == doctest::Approx(ego->pose.position.x).epsilon(1e-6));
+  CHECK(std::stod(f[10]) == doctest::Approx(ego->pose.position.y).epsilon(1e-6));
+  CHECK(std::stod(f[12]) == doctest::Approx(ego->speed_mps).epsilon(1e-4));
 }

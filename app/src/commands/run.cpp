@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "episodes.hpp"
+#include "interplay/sim/fcd.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "paths.hpp"
 #include "render.hpp"
@@ -21,7 +22,7 @@ struct RunOpts {
   std::uint64_t seed = 0;
   int episodes = 1;
   int workers = 0;
-  std::string render_out, frames_dir, out_dir;
+  std::string render_out, frames_dir, out_dir, trajectories_out;
   int frame_every = 5;
   std::string driver = "planner", predictor = "neural", model, device = "cpu";
   long render_at = -1;
@@ -77,6 +78,8 @@ void add_run(CLI::App& cli, Commands& c) {
   cmd->add_option("--at", r->render_at, "draw this step (since the ego appeared) instead of the last")->check(CLI::Range(0L, 100000L));
   cmd->add_option("--frames", r->frames_dir, "write PNG frames of the first episode into this folder");
   cmd->add_option("--frame-every", r->frame_every, "steps between frames")->check(CLI::Range(1, 1000));
+  cmd->add_option("--trajectories", r->trajectories_out,
+                  "CSV of every vehicle's state at every step of the first episode (docs/traffic.md)");
   cmd->add_option("--driver", r->driver, "who drives the ego")->check(CLI::IsMember({"planner", "rule"}));
   cmd->add_option("--predictor", r->predictor, "the planner's predictor (default: neural with the shipped model)")
       ->check(CLI::IsMember({"cvtr", "neural"}));
@@ -105,6 +108,11 @@ void add_run(CLI::App& cli, Commands& c) {
     const auto results = run_episodes(sc, seeds, r->workers > 0 ? r->workers : default_workers(), settings.episode, driver,
                                       &first, 0, &traces);
     draw(*r, *sc, first, traces, driver.label());
+    if (!r->trajectories_out.empty()) {
+      std::string csv = sim::fcd_csv_header();
+      sim::append_fcd_csv(first, *sc, csv);
+      write_file(r->trajectories_out, csv);
+    }
     OutcomeStats stats;
     long traffic_collisions = 0;
     for (const auto& e : results) {
@@ -123,6 +131,7 @@ void add_run(CLI::App& cli, Commands& c) {
     j["summary"] = stats.to_json();
     j["summary"]["traffic_collisions"] = traffic_collisions;
     if (!r->render_out.empty()) j["picture"] = r->render_out;
+    if (!r->trajectories_out.empty()) j["trajectories"] = r->trajectories_out;
     if (!r->out_dir.empty()) {
       std::filesystem::create_directories(r->out_dir);
       write_file((std::filesystem::path(r->out_dir) / "run.json").string(), j.dump(2) + "\n");
@@ -143,6 +152,7 @@ void add_run(CLI::App& cli, Commands& c) {
       if (stats.reached) std::printf(", mean time to goal %.1f s", stats.mean_time_to_goal_s());
       std::printf(", traffic-vs-traffic collisions %ld\n", traffic_collisions);
       if (!r->render_out.empty()) std::printf("wrote %s\n", r->render_out.c_str());
+      if (!r->trajectories_out.empty()) std::printf("wrote %s\n", r->trajectories_out.c_str());
       if (!r->out_dir.empty()) std::printf("wrote %s/run.json, config.yaml\n", r->out_dir.c_str());
     });
     return 0;
