@@ -42,7 +42,10 @@ Candidate sample(const sim::ReferencePath& path, const sim::LaneGraph& graph, do
     c.lateral_accel_mps2.push_back(v * v * path.line.curvature(s) + ddd);
     c.speed_limit_mps.push_back(path.speed_limit_at(graph, s));
     c.beyond_path_m.push_back(std::max(0.0, s - path.line.length_m()));
+    c.path_s_m.push_back(s);
+    c.path_d_m.push_back(d);
   }
+  c.start_s_m = s0;
   return c;
 }
 
@@ -63,14 +66,19 @@ std::vector<Candidate> generate_candidates(const sim::Observation& obs, const si
     const double dpsi = sim::wrap_angle(ego.pose.heading_rad - path.line.heading(f.s_m));
     const double v0 = ego.speed_mps * std::cos(dpsi);
     const double dd0 = ego.speed_mps * std::sin(dpsi);
-    const double v_max = std::min(p.max_speed_mps, path.speed_limit_at(graph, f.s_m));
+    const double v_max = p.cap_at_lane_limit ? std::min(p.max_speed_mps, path.speed_limit_at(graph, f.s_m)) : p.max_speed_mps;
     // Quintic lateral move to the path centre: x(0) = d, x'(0) = d', x''(0) = 0, zero at T.
     const double t_lat = std::clamp(std::abs(f.d_m) / p.lateral_rate_mps, p.lateral_min_time_s, p.lateral_max_time_s);
     const sim::Polynomial1d lat = sim::Polynomial1d::quintic(f.d_m, dd0, 0.0, 0.0, 0.0, 0.0, t_lat);
     for (double a : p.accelerations_mps2) {
       const double target = std::clamp(v0 + a * p.longitudinal_time_s, 0.0, std::max(v_max, 0.0));
+      // The authors reach the target in (target - v) / a (rounded to 1 ms as they do), at least
+      // 0.1 s: braking to a stop from 10 m/s at -5 m/s^2 takes 2 s, not 3.
+      double t_lon = p.longitudinal_time_s;
+      if (p.speed_timing == SpeedTiming::kReach && a != 0.0)
+        t_lon = std::clamp(std::round((target - v0) / a * 1000.0) / 1000.0, 0.1, p.longitudinal_time_s);
       // Cubic speed: v(0) = v0, v'(0) = a0, v(T) = target, v'(T) = 0; then constant.
-      const sim::Polynomial1d lon = sim::Polynomial1d::cubic_speed(0.0, v0, ego.accel_mps2, target, p.longitudinal_time_s);
+      const sim::Polynomial1d lon = sim::Polynomial1d::cubic_speed(0.0, v0, ego.accel_mps2, target, t_lon);
       Candidate c = sample(path, graph, f.s_m, lon, lat, t_lat, true);
       c.path = k;
       c.accel_option_mps2 = a;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "interplay/sim/collision.hpp"
 
@@ -25,19 +26,121 @@ sim::Pose2 to_world(const sim::Pose2& frame, const float* xyh) {
 }
 }  // namespace
 
-std::vector<PathGoal> path_goals(const sim::Observation& obs, const sim::LaneGraph& graph, sim::LaneId goal) {
-  // From where the path leads (its last lane): the lane changes still needed to reach the goal
-  // lane; -1 when it cannot be reached (a wrong branch through a junction).
+std::vector<PathGoal> path_goals(const sim::Observation& obs, const sim::LaneGraph& graph, sim::LaneId goal,
+                                 sim::Vec2 goal_point, double route_length_m) {
   std::vector<PathGoal> out;
+  double best = std::numeric_limits<double>::infinity();
   for (const sim::ReferencePath& path : obs.reference_paths) {
+    PathGoal g;
+    // interplay: from where the path leads (its last lane), the lane changes still needed to
+    // reach the goal lane; -1 when it cannot be reached (a wrong branch through a junction).
     const auto route = graph.shortest_route(path.lanes.back(), goal);
-    out.push_back({route.empty() ? -1 : graph.lane_changes(route), path.lanes.back() == goal});
+    g.lane_changes = route.empty() ? -1 : graph.lane_changes(route);
+    g.ends_at_goal = path.lanes.back() == goal;
+    // authors (check_dist_to_goal): the closest the path's first metres come to the goal, on the
+    // 0.1 m spacing of their spline course; past the path's end it goes straight on.
+    const double s0 = path.line.project(obs.frame.position).s_m;
+    double closest = std::numeric_limits<double>::infinity();
+    const int n = static_cast<int>(std::ceil(route_length_m / 0.1));
+    for (int i = 0; i <= n; ++i)
+      closest = std::min(closest, sim::distance(path.line.pose(s0 + 0.1 * i, 0.0, true).position, goal_point));
+    g.goal_distance_m = closest;
+    best = std::min(best, closest);
+    out.push_back(g);
   }
+  for (PathGoal& g : out) g.goal_distance_m -= best;
   return out;
 }
 
-CostBreakdown evaluate(const Candidate& c, int k, const sim::Prediction& pred, const sim::Pose2& frame, const PathGoal& goal,
-                       const CostParams& p, bool safety) {
+namespace {
+
+// interplay's earlier definitions (below; docs/planner-cost.md says how they differ).
+CostBreakdown evaluate_interplay(const Candidate& c, int k, const sim::Prediction& pred, const sim::Pose2& frame,
+                                 const PathGoal& goal, const CostParams& p);
+
+// The authors' definitions (planner.py: calculate_cost and its checks).
+CostBreakdown evaluate_authors(const Candidate& c, int k, const sim::Prediction& pred, const sim::Pose2& frame,
+                               const sim::ReferencePath& path, const PathGoal& goal, const CostParams& p) {
+  CostBreakdown b;
+  const auto& pts = c.trajectory.points;
+  const std::size_t n = pts.size();
+  b.target = goal.goal_distance_m;
+  // check_speed / speed_limit: one limit, the one where the ego is (theirs: the first waypoint's).
+  const double limit = c.speed_limit_mps.empty() ? 0.0 : c.speed_limit_mps.front();
+  if (n > 0 && limit > 0.0) {
+    double spd = 0.0;
+    for (const auto& q : pts) spd += std::abs(q.speed_mps - limit);
+    b.speed = spd / static_cast<double>(n) / limit;
+  }
+  // check_comfort: finite differences of the plan's positions, headings from consecutive points
+  // (the last repeated), as calculate_global_trajectory makes them.
+  if (n >= 4) {
+    std::vector<double> yaw(n);
+    for (std::size_t t = 0; t + 1 < n; ++t) yaw[t] = std::atan2(pts[t + 1].y_m - pts[t].y_m, pts[t + 1].x_m - pts[t].x_m);
+    yaw[n - 1] = yaw[n - 2];
+    std::vector<double> lon(n - 1), lat(n - 1);
+    for (std::size_t t = 0; t + 1 < n; ++t) {
+      const double vx = (pts[t + 1].x_m - pts[t].x_m) / kDt, vy = (pts[t + 1].y_m - pts[t].y_m) / kDt;
+      const double th = yaw[t + 1];
+      lon[t] = vx * std::cos(th) + vy * std::sin(th);
+      lat[t] = vy * std::cos(th) - vx * std::sin(th);
+    }
+    double jerk = 0.0, lat_acc = 0.0;
+    for (std::size_t t = 0; t + 3 < n; ++t) jerk += std::abs(((lon[t + 2] - lon[t + 1]) - (lon[t + 1] - lon[t])) / (kDt * kDt));
+    for (std::size_t t = 0; t + 2 < n; ++t) lat_acc += std::abs((lat[t + 1] - lat[t]) / kDt);
+    b.jerk = jerk / static_cast<double>(n - 3) / p.comfort_scale;
+    b.lateral_accel = lat_acc / static_cast<double>(n - 2) / p.comfort_scale;
+  }
+  // check_collision: step by step until the first collision; agents within the check radius
+  // whose projection falls inside the path's first metres (not at either end) are compared in
+  // the path's Frenet frame.
+  bool collides = false;
+  int collision_step = -1;
+  double nearest = 100.0;  // theirs: dist = [100] when no agent is in the corridor
+  const double s_first = c.start_s_m, s_last = std::min(c.start_s_m + p.route_length_m, path.line.length_m());
+  for (int t = 0; t < kSteps && t < static_cast<int>(n) && !collides; ++t) {
+    const sim::Vec2 ego_p{pts[static_cast<std::size_t>(t)].x_m, pts[static_cast<std::size_t>(t)].y_m};
+    for (int a = 0; a < sim::Prediction::kAgents; ++a) {
+      if (!pred.valid[static_cast<std::size_t>(a)]) continue;
+      const sim::Vec2 agent = to_world(frame, pred.at(k, a) + 3 * t).position;
+      const double dist = sim::distance(agent, ego_p);
+      if (dist > p.check_radius_m) continue;
+      const sim::FrenetCoord f = path.line.project(agent);
+      if (f.s_m <= s_first || f.s_m >= s_last) continue;
+      const double ds = std::abs(c.path_s_m[static_cast<std::size_t>(t)] - f.s_m);
+      const double dd = std::abs(c.path_d_m[static_cast<std::size_t>(t)] - f.d_m);
+      if (ds < p.collision_s_m && dd < p.collision_d_m) {
+        collides = true;
+        collision_step = t;
+      }
+      if (dd < p.collision_d_m) nearest = std::min(nearest, dist);
+    }
+  }
+  const double m = std::clamp(nearest - p.d2a_offset_m, 0.0, p.d2a_clip_m);
+  b.distance_to_agents = std::exp(-p.d2a_scale * m * m);
+  b.time_to_collision = collides ? 1.0 - (collision_step + 1) * kDt / 3.0 : 0.0;
+  b.collision = collides ? 1.0 : 0.0;
+  return b;
+}
+
+}  // namespace
+
+CostBreakdown evaluate(const Candidate& c, int k, const sim::Prediction& pred, const sim::Pose2& frame,
+                       const sim::ReferencePath& path, const PathGoal& goal, const CostParams& p, bool safety) {
+  CostBreakdown b = p.features == CostFeatures::kAuthors ? evaluate_authors(c, k, pred, frame, path, goal, p)
+                                                         : evaluate_interplay(c, k, pred, frame, goal, p);
+  const CostWeights& w = p.weights;
+  b.total = w.target * b.target + w.speed * b.speed + w.jerk * b.jerk + w.lateral_accel * b.lateral_accel;
+  if (safety)
+    b.total += w.distance_to_agents * b.distance_to_agents + w.time_to_collision * b.time_to_collision +
+               w.collision * b.collision;
+  return b;
+}
+
+namespace {
+
+CostBreakdown evaluate_interplay(const Candidate& c, int k, const sim::Prediction& pred, const sim::Pose2& frame,
+                                      const PathGoal& goal, const CostParams& p) {
   CostBreakdown b;
   const auto& pts = c.trajectory.points;
   // Metres planned past the end of a path that does not end at the goal (a dead end).
@@ -94,12 +197,9 @@ CostBreakdown evaluate(const Candidate& c, int k, const sim::Prediction& pred, c
   b.distance_to_agents = pts.empty() ? 0.0 : proximity / static_cast<double>(pts.size());
   b.time_to_collision = ttc_cost;
   b.collision = collides ? 1.0 : 0.0;
-  const CostWeights& w = p.weights;
-  b.total = w.target * b.target + w.speed * b.speed + w.jerk * b.jerk + w.lateral_accel * b.lateral_accel;
-  if (safety)
-    b.total += w.distance_to_agents * b.distance_to_agents + w.time_to_collision * b.time_to_collision +
-               w.collision * b.collision;
   return b;
 }
+
+}  // namespace
 
 }  // namespace interplay::planner

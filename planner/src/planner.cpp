@@ -16,7 +16,7 @@ PlanResult plan(const sim::Observation& obs, const sim::EgoState& ego, const sim
   // One predictor call for every candidate of the cycle.
   r.prediction = predictor.predict(obs, to_plan_batch(r.candidates, obs.frame));
   r.explored = params.exploration_epsilon > 0.0 && rng.bernoulli(params.exploration_epsilon);
-  const std::vector<PathGoal> goals = path_goals(obs, sc.graph, sc.ego.goal_lane);
+  const std::vector<PathGoal> goals = path_goals(obs, sc.graph, sc.ego.goal_lane, sc.ego.goal, cost.route_length_m);
   double best = std::numeric_limits<double>::infinity();
   bool all_collide = true;
   const int n = static_cast<int>(r.candidates.size());
@@ -24,7 +24,8 @@ PlanResult plan(const sim::Observation& obs, const sim::EgoState& ego, const sim
   for (int k = 0; k < n; ++k) {
     const Candidate& c = r.candidates[static_cast<std::size_t>(k)];
     r.costs[static_cast<std::size_t>(k)] =
-        evaluate(c, k, r.prediction, obs.frame, goals[static_cast<std::size_t>(c.path)], cost, !r.explored);
+        evaluate(c, k, r.prediction, obs.frame, obs.reference_paths[static_cast<std::size_t>(c.path)],
+                 goals[static_cast<std::size_t>(c.path)], cost, !r.explored);
     if (c.emergency) continue;  // chosen only when everything else collides
     all_collide &= r.costs[static_cast<std::size_t>(k)].collision > 0.0;
     if (r.costs[static_cast<std::size_t>(k)].total < best) {

@@ -58,7 +58,7 @@ void write_map(const LocalMap& m, const Pose2& frame, float* out) {
 
 }  // namespace
 
-Observation observe(const EpisodeLog& log, std::size_t frame, const Scenario& sc, double reference_ahead_m) {
+Observation observe(const EpisodeLog& log, std::size_t frame, const Scenario& sc, double reference_ahead_m, bool every_lane) {
   Observation obs;
   const EpisodeFrame& now = log.frames.at(frame);
   const auto ego_it = std::find_if(now.agents.begin(), now.agents.end(), [](const AgentState& a) { return a.is_ego; });
@@ -89,8 +89,16 @@ Observation observe(const EpisodeLog& log, std::size_t frame, const Scenario& sc
   if (ego.lane != kNoLane) {
     const Lane& l = g.lane(ego.lane);
     std::vector<LaneId> lanes{ego.lane};
-    if (l.change_right_allowed && l.right != kNoLane) lanes.insert(lanes.begin(), l.right);
-    if (l.change_left_allowed && l.left != kNoLane) lanes.push_back(l.left);
+    for (LaneId r = ego.lane; g.lane(r).change_right_allowed && g.lane(r).right != kNoLane;) {
+      r = g.lane(r).right;
+      lanes.insert(lanes.begin(), r);
+      if (!every_lane || lanes.size() > 16) break;  // 16: the loader's lane limit (a cycle cannot loop)
+    }
+    for (LaneId left = ego.lane; g.lane(left).change_left_allowed && g.lane(left).left != kNoLane;) {
+      left = g.lane(left).left;
+      lanes.push_back(left);
+      if (!every_lane || lanes.size() > 16) break;
+    }
     for (LaneId id : lanes) {
       const double s = g.project_on_lane(id, ego.pose.position).s_m;
       obs.reference_paths.push_back(build_reference_path(g, id, s, 5.0, reference_ahead_m, &sc.ego.route));

@@ -111,34 +111,48 @@ TEST_CASE("candidates: 7 per reference path plus emergency braking; on a curved 
   // A candidate on the neighbour lane ends there (3.2 m to the left), heading along the arc.
   const auto& end = cands[7 + 3].trajectory.points.back();
   CHECK(sim::distance({end.x_m, end.y_m}, centre) == doctest::Approx(60.0 - 3.2).epsilon(1e-3));
-  // Target speeds clipped to [0, limit].
+  // Target speeds clipped to [0, 16] (the authors'), reached in (target - v) / a: from 10 m/s the
+  // -5 option stops after 2 s, the +4 option is at 16 m/s after 1.5 s.
   for (const auto& c : cands)
     for (const auto& q : c.trajectory.points) {
       CHECK(q.speed_mps >= 0.0);
-      CHECK(q.speed_mps <= 13.89 + 1e-9);
+      CHECK(q.speed_mps <= 16.0 + 1e-9);
     }
+  CHECK(cands[0].trajectory.points[18].speed_mps > 0.0);   // t = 1.9 s
+  CHECK(cands[0].trajectory.points[19].speed_mps == doctest::Approx(0.0).epsilon(1e-9));  // t = 2.0 s
+  CHECK(cands[6].trajectory.points[14].speed_mps == doctest::Approx(16.0).epsilon(1e-9));  // t = 1.5 s
+  // interplay's earlier sampling: capped at the lane limit, always 3 s.
+  planner::SamplingParams capped;
+  capped.cap_at_lane_limit = true;
+  capped.max_speed_mps = 13.89;
+  capped.speed_timing = planner::SpeedTiming::kFixed;
+  for (const auto& c : planner::generate_candidates(obs, ego, sc.graph, capped))
+    for (const auto& q : c.trajectory.points) CHECK(q.speed_mps <= 13.89 + 1e-9);
   // Emergency braking: constant deceleration, so zero jerk.
   for (double j : cands.back().jerk_mps3) CHECK(j == doctest::Approx(0.0).epsilon(1e-9));
 }
 
-TEST_CASE("cost features on hand-built cases") {
+TEST_CASE("cost features (interplay's definitions) on hand-built cases") {
   const sim::Scenario sc = road(1, 0.0, 0.0, 300.0);
   const sim::Pose2 start{{20.0, 0.0}, 0.0};
   const sim::EgoState ego{start, 10.0, 0.0, 0.0, 0.0};
   const sim::Observation obs = observation_on(sc, start, {0});
   const auto cands = planner::generate_candidates(obs, ego, sc.graph, {});
   const planner::Candidate& cruise = cands[3];  // accel option 0 at 10 m/s: constant speed
+  const sim::ReferencePath& path = obs.reference_paths[0];
   planner::CostParams p;
-  const planner::PathGoal goal{0, true};
+  p.features = planner::CostFeatures::kInterplay;
+  planner::PathGoal goal;
+  goal.ends_at_goal = true;
   // A head-on car in the ego's lane collides.
   const auto head_on = one_agent(static_cast<int>(cands.size()), [](double t) { return sim::Pose2{{40.0 - 10.0 * t, 0.0}, M_PI}; });
-  const planner::CostBreakdown hit = planner::evaluate(cruise, 3, head_on, obs.frame, goal, p);
+  const planner::CostBreakdown hit = planner::evaluate(cruise, 3, head_on, obs.frame, path, goal, p);
   CHECK(hit.collision == 1.0);
   CHECK(hit.time_to_collision > 0.0);
   CHECK(hit.distance_to_agents > 0.0);
   // A far car costs nothing for safety.
   const auto far = one_agent(static_cast<int>(cands.size()), [](double t) { return sim::Pose2{{200.0 + 10.0 * t, 50.0}, 0.0}; });
-  const planner::CostBreakdown safe = planner::evaluate(cruise, 3, far, obs.frame, goal, p);
+  const planner::CostBreakdown safe = planner::evaluate(cruise, 3, far, obs.frame, path, goal, p);
   CHECK(safe.collision == 0.0);
   CHECK(safe.distance_to_agents == 0.0);
   CHECK(safe.time_to_collision == 0.0);
@@ -148,11 +162,60 @@ TEST_CASE("cost features on hand-built cases") {
   CHECK(safe.lateral_accel == doctest::Approx(0.0).epsilon(1e-9));
   // A slower car ahead in the lane: a time to collision below the threshold.
   const auto slow = one_agent(static_cast<int>(cands.size()), [](double t) { return sim::Pose2{{18.0 + 2.0 * t, 0.0}, 0.0}; });
-  const planner::CostBreakdown close = planner::evaluate(cruise, 3, slow, obs.frame, goal, p);
+  const planner::CostBreakdown close = planner::evaluate(cruise, 3, slow, obs.frame, path, goal, p);
   CHECK(close.time_to_collision > 0.5);
   // Lane changes still needed count 3.2 m each; exploration drops the safety terms from the total.
-  const planner::CostBreakdown off = planner::evaluate(cruise, 3, head_on, obs.frame, {2, true}, p, false);
+  planner::PathGoal two;
+  two.lane_changes = 2;
+  two.ends_at_goal = true;
+  const planner::CostBreakdown off = planner::evaluate(cruise, 3, head_on, obs.frame, path, two, p, false);
   CHECK(off.target == doctest::Approx(6.4));
+  CHECK(off.total == doctest::Approx(off.target + 0.5 * off.speed + 0.1 * off.jerk + 0.1 * off.lateral_accel));
+}
+
+TEST_CASE("cost features (the authors' definitions): values computed by hand from planner.py's formulas") {
+  const sim::Scenario sc = road(2, 0.0, 0.0, 300.0);
+  const sim::Pose2 start{{20.0, 0.0}, 0.0};
+  const sim::EgoState ego{start, 10.0, 0.0, 0.0, 0.0};
+  const sim::Observation obs = observation_on(sc, start, {0, 1});
+  const auto cands = planner::generate_candidates(obs, ego, sc.graph, {});
+  const planner::Candidate& cruise = cands[3];  // lane 0, accel option 0 at 10 m/s
+  REQUIRE(cruise.path == 0);
+  const sim::ReferencePath& path = obs.reference_paths[0];
+  const planner::CostParams p;  // authors by default
+  REQUIRE(p.features == planner::CostFeatures::kAuthors);
+  const int K = static_cast<int>(cands.size());
+  // d2g: the goal 100 m ahead on lane 1 (3.2 m left): lane 1's first 50 m come to 50 m of it,
+  // lane 0's to hypot(50, 3.2); the best path costs 0.
+  const auto goals = planner::path_goals(obs, sc.graph, 1, {120.0, 3.2}, 50.0);
+  REQUIRE(goals.size() == 2);
+  CHECK(goals[1].goal_distance_m == doctest::Approx(0.0).epsilon(1e-9));
+  CHECK(goals[0].goal_distance_m == doctest::Approx(std::hypot(50.0, 3.2) - 50.0).epsilon(1e-3));
+  // A car in the next lane keeping pace 3.2 m to the side: neither a collision nor in d2a's corridor.
+  const auto beside = one_agent(K, [](double t) { return sim::Pose2{{1.0 + 10.0 * t, 3.2}, 0.0}; });
+  const planner::CostBreakdown side = planner::evaluate(cruise, 3, beside, obs.frame, path, goals[0], p);
+  CHECK(side.collision == 0.0);
+  CHECK(side.time_to_collision == 0.0);
+  CHECK(side.distance_to_agents == doctest::Approx(std::exp(-0.3 * 400.0)));
+  // Speed: mean |v - limit| / limit; constant speed on a straight: no jerk, no lateral acceleration.
+  CHECK(side.speed == doctest::Approx((13.89 - 10.0) / 13.89).epsilon(1e-6));
+  CHECK(side.jerk == doctest::Approx(0.0).epsilon(1e-6));
+  CHECK(side.lateral_accel == doctest::Approx(0.0).epsilon(1e-6));
+  CHECK(side.target == doctest::Approx(std::hypot(50.0, 3.2) - 50.0).epsilon(1e-3));
+  // Head-on in the lane (ego frame x = 40 - 10 t, the ego at 10 t): within 5 m first at t = 1.8 s
+  // (4 m): collision, ttc = 1 - 1.8 / 3, d2a = exp(-0.3 (4 - 3)^2).
+  const auto head_on = one_agent(K, [](double t) { return sim::Pose2{{40.0 - 10.0 * t, 0.0}, M_PI}; });
+  const planner::CostBreakdown hit = planner::evaluate(cruise, 3, head_on, obs.frame, path, goals[0], p);
+  CHECK(hit.collision == 1.0);
+  CHECK(hit.time_to_collision == doctest::Approx(1.0 - 1.8 / 3.0).epsilon(1e-9));
+  CHECK(hit.distance_to_agents == doctest::Approx(std::exp(-0.3)).epsilon(1e-4));
+  CHECK(hit.total == doctest::Approx(hit.target + 0.5 * hit.speed + 0.1 * hit.jerk + 0.1 * hit.lateral_accel +
+                                     1.0 * hit.distance_to_agents + 5.0 * hit.time_to_collision + 10.0 * hit.collision));
+  // A car standing just behind the ego projects before the path's start: not checked (theirs: None).
+  const auto behind = one_agent(K, [](double) { return sim::Pose2{{-3.0, 0.0}, 0.0}; });
+  CHECK(planner::evaluate(cruise, 3, behind, obs.frame, path, goals[0], p).collision == 0.0);
+  // Exploration: the safety terms leave the total.
+  const planner::CostBreakdown off = planner::evaluate(cruise, 3, head_on, obs.frame, path, goals[0], p, false);
   CHECK(off.total == doctest::Approx(off.target + 0.5 * off.speed + 0.1 * off.jerk + 0.1 * off.lateral_accel));
 }
 

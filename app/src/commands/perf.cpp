@@ -65,18 +65,18 @@ void add_perf_plan(CLI::App* perf, Commands& c) {
   c.add(cmd, [o, &out = c.out] {
     auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(o->file));
     // Observations from a real episode (the rule-based ego drives), one planning cycle on each.
+    const planner::PlannerParams params;
     sim::Episode ep(sc);
     ep.reset(1);
     std::vector<sim::Observation> obs;
     std::vector<sim::EgoState> egos;
     while (!ep.done() && static_cast<int>(obs.size()) < 60) {
       ep.step(sim::rule_based_plan(ep.world()));
-      obs.push_back(sim::observe(ep.log(), ep.log().frames.size() - 1, *sc));
+      obs.push_back(sim::observe(ep.log(), ep.log().frames.size() - 1, *sc, 120.0, params.path_lanes == planner::PathLanes::kRoad));
       egos.push_back(ep.world().ego_state());
     }
     if (obs.empty()) throw std::runtime_error(o->file + ": the episode ended before the ego planned once: nothing to time");
     auto predictor = make_predictor("cvtr");
-    planner::PlannerParams params;
     using Clock = std::chrono::steady_clock;
     std::vector<double> gen_us, pred_us, cost_us, total_us;
     int candidates = 0;
@@ -87,10 +87,11 @@ void add_perf_plan(CLI::App* perf, Commands& c) {
       const auto t1 = Clock::now();
       const auto pred = predictor->predict(obs[i], planner::to_plan_batch(cands, obs[i].frame));
       const auto t2 = Clock::now();
-      const auto goals = planner::path_goals(obs[i], sc->graph, sc->ego.goal_lane);
+      const auto goals = planner::path_goals(obs[i], sc->graph, sc->ego.goal_lane, sc->ego.goal, params.cost.route_length_m);
       double sink = 0.0;
       for (int q = 0; q < static_cast<int>(cands.size()); ++q)
         sink += planner::evaluate(cands[static_cast<std::size_t>(q)], q, pred, obs[i].frame,
+                                  obs[i].reference_paths[static_cast<std::size_t>(cands[static_cast<std::size_t>(q)].path)],
                                   goals[static_cast<std::size_t>(cands[static_cast<std::size_t>(q)].path)], params.cost).total;
       const auto t3 = Clock::now();
       (void)sink;

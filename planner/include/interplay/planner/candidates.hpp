@@ -22,6 +22,10 @@ struct Candidate {
   // Per step, for the cost: longitudinal jerk, lateral acceleration, speed limit, and how far past
   // the end of its reference path the point lies (0 while on it).
   std::vector<double> jerk_mps3, lateral_accel_mps2, speed_limit_mps, beyond_path_m;
+  // Per step, the point's Frenet coordinates on its path (s on the path's line, d left +), and
+  // the ego's s on that path when the candidate was made.
+  std::vector<double> path_s_m, path_d_m;
+  double start_s_m = 0.0;
 };
 
 /// Every candidate of one planning cycle (the emergency braking trajectory last).

@@ -29,8 +29,9 @@ struct Observation {
   std::array<float, kPaths * kWaypoints * kWaypointDim> ego_map{};                     ///< (3, 51, 4)
   std::array<float, kNeighbors * kPaths * kWaypoints * kWaypointDim> neighbors_map{};  ///< (5, 3, 51, 4)
   std::array<AgentId, kNeighbors> neighbor_ids{-1, -1, -1, -1, -1};  ///< -1: empty slot
-  /// The ego's candidate paths: its lane and the lanes beside it (where changes are allowed),
-  /// each continued along the route (world frame, exact Frenet).
+  /// The ego's candidate paths, right to left: its lane and the lanes beside it (or, with
+  /// `every_lane`, every lane reachable sideways by permitted changes), each continued along the
+  /// route (world frame, exact Frenet); approaching a junction, its other branches too.
   std::vector<ReferencePath> reference_paths;
 
   float& ego(int t, int f) { return ego_state[static_cast<std::size_t>(t * kStateDim + f)]; }
@@ -38,8 +39,10 @@ struct Observation {
 };
 
 /// The observation at `frame` of an episode log (the ego must be present in that frame).
+/// `every_lane`: candidate paths on every lane of the ego's road (SMARTS's waypoint paths cover
+/// all lanes of the road), not only the ones beside it.
 Observation observe(const EpisodeLog& log, std::size_t frame, const Scenario& scenario,
-                    double reference_ahead_m = 120.0);
+                    double reference_ahead_m = 120.0, bool every_lane = false);
 
 /// World point and heading to the ego frame of `frame`.
 Vec2 to_ego_frame(const Pose2& frame, Vec2 p);
