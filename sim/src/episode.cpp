@@ -82,6 +82,12 @@ StepResult Episode::reset(std::uint64_t seed) {
     world_->step();
     record(nullptr);
   }
+  // SMARTS's ego would appear inside a car overlapping its start: wait until it has moved on
+  // (at most an episode's length; then the ego takes that car over).
+  for (long k = 0; k < scenario_->simulation.episode_steps && world_->start_blocked(); ++k) {
+    world_->step();
+    record(nullptr);
+  }
   world_->spawn_ego();
   log_.frames.back().ego_present = true;
   log_.frames.back().agents = world_->agents();

@@ -172,6 +172,13 @@ struct FlowState {
   int spawned = 0;
 };
 
+// The traffic car in the ego's capture window (the first takeover_min..max m of its start lane,
+// by centre; the nearest to the start when several), and a car overlapping the start pose.
+struct StartCheck {
+  int in_window = -1;
+  int overlapping = -1;
+};
+
 }  // namespace
 
 struct World::Impl {
@@ -348,6 +355,8 @@ struct World::Impl {
 
   // Per-lane lists of the cars on it, sorted by s. They are rebuilt from the previous order (cars
   // keep their order from step to step), so the insertion sort below is linear, not quadratic.
+  StartCheck check_start() const;
+
   void rebuild_occupancy() {
     placed_primary.assign(veh.size(), 0);
     placed_secondary.assign(veh.size(), 0);
@@ -1167,6 +1176,33 @@ World::~World() = default;
 
 void World::step() { impl_->step(); }
 
+StartCheck World::Impl::check_start() const {
+  const EgoSpec& spec = sc->ego;
+  StartCheck c;
+  const double start_s = g->project_on_lane(spec.start_lane, spec.start.position).s_m;
+  const OrientedBox ego_box{spec.start, spec.length_m, spec.width_m};
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < static_cast<int>(veh.size()); ++i) {
+    const Vehicle& v = veh[static_cast<std::size_t>(i)];
+    if (!v.active || v.ego) continue;
+    const double centre = v.s - 0.5 * v.length;
+    if (v.lane == spec.start_lane && centre >= spec.takeover_min_m && centre <= spec.takeover_max_m &&
+        std::abs(centre - start_s) < best) {
+      best = std::abs(centre - start_s);
+      c.in_window = i;
+    }
+    if (c.overlapping < 0 && (boxes_overlap(ego_box, collision_box(v)) ||
+                              (v.lane == spec.start_lane && std::abs(centre - start_s) < 0.5 * (v.length + spec.length_m))))
+      c.overlapping = i;
+  }
+  return c;
+}
+
+bool World::start_blocked() const {
+  const StartCheck c = impl_->check_start();
+  return c.in_window < 0 && c.overlapping >= 0;
+}
+
 AgentState World::spawn_ego() {
   Impl& w = *impl_;
   const EgoSpec& spec = w.sc->ego;
@@ -1185,21 +1221,10 @@ AgentState World::spawn_ego() {
   w.ego_route = spec.route;
   e.route = spec.route;
   e.pose = spec.start;
+  // SMARTS: at the start speed (its default entry speed, the lane's limit), whatever is ahead.
   e.v = spec.start_speed_mps;
-  // Take over a traffic car sitting in the takeover window of the start lane, or any car the
-  // ego's box would overlap (SMARTS replaces such a car by the ego).
-  const double start_s = w.g->project_on_lane(spec.start_lane, spec.start.position).s_m;
-  const OrientedBox ego_box{spec.start, e.length, e.width};
-  int taken = -1;
-  for (int i = 0; i < static_cast<int>(w.veh.size()); ++i) {
-    const Vehicle& v = w.veh[static_cast<std::size_t>(i)];
-    if (!v.active) continue;
-    const double centre = v.s - 0.5 * v.length;
-    const bool in_window = v.lane == spec.start_lane && centre >= spec.takeover_min_m && centre <= spec.takeover_max_m;
-    if (in_window || boxes_overlap(ego_box, w.collision_box(v)) || (v.lane == spec.start_lane && std::abs(centre - start_s) < 0.5 * (v.length + e.length))) {
-      if (taken < 0 || in_window) taken = i;
-    }
-  }
+  const StartCheck c = w.check_start();
+  const int taken = c.in_window >= 0 ? c.in_window : c.overlapping;
   if (taken >= 0) {
     const Vehicle& v = w.veh[static_cast<std::size_t>(taken)];
     e.pose = v.pose;
@@ -1208,15 +1233,6 @@ AgentState World::spawn_ego() {
     w.compact();
   }
   w.project_ego(e);
-  // Like any insertion, the ego does not appear faster than it could stop behind the car ahead
-  // (a slow car a few metres in front of the start would otherwise make the first step a crash).
-  if (taken < 0 && e.lane != kNoLane) {
-    const Leader lead = w.leader_of(e, -1, e.lane, e.s, w.opt.lookahead_m);
-    if (lead.vi >= 0) {
-      const double room = std::max(0.0, lead.gap - e.drv.idm.s0_m);
-      e.v = std::min(e.v, lead.v + std::sqrt(2.0 * e.drv.idm.b_mps2 * room));
-    }
-  }
   w.ego_exec = EgoState{e.pose, e.v, 0.0, 0.0, 0.0};
   w.veh.push_back(std::move(e));
   w.ego_vi = static_cast<int>(w.veh.size()) - 1;

@@ -321,3 +321,30 @@ TEST_CASE("fcd CSV: one row per vehicle and step, values as logged, parseable ba
   CHECK(std::stod(f[10]) == doctest::Approx(ego->pose.position.y).epsilon(1e-6));
   CHECK(std::stod(f[12]) == doctest::Approx(ego->speed_mps).epsilon(1e-4));
 }
+
+TEST_CASE("ego entry as SMARTS's: take over a car in the window, wait while one overlaps the start, else enter at the start speed") {
+  const auto sc = std::make_shared<const Scenario>(load("overtake"));  // start 10 m into road/0, 13.89 m/s
+  const LaneId lane = sc->ego.start_lane;
+  const IdmDriver idm;
+  {  // A car whose centre is 12 m in (not in the 5-10 m window) overlaps the start: blocked.
+    World w(sc, 1);
+    w.add_vehicle(lane, {}, 14.5, 0.0, idm);
+    CHECK(w.start_blocked());
+  }
+  {  // A car centred 8 m in is in the window: taken over, with its speed.
+    World w(sc, 1);
+    w.add_vehicle(lane, {}, 10.5, 4.0, idm);
+    CHECK_FALSE(w.start_blocked());
+    const AgentState e = w.spawn_ego();
+    CHECK(e.speed_mps == doctest::Approx(4.0));
+    CHECK(w.vehicle_count() == 0);
+  }
+  {  // A slow car 20 m ahead: the ego still enters at the start speed (SMARTS checks nothing ahead).
+    World w(sc, 1);
+    w.add_vehicle(lane, {}, 32.5, 2.0, idm);
+    CHECK_FALSE(w.start_blocked());
+    const AgentState e = w.spawn_ego();
+    CHECK(e.speed_mps == doctest::Approx(13.89));
+    CHECK(w.vehicle_count() == 1);
+  }
+}

@@ -85,7 +85,13 @@ class World {
   /// Advances traffic by one step (the ego, if any, keeps the state set by set_ego()).
   void step();
 
-  /// Places the ego at its start (or on a traffic car it takes over); returns its state.
+  /// SMARTS's entry (its TrapManager): the ego takes over a traffic car in the capture window of
+  /// its start lane (that car's pose and speed), or appears at its start at the start speed.
+  /// `start_blocked()`: no car to take over, but one overlaps the start: SMARTS's ego would
+  /// appear inside it, so the episode waits (traffic running) until the start is clear.
+  bool start_blocked() const;
+  /// Places the ego (a car in the window taken over, else at the start; a car still overlapping
+  /// the start is then taken over); returns its state.
   AgentState spawn_ego();
   /// Sets the ego's new state (after its execution model moved it) and re-projects it on lanes.
   void set_ego(const EgoState& state);
