@@ -21,8 +21,9 @@ traffic:
       lane_changes: false
       driver:
         idm:
-          # SMARTS draws the column's min gap from N(4, 1.2) once; here each car draws it.
-          min_gap_m: {normal: {mean: 4.0, std: 1.2, min: 1.0, max: 8.0}}
+          # SMARTS draws the column's min gap from N(4, 1.2) once, when it builds the scenario, and
+          # writes one vType: every car of the column has the same, 3.79 m.
+          min_gap_m: 3.79
 
 ego:
   start: {x: 10.0, y: 96.8}     # lane 0; it often takes over a slow car

@@ -862,7 +862,9 @@ struct World::Impl {
 
   // ---------------------------------------------------------------- spawning
 
-  bool entry_free(LaneId lane, double length, double* speed) const {
+  // Room at the start of `lane` for a car of `length`: false when under 2 m; else the gap to the
+  // rearmost car (infinite when none) and that car's speed.
+  bool entry_free(LaneId lane, double length, double* gap_out, double* leader_speed) const {
     const auto& o = occ[static_cast<std::size_t>(lane)];
     // The rearmost car on the lane (or the first car reaching into it).
     double rear = kInf, rear_speed = 0.0;
@@ -873,11 +875,13 @@ struct World::Impl {
         rear_speed = u.v;
       }
     }
+    *gap_out = kInf;
+    *leader_speed = 0.0;
     if (rear == kInf) return true;
     const double gap = rear - length;
     if (gap < 2.0) return false;
-    // Enter at a speed for which the gap is safe: s0 + v T <= gap, at most the leader's speed + 2.
-    *speed = std::min(*speed, std::max(0.0, std::min((gap - 2.5) / 1.0, rear_speed + 2.0)));
+    *gap_out = gap;
+    *leader_speed = rear_speed;
     return true;
   }
 
@@ -885,21 +889,24 @@ struct World::Impl {
     const double dt = sc->simulation.step_s;
     for (FlowState& fs : flow_state) {
       const FlowSpec& spec = sc->traffic.flows[static_cast<std::size_t>(fs.real.flow)];
-      // Count insertions due in this step.
+      // Count insertions due in this step. Random spacing is SUMO's flow `probability`: a
+      // Bernoulli trial every step with p = rate / 3600 * step (so headways are geometric in
+      // steps, not in whole seconds).
       while (fs.next_time <= t + 1e-9) {
         if (spec.spacing == FlowSpec::Spacing::kEven) {
           ++fs.pending;
           fs.next_time += 3600.0 / fs.real.rate_vph;
         } else {
-          if (fs.rng.bernoulli(fs.real.rate_vph / 3600.0)) ++fs.pending;
-          fs.next_time += 1.0;
+          if (fs.rng.bernoulli(fs.real.rate_vph / 3600.0 * dt)) ++fs.pending;
+          fs.next_time += dt;
         }
       }
       if (fs.pending == 0) continue;
       const LaneId entry = spec.route.front();
       double speed = std::min(g->lane(entry).speed_limit_mps, spec.speed_cap_mps.value_or(kInf));
       const double length = sc->traffic.vehicle.length_m;
-      if (!entry_free(entry, length, &speed)) continue;
+      double gap = kInf, leader_speed = 0.0;
+      if (!entry_free(entry, length, &gap, &leader_speed)) continue;
       Rng vrng(derive_seed(fs.rng.next_u64(), static_cast<std::uint64_t>(fs.spawned)));
       Vehicle v;
       v.id = next_id++;
@@ -913,6 +920,14 @@ struct World::Impl {
       v.route_pos = 0;
       v.lane = entry;
       v.s = length;
+      // SUMO's departSpeed="max" (as SMARTS writes its flows): the fastest speed from which the
+      // car can still stop behind the car ahead, Krauss's safe speed with its own decel, min gap
+      // and headway: v = -T b + sqrt((T b)^2 + v_l^2 + 2 b (gap - s0)).
+      if (gap < kInf) {
+        const double b = v.drv.idm.b_mps2, tb = v.drv.idm.T_s * b;
+        const double room = std::max(0.0, gap - v.drv.idm.s0_m);
+        speed = std::min(speed, std::max(0.0, -tb + std::sqrt(tb * tb + leader_speed * leader_speed + 2.0 * b * room)));
+      }
       v.v = std::min(speed, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
       v.next_decision = t + vrng.uniform(0.0, v.drv.lc_period);
       update_pose(v, dt);

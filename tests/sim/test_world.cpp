@@ -76,17 +76,24 @@ TEST_CASE("MOBIL in the world: a fast car overtakes a slow one with a continuous
   CHECK(w.counters().traffic_collisions == 0);
 }
 
-TEST_CASE("flows: even spacing inserts at the rate; random spacing is a Bernoulli trial each second") {
+TEST_CASE("flows: even spacing inserts at the rate; random spacing is a Bernoulli trial each step (SUMO's probability)") {
   const auto even = road_scenario(1, 2000, "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 720, spacing: even}\n");
   World w(even, 3);
   for (int k = 0; k < 601; ++k) w.step();  // t = 60.1 s: insertions at 0, 5, ..., 60
   CHECK(w.counters().spawned == 13);
-  // 1200 veh/h: p = 1/3 per second; 600 s give 200 +- 11.5 (one standard deviation).
+  // 1200 veh/h: p = 1/30 per 0.1 s step; 600 s give 200 +- 14 (one standard deviation), and
+  // insertions fall on steps that are not whole seconds too.
   const auto random = road_scenario(1, 2000, "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 1200, spacing: random}\n");
   World r(random, 3);
-  for (int k = 0; k < 6000; ++k) r.step();
-  CHECK(r.counters().spawned > 200 - 40);
-  CHECK(r.counters().spawned < 200 + 40);
+  long off_second = 0, before = 0;
+  for (int k = 0; k < 6000; ++k) {
+    r.step();
+    if (r.counters().spawned > before && k % 10 != 0) ++off_second;
+    before = r.counters().spawned;
+  }
+  CHECK(r.counters().spawned > 200 - 45);
+  CHECK(r.counters().spawned < 200 + 45);
+  CHECK(off_second > r.counters().spawned / 2);
   CHECK(r.counters().traffic_collisions == 0);
 }
 
@@ -157,9 +164,9 @@ TEST_CASE("determinism: the same seed gives a bit-identical episode log (golden 
   // simulation's behaviour changed: say why in the commit.
   MESSAGE("golden hashes: intersection " << hashes["intersection"] << ", merge " << hashes["merge"] << ", overtake "
                                          << hashes["overtake"]);
-  CHECK(hashes["intersection"] == 13941577377029929967ull);
-  CHECK(hashes["merge"] == 12726312777226403870ull);
-  CHECK(hashes["overtake"] == 16181368650429739434ull);
+  CHECK(hashes["intersection"] == 18213760933204018745ull);
+  CHECK(hashes["merge"] == 5151287023533604095ull);
+  CHECK(hashes["overtake"] == 13940309021491614148ull);
 }
 
 TEST_CASE("the ego takes over a traffic car sitting in the first 5-10 m of its start lane") {
