@@ -50,6 +50,7 @@ struct Driver {
   double politeness = 0.3, threshold = 0.2, safe_decel = 4.0, bias = 0.15, mandatory_factor = 2.0;
   double lc_period = 1.0, lc_duration = 3.0, lc_hold = 3.0;
   double gap_s = 1.0, critical_gap_s = 5.5, decision_zone_m = 10.0;
+  double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;
 };
 
@@ -76,6 +77,7 @@ struct Vehicle {
   bool yielding = false;
   Pose2 pose;
   double yaw_offset = 0.0;
+  Rng noise;  // its own stream for dawdling, so one car's draws never shift another's
 };
 
 struct Occ {
@@ -118,6 +120,7 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.idm.s0_m = p.idm.min_gap_m.sample(rng);
   d.idm.delta = p.idm.delta.sample(rng);
   d.idm.emergency_mps2 = p.idm.emergency_decel_mps2;
+  d.sigma = p.idm.dawdle_sigma.sample(rng);
   d.politeness = p.mobil.politeness.sample(rng);
   d.threshold = p.mobil.threshold_mps2.sample(rng);
   d.safe_decel = p.mobil.safe_decel_mps2.sample(rng);
@@ -907,7 +910,8 @@ struct World::Impl {
       const double length = sc->traffic.vehicle.length_m;
       double gap = kInf, leader_speed = 0.0;
       if (!entry_free(entry, length, &gap, &leader_speed)) continue;
-      Rng vrng(derive_seed(fs.rng.next_u64(), static_cast<std::uint64_t>(fs.spawned)));
+      const std::uint64_t vseed = derive_seed(fs.rng.next_u64(), static_cast<std::uint64_t>(fs.spawned));
+      Rng vrng(vseed);
       Vehicle v;
       v.id = next_id++;
       v.flow = fs.real.flow;
@@ -930,6 +934,7 @@ struct World::Impl {
       }
       v.v = std::min(speed, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
       v.next_decision = t + vrng.uniform(0.0, v.drv.lc_period);
+      v.noise = Rng(derive_seed(vseed, 0x6E6F697365));
       update_pose(v, dt);
       veh.push_back(std::move(v));
       --fs.pending;
@@ -1036,7 +1041,11 @@ struct World::Impl {
       if (!v.active || v.ego) continue;
       if (change[static_cast<std::size_t>(i)] != kNoLane)
         start_lane_change(v, change[static_cast<std::size_t>(i)], change_mandatory[static_cast<std::size_t>(i)]);
-      advance(v, i, acc[static_cast<std::size_t>(i)], dt);
+      double a = acc[static_cast<std::size_t>(i)];
+      // Dawdling only ever slows a car (never below its emergency floor): like Krauss's, it
+      // cannot make a car less safe towards the one ahead.
+      if (v.drv.sigma > 0.0) a = std::max(a - v.drv.sigma * v.drv.idm.a_max_mps2 * v.noise.uniform(), -v.drv.idm.emergency_mps2);
+      advance(v, i, a, dt);
     }
     t += dt;
     ++steps;
@@ -1378,6 +1387,7 @@ AgentId World::add_vehicle(LaneId lane, const std::vector<LaneId>& route, double
   Rng rng(derive_seed(w.seed, 500000 + static_cast<std::uint64_t>(v.id)));
   v.drv = draw_driver(w.sc->traffic.driver, nullptr, rng);
   v.drv.idm = idm;
+  v.drv.sigma = 0.0;  // its IDM values are exact: benchmarks and tests want them noise-free
   v.drv.speed_factor = idm.v0_mps / w.g->lane(lane).speed_limit_mps;
   v.drv.lane_changes = lane_changes;
   v.length = w.sc->traffic.vehicle.length_m;

@@ -164,9 +164,9 @@ TEST_CASE("determinism: the same seed gives a bit-identical episode log (golden 
   // simulation's behaviour changed: say why in the commit.
   MESSAGE("golden hashes: intersection " << hashes["intersection"] << ", merge " << hashes["merge"] << ", overtake "
                                          << hashes["overtake"]);
-  CHECK(hashes["intersection"] == 18213760933204018745ull);
-  CHECK(hashes["merge"] == 5151287023533604095ull);
-  CHECK(hashes["overtake"] == 13940309021491614148ull);
+  CHECK(hashes["intersection"] == 5207198188674391425ull);
+  CHECK(hashes["merge"] == 467747973024379785ull);
+  CHECK(hashes["overtake"] == 8699932900000870306ull);
 }
 
 TEST_CASE("the ego takes over a traffic car sitting in the first 5-10 m of its start lane") {

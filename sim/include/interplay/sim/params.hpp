@@ -16,6 +16,10 @@ struct IdmParams {
   Distribution min_gap_m = Distribution::constant(2.5);           ///< s0, 0.5..10
   Distribution delta = Distribution::constant(4.0);               ///< acceleration exponent, 1..8
   double emergency_decel_mps2 = 9.0;  ///< floor of every command, 4..12
+  /// Driver imperfection, Krauss's sigma (SMARTS runs SUMO's Krauss with 0.5): every step the
+  /// executed acceleration is lowered by sigma * a_max * U(0, 1), as Krauss dawdles its speed
+  /// by sigma * a * dt * U(0, 1). 0: noise-free.
+  Distribution dawdle_sigma = Distribution::constant(0.5);
 
   template <class V>
   void visit(V& v) {
@@ -26,6 +30,8 @@ struct IdmParams {
     v.field("min_gap_m", min_gap_m, 0.1, 20.0, "m", "IDM bumper-to-bumper gap at standstill s0");
     v.field("delta", delta, 1.0, 10.0, "", "IDM acceleration exponent");
     v.field("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "m/s^2", "floor of every command (strongest braking)");
+    v.field("dawdle_sigma", dawdle_sigma, 0.0, 1.0, "",
+            "driver imperfection like Krauss's sigma: each step the acceleration drops by sigma a_max U(0,1); 0 = noise-free");
   }
 };
 
