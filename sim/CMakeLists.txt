@@ -17,6 +17,7 @@ add_library(interplay_sim
   src/polyline.cpp
   src/scenario_loader.cpp
   src/spatial_index.cpp
+  src/sumo_export.cpp
   src/yaml_reader.cpp)
 target_include_directories(interplay_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE src)

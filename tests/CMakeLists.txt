@@ -30,3 +30,8 @@ add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_errors
 add_test(NAME config_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/config_docs.sh $<TARGET_FILE:interplay>)
 # An installed copy in a temporary prefix: run, bench, the CMake package (builds a consumer project).
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/install.sh ${CMAKE_BINARY_DIR})
+# SUMO: the export's files, calibrate against the stored SUMO runs, and (where SUMO is installed) a real SUMO run.
+add_test(NAME sumo_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> export)
+add_test(NAME calibrate_stored COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> stored)
+add_test(NAME sumo_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> sumo)
+set_tests_properties(sumo_run PROPERTIES SKIP_RETURN_CODE 77)

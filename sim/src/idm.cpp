@@ -28,7 +28,8 @@ double idm_desired_gap(const IdmDriver& d, double v, double dv) {
 double idm_acceleration(const IdmDriver& d, double v, double gap_m, double dv) {
   if (!(gap_m > 0.0)) return -d.emergency_mps2;
   const double ratio = idm_desired_gap(d, v, dv) / gap_m;
-  const double a = idm_free_acceleration(d, v) - d.a_max_mps2 * ratio * ratio;
+  const double a = d.plus ? std::min(idm_free_acceleration(d, v), d.a_max_mps2 * (1.0 - ratio * ratio))
+                          : idm_free_acceleration(d, v) - d.a_max_mps2 * ratio * ratio;
   return std::max(a, -d.emergency_mps2);
 }
 

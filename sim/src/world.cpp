@@ -120,6 +120,7 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.idm.s0_m = p.idm.min_gap_m.sample(rng);
   d.idm.delta = p.idm.delta.sample(rng);
   d.idm.emergency_mps2 = p.idm.emergency_decel_mps2;
+  d.idm.plus = p.idm.plus;
   d.sigma = p.idm.dawdle_sigma.sample(rng);
   d.politeness = p.mobil.politeness.sample(rng);
   d.threshold = p.mobil.threshold_mps2.sample(rng);
@@ -924,13 +925,24 @@ struct World::Impl {
       v.route_pos = 0;
       v.lane = entry;
       v.s = length;
-      // SUMO's departSpeed="max" (as SMARTS writes its flows): the fastest speed from which the
-      // car can still stop behind the car ahead, Krauss's safe speed with its own decel, min gap
-      // and headway: v = -T b + sqrt((T b)^2 + v_l^2 + 2 b (gap - s0)).
+      // SUMO's departSpeed="max" (as SMARTS writes its flows): the fastest speed that is safe
+      // by the car's own car-following model. SUMO's Krauss cars take Krauss's safe speed; for
+      // an IDM car that speed (-T b + sqrt((T b)^2 + v_l^2 + 2 b (gap - s0))) is too fast: IDM
+      // then brakes at its comfortable limit and beyond right after insertion (`interplay
+      // calibrate`: 30-50 % of cars, SUMO 0 %). So: the fastest speed at which IDM asks for no
+      // more than half its comfortable deceleration (bisection). Of the rules tried (gap >= s*,
+      // a >= -b, a >= -b/2) this one is closest to SUMO on calibrate's statistics, with no hard
+      // braking (docs/traffic.md).
       if (gap < kInf) {
-        const double b = v.drv.idm.b_mps2, tb = v.drv.idm.T_s * b;
-        const double room = std::max(0.0, gap - v.drv.idm.s0_m);
-        speed = std::min(speed, std::max(0.0, -tb + std::sqrt(tb * tb + leader_speed * leader_speed + 2.0 * b * room)));
+        IdmDriver d = v.drv.idm;
+        d.v0_mps = std::max(0.1, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
+        const double cap = std::min(speed, d.v0_mps);
+        const auto ok = [&](double u) { return idm_acceleration(d, u, gap, u - leader_speed) >= -0.5 * d.b_mps2; };
+        if (!ok(cap)) {
+          double lo = 0.0, hi = cap;
+          for (int it = 0; it < 40; ++it) (ok(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+          speed = lo;
+        }
       }
       v.v = std::min(speed, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
       v.next_decision = t + vrng.uniform(0.0, v.drv.lc_period);

@@ -103,3 +103,16 @@ TEST_CASE("MOBIL: hand-computed incentive, safety and keep-right bias") {
   // A selfish driver (p = 0) ignores the others.
   CHECK(mobil_gain(a, 0.0) == doctest::Approx(1.0).epsilon(kExact));
 }
+
+TEST_CASE("IDM+: the min of the two terms; at the desired gap a car near v0 holds its speed (IDM brakes)") {
+  IdmDriver d;
+  d.v0_mps = 10.0;
+  const double v = 9.9, gap = idm_desired_gap(d, v, 0.0);  // s0 + v T
+  CHECK(idm_acceleration(d, v, gap, 0.0) < -0.9 * d.a_max_mps2 * 0.9);  // IDM: free term ~0, interaction -a
+  d.plus = true;
+  CHECK(idm_acceleration(d, v, gap, 0.0) == doctest::Approx(0.0).epsilon(1e-12));
+  // Far from the leader IDM+ is the free-road law; close to it, the interaction term alone.
+  CHECK(idm_acceleration(d, 5.0, 1000.0, 0.0) == doctest::Approx(idm_free_acceleration(d, 5.0)).epsilon(1e-6));
+  const double close = 0.5 * idm_desired_gap(d, 5.0, 0.0);
+  CHECK(idm_acceleration(d, 5.0, close, 0.0) == doctest::Approx(d.a_max_mps2 * (1.0 - 4.0)));
+}

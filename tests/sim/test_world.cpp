@@ -164,9 +164,9 @@ TEST_CASE("determinism: the same seed gives a bit-identical episode log (golden 
   // simulation's behaviour changed: say why in the commit.
   MESSAGE("golden hashes: intersection " << hashes["intersection"] << ", merge " << hashes["merge"] << ", overtake "
                                          << hashes["overtake"]);
-  CHECK(hashes["intersection"] == 5207198188674391425ull);
-  CHECK(hashes["merge"] == 467747973024379785ull);
-  CHECK(hashes["overtake"] == 8699932900000870306ull);
+  CHECK(hashes["intersection"] == 18418338475991927815ull);
+  CHECK(hashes["merge"] == 12767853196776128943ull);
+  CHECK(hashes["overtake"] == 2916278669575087339ull);
 }
 
 TEST_CASE("the ego takes over a traffic car sitting in the first 5-10 m of its start lane") {

@@ -32,6 +32,8 @@ void add_follow(CLI::App& cli, Commands& c);
 void add_check_parity(CLI::App& cli, Commands& c);
 void add_perf(CLI::App& cli, Commands& c);
 void add_config(CLI::App& cli, Commands& c);
+void add_export_sumo(CLI::App& cli, Commands& c);
+void add_calibrate(CLI::App& cli, Commands& c);
 
 struct RenderOptions;
 /// --conflicts, --lane-names, --scale for the commands that draw.

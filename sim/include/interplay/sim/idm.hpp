@@ -14,6 +14,11 @@ struct IdmDriver {
   double s0_m = 2.5;            ///< minimum gap
   double delta = 4.0;           ///< acceleration exponent
   double emergency_mps2 = 9.0;  ///< floor of every command (a >= -emergency)
+  /// IDM+ (Schakel, Knoop & van Arem 2012): a = a_max min(1 - (v/v0)^delta, 1 - (s*/s)^2)
+  /// instead of IDM's sum of the two terms. Its equilibrium gap is s* at every speed, so a
+  /// column running at its desired speed keeps s0 + v T, where IDM's gap grows without bound
+  /// as v -> v0 (SUMO's Krauss keeps tau v).
+  bool plus = false;
 };
 
 /// Time integration of one step.

@@ -20,6 +20,7 @@ struct IdmParams {
   /// executed acceleration is lowered by sigma * a_max * U(0, 1), as Krauss dawdles its speed
   /// by sigma * a * dt * U(0, 1). 0: noise-free.
   Distribution dawdle_sigma = Distribution::constant(0.5);
+  bool plus = true;  ///< IDM+ (min of the free and interaction terms) instead of IDM's sum
 
   template <class V>
   void visit(V& v) {
@@ -30,6 +31,7 @@ struct IdmParams {
     v.field("min_gap_m", min_gap_m, 0.1, 20.0, "m", "IDM bumper-to-bumper gap at standstill s0");
     v.field("delta", delta, 1.0, 10.0, "", "IDM acceleration exponent");
     v.field("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "m/s^2", "floor of every command (strongest braking)");
+    v.field("plus", plus, "IDM+ (Schakel et al. 2012): the min of the free-road and interaction terms, not their sum; gaps stay s0 + v T near v0");
     v.field("dawdle_sigma", dawdle_sigma, 0.0, 1.0, "",
             "driver imperfection like Krauss's sigma: each step the acceleration drops by sigma a_max U(0,1); 0 = noise-free");
   }

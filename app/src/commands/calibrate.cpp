@@ -1,0 +1,252 @@
+// `interplay calibrate`: interplay's traffic statistics over many drawn flow sets, without an ego,
+// side by side with SUMO's on the same flows (`--sumo`, or a stored SUMO run with `--against`).
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "calibrate.hpp"
+#include "commands.hpp"
+#include "interplay/sim/scenario.hpp"
+#include "interplay/sim/sumo_export.hpp"
+#include "interplay/sim/world.hpp"
+
+namespace interplay::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::string p = path ? path : "";
+  for (std::size_t a = 0, b; a <= p.size(); a = b + 1) {
+    b = p.find(':', a);
+    if (b == std::string::npos) b = p.size();
+    const fs::path c = fs::path(p.substr(a, b - a)) / program;
+    if (access(c.c_str(), X_OK) == 0) return c.string();
+  }
+  return "";
+}
+
+int run_quiet(const std::vector<std::string>& argv, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    if (!std::getenv("SUMO_HOME") && fs::exists("/usr/share/sumo")) setenv("SUMO_HOME", "/usr/share/sumo", 1);
+    if (std::FILE* f = std::fopen(log.c_str(), "w")) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string attribute(const std::string& line, const char* key) {
+  const std::string k = std::string(" ") + key + "=\"";
+  const auto a = line.find(k);
+  if (a == std::string::npos) return "";
+  const auto b = line.find('"', a + k.size());
+  return line.substr(a + k.size(), b - a - k.size());
+}
+
+// SUMO's fcd-output as samples: "road_1" is interplay's "road/1"; internal lanes of a junction
+// node (":centre_3_0") are connectors; other internal lanes (joins of continued roads) are left out.
+std::vector<TrafficSample> read_fcd(const fs::path& file, const sim::Scenario& sc) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file.string() + ": cannot read SUMO's fcd-output");
+  std::set<std::string> junctions;
+  for (const auto& j : sc.network.junctions) junctions.insert(j.id);
+  std::vector<TrafficSample> out;
+  std::string line;
+  double t = 0.0;
+  while (std::getline(in, line)) {
+    if (line.find("<timestep") != std::string::npos) {
+      t = std::stod(attribute(line, "time"));
+      continue;
+    }
+    if (line.find("<vehicle ") == std::string::npos) continue;
+    TrafficSample s;
+    s.t = t;
+    s.vehicle = attribute(line, "id");
+    const std::string lane = attribute(line, "lane");
+    if (!lane.empty() && lane[0] == ':') {
+      const std::string node = lane.substr(1, lane.find('_') - 1);
+      if (!junctions.count(node)) continue;
+      s.connector = true;
+      s.lane = lane;
+    } else {
+      const auto u = lane.rfind('_');
+      s.lane = lane.substr(0, u) + "/" + lane.substr(u + 1);
+    }
+    s.pos_m = std::stod(attribute(line, "pos"));
+    s.speed_mps = std::stod(attribute(line, "speed"));
+    const std::string acc = attribute(line, "acceleration");
+    s.accel_mps2 = acc.empty() ? 0.0 : std::stod(acc);
+    s.length_m = sc.traffic.vehicle.length_m;
+    out.push_back(s);
+  }
+  return out;
+}
+
+// Up to n evenly spaced order statistics: a sample small enough to store, close enough for KS.
+std::vector<double> thin(std::vector<double> v, std::size_t n) {
+  std::sort(v.begin(), v.end());
+  if (v.size() <= n) return v;
+  std::vector<double> o;
+  for (std::size_t i = 0; i < n; ++i) o.push_back(v[i * (v.size() - 1) / (n - 1)]);
+  return o;
+}
+
+}  // namespace
+
+void add_calibrate(CLI::App& cli, Commands& c) {
+  struct Opts {
+    std::vector<std::string> files;
+    int flows = 20;
+    std::uint64_t seed = 0;
+    double sample_every_s = 1.0;
+    bool sumo = false;
+    std::string against, out_dir;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = cli.add_subcommand("calibrate", "traffic statistics without an ego over many drawn flow sets, beside SUMO's on the same flows");
+  shipped_data(cmd->add_option("scenarios", o->files, "scenario files (default: the three paper scenarios)"));
+  cmd->add_option("--flows", o->flows, "flow sets (seeds) per scenario")->check(CLI::Range(1, 100000));
+  cmd->add_option("--seed", o->seed, "first seed (flow set k uses seed + k)");
+  cmd->add_option("--sample-every", o->sample_every_s, "seconds between the samples of gaps, headways and speeds")->check(CLI::Range(0.1, 60.0));
+  cmd->add_flag("--sumo", o->sumo, "also run the same flows in SUMO (netconvert and sumo on PATH)");
+  cmd->add_option("--against", o->against, "compare with a stored SUMO run (the folder --sumo -o wrote)");
+  cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
+  c.add(cmd, [o, &out = c.out] {
+    if (o->sumo && !o->against.empty()) throw std::runtime_error("--sumo and --against: choose one");
+    std::string sumo_bin, netconvert;
+    if (o->sumo) {
+      sumo_bin = on_path("sumo");
+      netconvert = on_path("netconvert");
+      if (sumo_bin.empty() || netconvert.empty())
+        throw std::runtime_error("--sumo needs sumo and netconvert on PATH (Debian: apt-get install sumo)");
+    }
+    const std::vector<std::string> files = o->files.empty() ? paper_scenarios() : o->files;
+    nlohmann::json doc;
+    doc["flows"] = o->flows;
+    doc["seed"] = o->seed;
+    doc["scenarios"] = nlohmann::json::array();
+    std::string text;
+    for (const std::string& f : files) {
+      auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(f));
+      const double duration = sc->ego.start_time_s + sc->simulation.episode_steps * sc->simulation.step_s;
+      TrafficStats ours, sumo;
+      for (int k = 0; k < o->flows; ++k)
+        ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration), sc->simulation.step_s, o->sample_every_s);
+      nlohmann::json entry{{"scenario", sc->name}, {"duration_s", duration}, {"interplay", ours.summary()}};
+      nlohmann::json sumo_summary;
+      bool have_sumo = false;
+      if (o->sumo) {
+        // SUMO's working files (network, routes, fcd-output) live in a temporary folder; -o keeps
+        // only the summaries a later --against reads.
+        const fs::path dir = fs::temp_directory_path() / ("interplay-calibrate-" + std::to_string(getpid()) + "-" + sc->name);
+        fs::create_directories(dir);
+        struct Cleanup {
+          fs::path p;
+          ~Cleanup() {
+            std::error_code ec;
+            fs::remove_all(p, ec);
+          }
+        } cleanup{dir};
+        for (int k = 0; k < o->flows; ++k) {
+          const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(k);
+          const sim::World world(sc, seed);
+          const sim::SumoExport x = sim::export_sumo(*sc, world.flows(), sc->name, duration);
+          if (k == 0) {
+            write_file((dir / (sc->name + ".nod.xml")).string(), x.nodes);
+            write_file((dir / (sc->name + ".edg.xml")).string(), x.edges);
+            write_file((dir / (sc->name + ".con.xml")).string(), x.connections);
+            write_file((dir / (sc->name + ".sumocfg")).string(), x.config);
+            if (run_quiet({netconvert, "--node-files", (dir / (sc->name + ".nod.xml")).string(), "--edge-files",
+                           (dir / (sc->name + ".edg.xml")).string(), "--connection-files", (dir / (sc->name + ".con.xml")).string(),
+                           "--output-file", (dir / (sc->name + ".net.xml")).string(), "--offset.disable-normalization", "true",
+                           "--no-turnarounds", "true"},
+                          dir / "netconvert.log") != 0)
+              throw std::runtime_error(f + ": netconvert failed (run export-sumo to see its log)");
+          }
+          write_file((dir / (sc->name + ".rou.xml")).string(), x.routes);
+          const fs::path fcd = dir / "fcd.xml";
+          if (run_quiet({sumo_bin, "-c", (dir / (sc->name + ".sumocfg")).string(), "--fcd-output", fcd.string(),
+                         "--fcd-output.acceleration", "true", "--seed", std::to_string(seed), "--no-step-log", "true",
+                         "--collision.action", "warn"},
+                        dir / "sumo.log") != 0)
+            throw std::runtime_error(f + ": sumo failed on seed " + std::to_string(seed) + " (run export-sumo and sumo to see why)");
+          sumo.add(read_fcd(fcd, *sc), sc->simulation.step_s, o->sample_every_s);
+        }
+        sumo_summary = sumo.summary();
+        have_sumo = true;
+        if (!o->out_dir.empty()) {
+          nlohmann::json stored{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"sumo", "Eclipse SUMO 1.15 (Debian 12)"},
+                                {"summary", sumo_summary}, {"gaps_m", thin(sumo.gaps_m, 2000)}, {"headways_s", thin(sumo.headways_s, 2000)},
+                                {"speeds_mps", thin(sumo.speeds_mps, 2000)}};
+          write_file((fs::path(o->out_dir) / ("sumo-" + sc->name + ".json")).string(), stored.dump(1) + "\n");
+        }
+      } else if (!o->against.empty()) {
+        const fs::path p = fs::path(o->against) / ("sumo-" + sc->name + ".json");
+        std::ifstream in(p);
+        if (!in) throw std::runtime_error(p.string() + ": no stored SUMO run for " + sc->name + " (write one with calibrate --sumo -o DIR)");
+        nlohmann::json stored;
+        try {
+          stored = nlohmann::json::parse(in);
+          sumo_summary = stored.at("summary");
+          sumo.gaps_m = stored.at("gaps_m").get<std::vector<double>>();
+          sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();
+          sumo.speeds_mps = stored.at("speeds_mps").get<std::vector<double>>();
+        } catch (const nlohmann::json::exception& e) {
+          throw std::runtime_error(p.string() + ": not a stored SUMO run: " + e.what());
+        }
+        have_sumo = true;
+      }
+      std::ostringstream t;
+      t.setf(std::ios::fixed);
+      t.precision(2);
+      const nlohmann::json& s = entry["interplay"];
+      t << sc->name << ": " << o->flows << " flow sets x " << duration << " s, no ego\n";
+      if (have_sumo) {
+        entry["sumo"] = sumo_summary;
+        entry["comparison"] = compare(entry["interplay"], sumo_summary, ours, sumo);
+        t << "  statistic                                   interplay       SUMO   distance  aim    ok\n";
+        for (const auto& r : entry["comparison"]) {
+          char line[256];
+          const auto v = [](const nlohmann::json& x) { return x.is_number() ? x.get<double>() : std::nan(""); };
+          std::snprintf(line, sizeof line, "  %-42s %10.3f %10.3f %10.3f %5.2f  %s\n", r["statistic"].get<std::string>().c_str(),
+                        v(r["interplay"]), v(r["sumo"]), v(r["distance"]), r["aim"].get<double>(), r["within_aim"].get<bool>() ? "yes" : "NO");
+          t << line;
+        }
+      } else {
+        t << "  gaps: median " << s["gap_median_m"].get<double>() << " m, p10 " << s["gap_p10_m"].get<double>() << " m, "
+          << 100.0 * s["gap_share_below_15m"].get<double>() << " % under 15 m; median headway " << s["headway_median_s"].get<double>()
+          << " s\n  speeds p10/p50/p90: " << s["speed_p10_mps"].get<double>() << " / " << s["speed_p50_mps"].get<double>() << " / "
+          << s["speed_p90_mps"].get<double>() << " m/s; cars braking at 4.5+ m/s^2: "
+          << 100.0 * s["hard_braking_4_5_share"].get<double>() << " %, at 8+: " << 100.0 * s["hard_braking_8_share"].get<double>()
+          << " %; junction: " << s["junction_cars"].get<long>() << " cars, mean standing " << s["junction_standing_mean_s"].get<double>()
+          << " s\n";
+      }
+      text += t.str();
+      doc["scenarios"].push_back(entry);
+    }
+    out.emit(doc, [&] { std::cout << text; });
+    return 0;
+  });
+}
+
+}  // namespace interplay::app

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# SUMO export and calibration. Mode "export": the plain-XML files and routes are well-formed XML
+# with the scenario's roads, junction connections and drawn flows (no SUMO needed). Mode
+# "stored": calibrate against the SUMO runs stored in calibration/ (no SUMO needed). Mode "sumo":
+# netconvert builds the network and calibrate --sumo runs SUMO on two flow sets; skipped (exit 77)
+# when SUMO is not installed.
+set -eu
+bin="$1"
+mode="$2"
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+case "$mode" in
+  export)
+    for s in intersection merge overtake; do
+      PATH=/nonexistent "$bin" export-sumo "$root/scenarios/$s.yaml" --seed 3 -o "$tmp/$s" >"$tmp/$s.txt"
+      grep -q "netconvert not found" "$tmp/$s.txt"
+      python3 - "$tmp/$s" "$s" <<'PY'
+import sys, xml.etree.ElementTree as ET
+d, s = sys.argv[1], sys.argv[2]
+nodes = ET.parse(f"{d}/{s}.nod.xml").getroot()
+edges = ET.parse(f"{d}/{s}.edg.xml").getroot()
+cons = ET.parse(f"{d}/{s}.con.xml").getroot()
+routes = ET.parse(f"{d}/{s}.rou.xml").getroot()
+ET.parse(f"{d}/{s}.sumocfg")
+edge_ids = {e.get("id") for e in edges}
+node_ids = {n.get("id") for n in nodes}
+for e in edges:
+    assert e.get("from") in node_ids and e.get("to") in node_ids, e.attrib
+    assert int(e.get("numLanes")) == len(e.findall("lane"))
+for c in cons:
+    assert c.get("from") in edge_ids and c.get("to") in edge_ids, c.attrib
+flows = routes.findall("flow")
+assert flows, "no flows"
+begins = [float(f.get("begin")) for f in flows]
+assert begins == sorted(begins), "flows not sorted by begin"
+for f in flows:
+    assert f.get("departSpeed") == "max"
+    for e in f.find("route").get("edges").split():
+        assert e in edge_ids, e
+types = {t.get("id") for t in routes.findall("vType")}
+assert all(f.get("type") in types for f in flows)
+expected = {"intersection": {"centre"}, "merge": set(), "overtake": set()}[s]
+assert expected <= node_ids, node_ids
+if s == "intersection":
+    assert len(cons) == 14 + 0, len(cons)  # the 14 movements of the junction
+if s == "merge":  # the acceleration lane joins every lane of the road after the merge area
+    assert sum(1 for c in cons if c.get("from") == "accel") == 3
+print(f"ok   {s}: {len(nodes)} nodes, {len(edges)} edges, {len(cons)} connections, {len(flows)} flows")
+PY
+    done
+    ;;
+  stored)
+    "$bin" calibrate --flows 2 --against "$root/calibration" --json >"$tmp/c.json"
+    python3 - "$tmp/c.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert [s["scenario"] for s in d["scenarios"]] == ["intersection", "merge", "overtake"]
+for s in d["scenarios"]:
+    rows = {r["statistic"]: r for r in s["comparison"]}
+    assert "median gap" in rows and "gap distribution (KS)" in rows
+    assert 0.0 <= rows["gap distribution (KS)"]["distance"] <= 1.0
+    assert s["interplay"]["cars"] > 0 and s["sumo"]["cars"] > 0
+print("ok   calibrate --against calibration/")
+PY
+    ;;
+  sumo)
+    if ! command -v sumo >/dev/null || ! command -v netconvert >/dev/null; then
+      echo "SKIP: sumo/netconvert not installed (apt-get install sumo)"
+      exit 77
+    fi
+    "$bin" export-sumo "$root/scenarios/merge.yaml" --seed 3 -o "$tmp/m" | grep -q "built merge.net.xml"
+    "$bin" calibrate --flows 2 --sumo --json "$root/scenarios/intersection.yaml" >"$tmp/s.json"
+    python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['scenarios'][0]['sumo']['cars'] > 0; print('ok   calibrate --sumo')" "$tmp/s.json"
+    ;;
+esac
