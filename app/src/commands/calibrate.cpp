@@ -1,7 +1,6 @@
 // `interplay calibrate`: interplay's traffic statistics over many drawn flow sets, without an ego,
 // side by side with SUMO's on the same flows (`--sumo`, or a stored SUMO run with `--against`).
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -13,6 +12,7 @@
 
 #include "calibrate.hpp"
 #include "commands.hpp"
+#include "process.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "interplay/sim/sumo_export.hpp"
 #include "interplay/sim/world.hpp"
@@ -22,38 +22,6 @@ namespace interplay::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  std::string p = path ? path : "";
-  for (std::size_t a = 0, b; a <= p.size(); a = b + 1) {
-    b = p.find(':', a);
-    if (b == std::string::npos) b = p.size();
-    const fs::path c = fs::path(p.substr(a, b - a)) / program;
-    if (access(c.c_str(), X_OK) == 0) return c.string();
-  }
-  return "";
-}
-
-int run_quiet(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    if (!std::getenv("SUMO_HOME") && fs::exists("/usr/share/sumo")) setenv("SUMO_HOME", "/usr/share/sumo", 1);
-    if (std::FILE* f = std::fopen(log.c_str(), "w")) {
-      dup2(fileno(f), 1);
-      dup2(fileno(f), 2);
-    }
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 std::string attribute(const std::string& line, const char* key) {
   const std::string k = std::string(" ") + key + "=\"";
@@ -135,8 +103,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     if (o->sumo && !o->against.empty()) throw std::runtime_error("--sumo and --against: choose one");
     std::string sumo_bin, netconvert;
     if (o->sumo) {
-      sumo_bin = on_path("sumo");
-      netconvert = on_path("netconvert");
+      sumo_bin = find_on_path("sumo");
+      netconvert = find_on_path("netconvert");
       if (sumo_bin.empty() || netconvert.empty())
         throw std::runtime_error("--sumo needs sumo and netconvert on PATH (Debian: apt-get install sumo)");
     }
@@ -176,19 +144,15 @@ void add_calibrate(CLI::App& cli, Commands& c) {
             write_file((dir / (sc->name + ".edg.xml")).string(), x.edges);
             write_file((dir / (sc->name + ".con.xml")).string(), x.connections);
             write_file((dir / (sc->name + ".sumocfg")).string(), x.config);
-            if (run_quiet({netconvert, "--node-files", (dir / (sc->name + ".nod.xml")).string(), "--edge-files",
-                           (dir / (sc->name + ".edg.xml")).string(), "--connection-files", (dir / (sc->name + ".con.xml")).string(),
-                           "--output-file", (dir / (sc->name + ".net.xml")).string(), "--offset.disable-normalization", "true",
-                           "--no-turnarounds", "true"},
-                          dir / "netconvert.log") != 0)
+            if (build_sumo_network(netconvert, dir, sc->name) != 0)
               throw std::runtime_error(f + ": netconvert failed (run export-sumo to see its log)");
           }
           write_file((dir / (sc->name + ".rou.xml")).string(), x.routes);
           const fs::path fcd = dir / "fcd.xml";
-          if (run_quiet({sumo_bin, "-c", (dir / (sc->name + ".sumocfg")).string(), "--fcd-output", fcd.string(),
+          if (run_program({sumo_bin, "-c", (dir / (sc->name + ".sumocfg")).string(), "--fcd-output", fcd.string(),
                          "--fcd-output.acceleration", "true", "--seed", std::to_string(seed), "--no-step-log", "true",
                          "--collision.action", "warn"},
-                        dir / "sumo.log") != 0)
+                        dir / "sumo.log", sumo_environment()) != 0)
             throw std::runtime_error(f + ": sumo failed on seed " + std::to_string(seed) + " (run export-sumo and sumo to see why)");
           sumo.add(read_fcd(fcd, *sc), sc->simulation.step_s, o->sample_every_s);
         }

@@ -1,58 +1,16 @@
 // `interplay export-sumo`: a scenario and one seed's drawn flows as SUMO input (docs/sumo-export.md).
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
+#include "process.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "interplay/sim/sumo_export.hpp"
 #include "interplay/sim/world.hpp"
 
 namespace interplay::app {
-
-namespace {
-
-// The first `program` on PATH, or "".
-std::string find_on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return "";
-  std::string p = path;
-  for (std::size_t a = 0, b; a <= p.size(); a = b + 1) {
-    b = p.find(':', a);
-    if (b == std::string::npos) b = p.size();
-    const std::filesystem::path candidate = std::filesystem::path(p.substr(a, b - a)) / program;
-    if (!candidate.empty() && access(candidate.c_str(), X_OK) == 0) return candidate.string();
-  }
-  return "";
-}
-
-// Runs argv (no shell), its output into `log`; returns the exit status (-1: could not start).
-int run_program(const std::vector<std::string>& argv, const std::filesystem::path& log) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    // SUMO's tools look for their XML schemata under SUMO_HOME (Debian: /usr/share/sumo).
-    if (!std::getenv("SUMO_HOME") && std::filesystem::exists("/usr/share/sumo")) setenv("SUMO_HOME", "/usr/share/sumo", 1);
-    if (std::FILE* f = std::fopen(log.c_str(), "w")) {
-      dup2(fileno(f), 1);
-      dup2(fileno(f), 2);
-    }
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-}  // namespace
 
 void add_export_sumo(CLI::App& cli, Commands& c) {
   struct Opts {
@@ -90,12 +48,7 @@ void add_export_sumo(CLI::App& cli, Commands& c) {
     std::string net_status = "netconvert not found: build the network with netconvert --node-files ... (docs/sumo-export.md)";
     bool net_ok = false;
     if (!netconvert.empty()) {
-      const int rc = run_program({netconvert, "--node-files", (dir / (name + ".nod.xml")).string(), "--edge-files",
-                                  (dir / (name + ".edg.xml")).string(), "--connection-files", (dir / (name + ".con.xml")).string(),
-                                  "--output-file", (dir / (name + ".net.xml")).string(),
-                                  // keep interplay's coordinates (netconvert moves the network to the origin by default)
-                                  "--offset.disable-normalization", "true", "--no-turnarounds", "true"},
-                                 dir / "netconvert.log");
+      const int rc = build_sumo_network(netconvert, dir, name);
       if (rc != 0)
         throw std::runtime_error(o->file + ": netconvert failed (exit " + std::to_string(rc) + "), see " + (dir / "netconvert.log").string());
       net_ok = true;

@@ -1,0 +1,61 @@
+#include "process.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace interplay::app {
+
+std::string find_on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  const std::string p = path ? path : "";
+  for (std::size_t a = 0, b; a <= p.size(); a = b + 1) {
+    b = p.find(':', a);
+    if (b == std::string::npos) b = p.size();
+    if (b == a) continue;
+    const std::filesystem::path candidate = std::filesystem::path(p.substr(a, b - a)) / program;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate.string();
+  }
+  return "";
+}
+
+int run_program(const std::vector<std::string>& argv, const std::filesystem::path& log,
+                const std::vector<std::pair<std::string, std::string>>& env) {
+  if (argv.empty()) return -1;
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 0);
+    if (std::FILE* f = std::fopen(log.c_str(), "w")) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::pair<std::string, std::string>> sumo_environment() {
+  std::error_code ec;
+  if (std::filesystem::exists("/usr/share/sumo", ec)) return {{"SUMO_HOME", "/usr/share/sumo"}};
+  return {};
+}
+
+int build_sumo_network(const std::string& netconvert_bin, const std::filesystem::path& dir, const std::string& name) {
+  return run_program({netconvert_bin, "--node-files", (dir / (name + ".nod.xml")).string(), "--edge-files",
+                      (dir / (name + ".edg.xml")).string(), "--connection-files", (dir / (name + ".con.xml")).string(),
+                      "--output-file", (dir / (name + ".net.xml")).string(),
+                      // netconvert moves a network to the origin unless told not to
+                      "--offset.disable-normalization", "true", "--no-turnarounds", "true"},
+                     dir / "netconvert.log", sumo_environment());
+}
+
+}  // namespace interplay::app

@@ -1,0 +1,26 @@
+#pragma once
+// Running external tools (SUMO's netconvert and sumo) without a shell.
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace interplay::app {
+
+/// The first executable `program` on PATH, or "".
+std::string find_on_path(const std::string& program);
+
+/// Runs argv[0] with argv (no shell), stdout and stderr into `log`, with `env` added to the
+/// environment where not already set; returns its exit status (-1: it could not start or died).
+int run_program(const std::vector<std::string>& argv, const std::filesystem::path& log,
+                const std::vector<std::pair<std::string, std::string>>& env = {});
+
+/// SUMO's tools look for their XML schemata under SUMO_HOME: Debian's, where installed.
+std::vector<std::pair<std::string, std::string>> sumo_environment();
+
+/// netconvert (at `netconvert_bin`) on DIR/NAME.{nod,edg,con}.xml into DIR/NAME.net.xml, keeping
+/// interplay's coordinates, its log in DIR/netconvert.log; returns its exit status.
+int build_sumo_network(const std::string& netconvert_bin, const std::filesystem::path& dir, const std::string& name);
+
+}  // namespace interplay::app
