@@ -65,8 +65,10 @@ struct SchemaBuilder {
     p.target = target;
     p.lo = lo;
     p.hi = hi;
-    p.unit = unit ? unit : "";
-    p.doc = doc ? doc : "";
+    // Built, then moved in: GCC 12 warns falsely (-Wrestrict, its bug 105329) when a string is
+    // assigned from a literal here.
+    p.unit = std::string(unit ? unit : "");
+    p.doc = std::string(doc ? doc : "");
     schema.params.push_back(std::move(p));
   }
   void field(const char* key, double& v, double lo, double hi, const char* unit, const char* doc) {
