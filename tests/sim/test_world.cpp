@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <cstdlib>
+#include <sstream>
+#include <fstream>
 
 #include "interplay/sim/collision.hpp"
 #include "interplay/sim/ego_driver.hpp"
@@ -145,28 +148,73 @@ TEST_CASE("episodes: every scenario runs to completion with zero traffic-vs-traf
   }
 }
 
-TEST_CASE("determinism: the same seed gives a bit-identical episode log (golden hashes)") {
-  std::map<std::string, std::uint64_t> hashes;
+namespace {
+
+// A short episode's fingerprint: the hash of its log's first 10, 20, ... frames (world steps
+// from the start of the warm-up), the rule-based ego driving. Fixed length, so a change shows as
+// the first checkpoint that differs.
+std::vector<std::uint64_t> fingerprint(const std::shared_ptr<const Scenario>& sc, std::uint64_t seed, std::size_t frames) {
+  Episode ep(sc);
+  ep.reset(seed);
+  while (!ep.done() && ep.log().frames.size() < frames) ep.step(rule_based_plan(ep.world()));
+  std::vector<std::uint64_t> out;
+  EpisodeLog prefix = ep.log();
+  for (std::size_t k = 10; k <= frames && k <= ep.log().frames.size(); k += 10) {
+    prefix.frames.assign(ep.log().frames.begin(), ep.log().frames.begin() + static_cast<long>(k));
+    out.push_back(hash_log(prefix));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("determinism: the same seed gives a bit-identical episode (golden fingerprints, tests/sim/golden.txt)") {
+  // tests/sim/golden.txt: "scenario seed frames h10 h20 ...", for this toolchain (Debian 12,
+  // g++ 12, x86-64). A change means the simulation's behaviour changed: say why in the commit and
+  // refresh the file with scripts/update-golden (INTERPLAY_UPDATE_GOLDEN=FILE writes it).
+  const std::string file = std::string(INTERPLAY_SOURCE_DIR) + "/tests/sim/golden.txt";
+  const char* update = std::getenv("INTERPLAY_UPDATE_GOLDEN");
+  std::ostringstream fresh;
+  std::ifstream in(file);
+  REQUIRE_MESSAGE((in || update), file << " is missing: run scripts/update-golden");
+  std::map<std::string, std::vector<std::uint64_t>> golden;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream l(line);
+    std::string name;
+    std::uint64_t seed = 0, frames = 0, h = 0;
+    l >> name >> seed >> frames;
+    auto& v = golden[name + " " + std::to_string(seed)];
+    while (l >> h) v.push_back(h);
+  }
+  fresh << "# scenario seed frames, then the log hash after every 10 frames (scripts/update-golden)\n";
+  constexpr std::size_t kFrames = 300;  // 30 s: warm-up and the ego's first seconds
   for (const char* name : {"intersection", "merge", "overtake"}) {
     const auto sc = std::make_shared<const Scenario>(load(name));
-    std::uint64_t first = 0;
-    for (int run = 0; run < 2; ++run) {
-      Episode ep(sc);
-      ep.reset(7);
-      while (!ep.done()) ep.step(rule_based_plan(ep.world()));
-      const std::uint64_t h = hash_log(ep.log());
-      if (run == 0) first = h;
-      else CHECK(h == first);
+    for (std::uint64_t seed : {0, 3, 7, 11}) {
+      const auto fp = fingerprint(sc, seed, kFrames);
+      CHECK(fp == fingerprint(sc, seed, kFrames));  // the same run twice
+      fresh << name << " " << seed << " " << kFrames;
+      for (std::uint64_t h : fp) fresh << " " << h;
+      fresh << "\n";
+      if (update) continue;
+      const auto it = golden.find(std::string(name) + " " + std::to_string(seed));
+      if (it == golden.end()) {
+        FAIL_CHECK(std::string(name) << " seed " << seed << ": not in " << file << " (run scripts/update-golden)");
+        continue;
+      }
+      std::size_t same = 0;
+      while (same < fp.size() && same < it->second.size() && fp[same] == it->second[same]) ++same;
+      if (same < fp.size() || fp.size() != it->second.size())
+        FAIL_CHECK(std::string(name) << " seed " << seed << ": identical for the first " << 10 * same << " frames, different by frame "
+                        << 10 * (same + 1) << " (" << 0.1 * static_cast<double>(10 * (same + 1))
+                        << " s): the simulation's behaviour changed there");
     }
-    hashes[name] = first;
   }
-  // Golden values for this toolchain (Debian 12, g++ 12, x86-64); a change here means the
-  // simulation's behaviour changed: say why in the commit.
-  MESSAGE("golden hashes: intersection " << hashes["intersection"] << ", merge " << hashes["merge"] << ", overtake "
-                                         << hashes["overtake"]);
-  CHECK(hashes["intersection"] == 18418338475991927815ull);
-  CHECK(hashes["merge"] == 12767853196776128943ull);
-  CHECK(hashes["overtake"] == 2916278669575087339ull);
+  if (update) {
+    std::ofstream(update) << fresh.str();
+    MESSAGE("wrote " << update);
+  }
 }
 
 TEST_CASE("the ego takes over a traffic car sitting in the first 5-10 m of its start lane") {
