@@ -14,6 +14,16 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # The static libraries also go into libinterplay_neural.so.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
+# The LibTorch side (neural predictor, training) can be left out: the sanitizer build
+# (scripts/sanitize) checks the simulator, planner, parsers and commands without it.
+option(INTERPLAY_NEURAL "build libinterplay_neural.so (LibTorch)" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer on every target (scripts/sanitize).
+option(INTERPLAY_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(INTERPLAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_program(INTERPLAY_CCACHE ccache)
 if(INTERPLAY_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${INTERPLAY_CCACHE})
@@ -47,7 +57,9 @@ foreach(dir scenarios configs models)
 endforeach()
 install(DIRECTORY scenarios configs models DESTINATION share/interplay)
 install(TARGETS interplay RUNTIME DESTINATION bin)
-install(TARGETS interplay_neural LIBRARY DESTINATION lib/interplay)
+if(INTERPLAY_NEURAL)
+  install(TARGETS interplay_neural LIBRARY DESTINATION lib/interplay)
+endif()
 install(TARGETS interplay_sim interplay_planner EXPORT interplayTargets ARCHIVE DESTINATION lib)
 install(DIRECTORY sim/include/ planner/include/ DESTINATION include)
 install(EXPORT interplayTargets NAMESPACE interplay:: DESTINATION lib/cmake/interplay)

@@ -10,5 +10,7 @@ target_link_libraries(interplay_app
 
 add_executable(interplay src/main.cpp)
 target_link_libraries(interplay PRIVATE interplay_app CLI11::CLI11 interplay_warnings)
-add_dependencies(interplay interplay_neural)  # loaded at run time, not linked
+if(INTERPLAY_NEURAL)
+  add_dependencies(interplay interplay_neural)  # loaded at run time, not linked
+endif()
 

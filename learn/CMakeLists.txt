@@ -5,6 +5,9 @@ add_library(interplay_learn STATIC src/replay_buffer.cpp src/train_config.cpp)
 target_include_directories(interplay_learn PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(interplay_learn PUBLIC interplay_planner interplay_predictor PRIVATE interplay_warnings)
 
+if(NOT INTERPLAY_NEURAL)
+  return()
+endif()
 find_package(Torch REQUIRED)
 find_package(OpenMP REQUIRED)  # ATen's parallel_for is a header template over `omp parallel`
 add_library(interplay_neural SHARED src/benchmark.cpp src/neural_api.cpp src/online.cpp src/trainer.cpp

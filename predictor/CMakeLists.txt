@@ -5,6 +5,9 @@ add_library(interplay_predictor STATIC src/cvtr.cpp)
 target_include_directories(interplay_predictor PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(interplay_predictor PUBLIC interplay_sim PRIVATE interplay_warnings)
 
+if(NOT INTERPLAY_NEURAL)
+  return()
+endif()
 find_package(Torch REQUIRED)
 # ATen's parallel_for is a header template over `omp parallel`: our sources need OpenMP to split
 # work among LibTorch's intra-op threads (the same libgomp LibTorch uses).

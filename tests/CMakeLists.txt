@@ -16,20 +16,28 @@ target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 set(INTERPLAY_TEST_LIBS interplay_planner interplay_predictor)
 interplay_test(test_planner planner/main.cpp planner/test_planner.cpp)
 target_include_directories(test_planner PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
-set(INTERPLAY_TEST_LIBS interplay_neural)
-interplay_test(test_predictor predictor/main.cpp predictor/test_neural.cpp predictor/test_fused.cpp)
-# White-box tests of the fused kernels (private headers of predictor/).
-find_package(Torch REQUIRED)
-target_include_directories(test_predictor PRIVATE ${PROJECT_SOURCE_DIR}/predictor/src)
-target_link_libraries(test_predictor PRIVATE ${TORCH_LIBRARIES})
-set(INTERPLAY_TEST_LIBS interplay_neural)
-interplay_test(test_learn learn/main.cpp learn/test_learn.cpp)
+if(INTERPLAY_NEURAL)
+  set(INTERPLAY_TEST_LIBS interplay_neural)
+  interplay_test(test_predictor predictor/main.cpp predictor/test_neural.cpp predictor/test_fused.cpp)
+  # White-box tests of the fused kernels (private headers of predictor/).
+  find_package(Torch REQUIRED)
+  target_include_directories(test_predictor PRIVATE ${PROJECT_SOURCE_DIR}/predictor/src)
+  target_link_libraries(test_predictor PRIVATE ${TORCH_LIBRARIES})
+  set(INTERPLAY_TEST_LIBS interplay_neural)
+  interplay_test(test_learn learn/main.cpp learn/test_learn.cpp)
+endif()
 set(INTERPLAY_TEST_LIBS interplay_app)
 interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_errors.sh $<TARGET_FILE:interplay>)
 add_test(NAME config_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/config_docs.sh $<TARGET_FILE:interplay>)
-# An installed copy in a temporary prefix: run, bench, the CMake package (builds a consumer project).
-add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/install.sh ${CMAKE_BINARY_DIR})
+if(INTERPLAY_NEURAL)
+  # An installed copy in a temporary prefix: run, bench, the CMake package (builds a consumer project).
+  add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/install.sh ${CMAKE_BINARY_DIR})
+  # The simulator, planner, parsers and commands again under AddressSanitizer + UBSan, without
+  # LibTorch (its own build in build-sanitize/; several minutes).
+  add_test(NAME sanitizers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize ${CMAKE_BINARY_DIR}/../build-sanitize)
+  set_tests_properties(sanitizers PROPERTIES LABELS slow TIMEOUT 2400)
+endif()
 # SUMO: the export's files, calibrate against the stored SUMO runs, and (where SUMO is installed) a real SUMO run.
 add_test(NAME sumo_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> export)
 add_test(NAME calibrate_stored COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> stored)

@@ -72,7 +72,8 @@ if ! "$bin" follow "$tmp/leader.csv" --idm v0=15,a=1.5 --scheme euler | head -1 
 else
   echo "ok   follow prints its CSV"
 fi
-if ! "$bin" run "$scenario" --episodes 2 --json | grep -q '"success_rate"'; then
+# CVTR: the check is about the JSON output, and it also runs in the sanitizer build (no LibTorch).
+if ! "$bin" run "$scenario" --predictor cvtr --episodes 2 --json | grep -q '"success_rate"'; then
   echo "FAIL run --json"; fails=$((fails + 1))
 else
   echo "ok   run --json"
