@@ -45,6 +45,10 @@ add_subdirectory(planner)
 add_subdirectory(predictor)
 add_subdirectory(learn)
 add_subdirectory(app)
+option(INTERPLAY_FUZZ "build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(INTERPLAY_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # ---------------------------------------------------------------- install
 # <prefix>/bin/interplay, <prefix>/lib/interplay/libinterplay_neural.so (loaded by the binary

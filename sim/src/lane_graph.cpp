@@ -188,7 +188,10 @@ std::vector<LaneId> LaneGraph::shortest_route(LaneId from, LaneId to, double lan
   cost[static_cast<std::size_t>(from)] = 0.0;
   open.push({0.0, from});
   while (!open.empty()) {
-    const auto [c, id] = open.top();
+    // Plain variables, not a structured binding: the lambda below captures them (clang 14,
+    // which builds the fuzzers, cannot capture bindings).
+    const double c = open.top().first;
+    const LaneId id = open.top().second;
     open.pop();
     if (c > cost[static_cast<std::size_t>(id)]) continue;
     if (id == to) break;
