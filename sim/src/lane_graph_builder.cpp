@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "interplay/sim/config_error.hpp"
 
@@ -206,7 +207,12 @@ class Builder {
         Lane lane;
         lane.id = static_cast<LaneId>(lanes_.size());
         lane.name = road.id + "/" + std::to_string(k);
-        lane.centre = Polyline(offset_points(poses, offsets[k]), poses.front().heading_rad, poses.back().heading_rad);
+        try {
+          lane.centre = Polyline(offset_points(poses, offsets[k]), poses.front().heading_rad, poses.back().heading_rad);
+        } catch (const std::invalid_argument& e) {
+          throw ConfigError(road.where, "lane " + std::to_string(k) + " of road \"" + road.id + "\" cannot be built (" + e.what() +
+                                            "): expected its segments and lane widths to give a line that does not fold back");
+        }
         lane.width_m = road.lane_widths_m[k];
         lane.speed_limit_mps = road.speed_limits_mps[k];
         lane.road = road.id;
@@ -330,7 +336,14 @@ class Builder {
         Lane lane;
         lane.id = static_cast<LaneId>(lanes_.size());
         lane.name = j.id + ":" + c.from + ">" + c.to;
-        lane.centre = Polyline(connector_shape(a, b), a.heading_rad, b.heading_rad);
+        // The ends can face so that no smooth connector joins them (a road running into the
+        // junction box, a "connection" back the way it came): say which connection, not the geometry.
+        try {
+          lane.centre = Polyline(connector_shape(a, b), a.heading_rad, b.heading_rad);
+        } catch (const std::invalid_argument& e) {
+          throw ConfigError(c.where, "no connector can join the end of \"" + c.from + "\" to the start of \"" + c.to +
+                                         "\" (" + e.what() + "): expected the two lane ends facing into a junction box");
+        }
         lane.width_m = fl.width_m;
         lane.junction = j.id;
         const double turn = wrap_angle(b.heading_rad - a.heading_rad);

@@ -171,10 +171,19 @@ std::vector<YamlReader> YamlReader::items() const {
 
 std::vector<YamlReader> YamlReader::list(const std::string& key) const { return child(key).items(); }
 
+std::string YamlReader::scalar_key(const YAML::Node& key) const {
+  // A key that is itself a map or a list ("{x: 1}: 2") is valid YAML but never a key of ours.
+  if (!key.IsScalar())
+    throw ConfigError({*file_, key.Mark().line + 1, path_.empty() ? std::string("(top level)") : path_},
+                      "expected a key name, got a " + std::string(key.IsMap() ? "map" : key.IsSequence() ? "list" : "null") +
+                          " used as a key");
+  return key.Scalar();
+}
+
 std::vector<std::string> YamlReader::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) return out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(scalar_key(kv.first));
   return out;
 }
 
@@ -300,7 +309,7 @@ void YamlReader::finish() const {
   if (!node_.IsMap()) return;
   std::set<std::string> seen;
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = scalar_key(kv.first);
     if (!seen.insert(k).second)
       throw ConfigError({*file_, kv.first.Mark().line + 1, key_path(k)}, "duplicate key (each key may appear once)");
     if (!used_.count(k)) {

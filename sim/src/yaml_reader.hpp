@@ -33,6 +33,8 @@ class YamlReader {
   SourceRef where() const;
   SourceRef where(const std::string& key) const;
   [[noreturn]] void fail(const std::string& message) const;
+  /// A map key as text; a key that is a map or a list is a ConfigError at its line.
+  std::string scalar_key(const YAML::Node& key) const;
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
   bool is_map() const { return node_.IsMap(); }

@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <doctest/doctest.h>
 
 #include <regex>
@@ -154,4 +155,15 @@ TEST_CASE("overrides reach the parameter structs; defaults stay elsewhere") {
   const std::string dump = dump_parameters(sc);
   CHECK(dump.find("episode_steps: 300") != std::string::npos);
   CHECK(dump.find("time_headway_s: 1.5") != std::string::npos);
+}
+
+TEST_CASE("fuzzer findings (tests/sim/regressions/): each is refused with a ConfigError, nothing else") {
+  const std::filesystem::path dir = std::filesystem::path(INTERPLAY_SOURCE_DIR) / "tests" / "sim" / "regressions";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    ++files;
+    CAPTURE(entry.path().string());
+    CHECK_THROWS_AS(interplay::sim::load_scenario(entry.path()), interplay::sim::ConfigError);
+  }
+  CHECK(files > 0);
 }

@@ -190,10 +190,17 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         entry["comparison"] = compare(entry["interplay"], sumo_summary, ours, sumo);
         t << "  statistic                                   interplay       SUMO   distance  aim    ok\n";
         for (const auto& r : entry["comparison"]) {
+          // A distribution's row has a distance only (KS); its value columns stay empty.
+          const auto cell = [](const nlohmann::json& x) {
+            char b[32];
+            if (x.is_number() && std::isfinite(x.get<double>())) std::snprintf(b, sizeof b, "%10.3f", x.get<double>());
+            else std::snprintf(b, sizeof b, "%10s", "-");
+            return std::string(b);
+          };
           char line[256];
-          const auto v = [](const nlohmann::json& x) { return x.is_number() ? x.get<double>() : std::nan(""); };
-          std::snprintf(line, sizeof line, "  %-42s %10.3f %10.3f %10.3f %5.2f  %s\n", r["statistic"].get<std::string>().c_str(),
-                        v(r["interplay"]), v(r["sumo"]), v(r["distance"]), r["aim"].get<double>(), r["within_aim"].get<bool>() ? "yes" : "NO");
+          std::snprintf(line, sizeof line, "  %-42s %s %s %s %5.2f  %s\n", r["statistic"].get<std::string>().c_str(),
+                        cell(r["interplay"]).c_str(), cell(r["sumo"]).c_str(), cell(r["distance"]).c_str(), r["aim"].get<double>(),
+                        r["within_aim"].get<bool>() ? "yes" : "NO");
           t << line;
         }
       } else {
