@@ -151,3 +151,205 @@ nlohmann::json compare(const nlohmann::json& ours, const nlohmann::json& sumo, c
 }
 
 }  // namespace interplay::app
+
+namespace interplay::app {
+
+namespace {
+
+// The scenario without traffic: a sweep places its own cars.
+std::shared_ptr<const sim::Scenario> empty_of(const sim::Scenario& sc) {
+  auto copy = std::make_shared<sim::Scenario>(sc);
+  copy->traffic.flows.clear();
+  copy->traffic.selection.min_flows = 0;
+  copy->traffic.selection.max_flows = 0;
+  copy->ego.start_time_s = 0.0;
+  return copy;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+constexpr double kOnsetAccel_mps2 = -1.0;  // braking starts where the realised deceleration first passes this
+
+// A point `u` metres along a lane sequence (front bumper), as (lane, s); past the end, on the last.
+std::pair<sim::LaneId, double> along(const sim::LaneGraph& g, const std::vector<sim::LaneId>& lanes, double u) {
+  for (std::size_t k = 0; k < lanes.size(); ++k) {
+    const double len = g.lane(lanes[k]).length_m();
+    if (u <= len || k + 1 == lanes.size()) return {lanes[k], u};
+    u -= len;
+  }
+  return {lanes.back(), u};
+}
+
+}  // namespace
+
+nlohmann::json Sweep::summary() const {
+  nlohmann::json j{{"name", name}, {"offset_unit", offset_unit}, {"setup", setup}, {"runs", points.size()}};
+  std::vector<double> hit, decel, onset;
+  for (const SweepPoint& p : points) {
+    if (p.collision) hit.push_back(p.offset);
+    if (p.min_accel_mps2 <= kOnsetAccel_mps2) decel.push_back(p.min_accel_mps2);
+    if (std::isfinite(p.onset_s)) onset.push_back(p.onset_s);
+  }
+  j["collisions"] = hit.size();
+  j["collision_window"] = hit.empty() ? nlohmann::json() : nlohmann::json::array({*std::min_element(hit.begin(), hit.end()),
+                                                                                   *std::max_element(hit.begin(), hit.end())});
+  j["braking_runs"] = decel.size();
+  j["median_min_accel_mps2"] = decel.empty() ? nlohmann::json() : nlohmann::json(median_of(decel));
+  j["strongest_accel_mps2"] = decel.empty() ? nlohmann::json() : nlohmann::json(*std::min_element(decel.begin(), decel.end()));
+  j["onset_range_s"] = onset.empty() ? nlohmann::json() : nlohmann::json::array({*std::min_element(onset.begin(), onset.end()),
+                                                                                 *std::max_element(onset.begin(), onset.end())});
+  nlohmann::json pts = nlohmann::json::array();
+  for (const SweepPoint& p : points)
+    pts.push_back({{"offset", p.offset}, {"min_accel_mps2", p.min_accel_mps2},
+                   {"onset_s", std::isfinite(p.onset_s) ? nlohmann::json(p.onset_s) : nlohmann::json()}, {"collision", p.collision}});
+  j["points"] = pts;
+  return j;
+}
+
+std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario) {
+  const auto sc = empty_of(scenario);
+  const sim::LaneGraph& g = sc->graph;
+  const std::vector<sim::LaneId>& route = sc->ego.route;
+  // The first connector on the ego's route with a crossing it must yield on.
+  for (std::size_t k = 1; k < route.size(); ++k) {
+    const sim::LaneId C = route[k];
+    if (!g.lane(C).is_connector()) continue;
+    for (const sim::Conflict& c : g.conflicts()) {
+      if (c.kind != sim::Conflict::Kind::kCrossing || (c.lane_a != C && c.lane_b != C)) continue;
+      const sim::LaneId F = c.lane_a == C ? c.lane_b : c.lane_a;
+      if (c.priority != F || g.lane(F).predecessors.empty() || g.lane(F).successors.empty()) continue;
+      const double my_begin = c.lane_a == C ? c.a_begin_m : c.b_begin_m;
+      const double foe_begin = c.lane_a == C ? c.b_begin_m : c.a_begin_m;
+      // Its approach: F's entry lane and, while shorter than 250 m, the lanes before it.
+      std::vector<sim::LaneId> approach{g.lane(F).predecessors.front()};
+      double approach_len = g.lane(approach.front()).length_m();
+      while (approach_len < 250.0 && g.lane(approach.front()).predecessors.size() == 1) {
+        const sim::LaneId b = g.lane(approach.front()).predecessors.front();
+        if (std::find(approach.begin(), approach.end(), b) != approach.end()) break;
+        approach.insert(approach.begin(), b);
+        approach_len += g.lane(b).length_m();
+      }
+      const sim::LaneId P = approach.back();
+      std::vector<sim::LaneId> foe_route = approach;
+      foe_route.push_back(F);
+      foe_route.push_back(g.lane(F).successors.front());
+      const double v_forced = g.lane(C).speed_limit_mps;
+      const double v_prio = g.lane(P).speed_limit_mps;
+      const double length = sc->traffic.vehicle.length_m;
+      const std::vector<sim::LaneId> forced_lanes(route.begin() + static_cast<long>(k) - 1, route.end());
+      const double entry_len = g.lane(route[k - 1]).length_m();
+      // Both cars start as far out as their approach allows, so each gets the longest run-up:
+      // per offset, the latest priority arrival that fits, and the forced car timed from it.
+      const double t_forced_min = (1.0 + my_begin) / v_forced, t_forced_max = (entry_len - length + my_begin) / v_forced;
+      const double t_prio_max = (approach_len - length + foe_begin) / v_prio;
+      Sweep sw;
+      sw.name = "forced junction entry";
+      sw.offset_unit = "s";
+      char setup[512];
+      std::snprintf(setup, sizeof setup,
+                    "a car ignoring its yield on %s at %.2f m/s against one priority car on %s at %.2f m/s; offset = the priority "
+                    "car's nominal arrival at the shared zone minus the forced car's (offsets that fit the approaches)",
+                    g.lane(C).name.c_str(), v_forced, g.lane(P).name.c_str(), v_prio);
+      sw.setup = setup;
+      for (double off = -3.0; off <= 4.0 + 1e-9; off += 0.25) {
+        const double t_prio = std::min(t_prio_max, t_forced_max + off);
+        const double t_forced = t_prio - off;
+        if (t_prio < 0.5 || t_forced < t_forced_min || t_forced > t_forced_max + 1e-9) continue;  // does not fit the approaches
+        const double forced_u0 = entry_len - (t_forced * v_forced - my_begin);
+        const double u_front = approach_len - (t_prio * v_prio - foe_begin);
+        const auto [start_lane, s_front] = along(g, approach, u_front);
+        const std::vector<sim::LaneId> its_route(std::find(foe_route.begin(), foe_route.end(), start_lane), foe_route.end());
+        sim::World w(sc, 0);
+        w.spawn_ego();
+        sim::IdmDriver idm;
+        idm.v0_mps = v_prio;
+        const sim::AgentId prio = w.add_vehicle(start_lane, its_route, std::max(s_front, length), v_prio, idm, false);
+        SweepPoint p;
+        p.offset = off;
+        p.onset_s = std::nan("");
+        double last_v = v_prio;
+        const double dt = sc->simulation.step_s;
+        for (int step = 0; step < 200; ++step) {
+          const double t = (step + 1) * dt;
+          const auto [lane, s_front_forced] = along(g, forced_lanes, forced_u0 + v_forced * t);
+          sim::EgoState e;
+          e.pose = g.lane(lane).centre.pose(std::max(s_front_forced - 0.5 * length, 0.0), 0.0, true);
+          e.speed_mps = v_forced;
+          w.set_ego(e);
+          w.step();
+          const auto a = w.agent(prio);
+          if (!a) break;  // it has left
+          const double acc = (a->speed_mps - last_v) / dt;
+          last_v = a->speed_mps;
+          p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
+          if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = t_prio - t;
+          for (sim::AgentId id : w.ego_contacts()) p.collision |= id == prio;
+        }
+        sw.points.push_back(p);
+      }
+      if (!sw.points.empty()) return sw;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
+  const auto sc = empty_of(scenario);
+  const sim::LaneGraph& g = sc->graph;
+  for (const sim::LaneId L : sc->ego.route) {
+    const sim::Lane& lane = g.lane(L);
+    if (lane.is_connector() || lane.left == sim::kNoLane || lane.length_m() < 150.0) continue;
+    const double v = lane.speed_limit_mps;
+    const double length = sc->traffic.vehicle.length_m;
+    const double duration = 3.0;  // the lane change, as traffic's (lane_change.duration_s)
+    const double width = lane.width_m;
+    Sweep sw;
+    sw.name = "cut-in";
+    sw.offset_unit = "m";
+    sw.setup = "a car changing over 3 s from " + g.lane(lane.left).name + " into " + lane.name + " ahead of a follower, both at " +
+               std::to_string(v).substr(0, 5) + " m/s; offset = the gap, bumper to bumper, when the change begins";
+    for (double gap = 1.0; gap <= 30.0 + 1e-9; gap += 1.0) {
+      sim::World w(sc, 0);
+      w.spawn_ego();
+      sim::IdmDriver idm;
+      idm.v0_mps = v;
+      const double follower_s = 20.0;
+      const sim::AgentId follower = w.add_vehicle(L, {}, follower_s, v, idm, false);
+      const double cutter_s0 = follower_s + gap + length;
+      SweepPoint p;
+      p.offset = gap;
+      p.onset_s = std::nan("");
+      double last_v = v;
+      const double dt = sc->simulation.step_s;
+      for (int step = 0; step < 100; ++step) {
+        const double t = (step + 1) * dt;
+        const double s_front = cutter_s0 + v * t;
+        if (s_front > lane.length_m() - 1.0) break;
+        const double u = std::min(t / duration, 1.0);
+        const double d = width * (1.0 - u * u * u * (10.0 - 15.0 * u + 6.0 * u * u));
+        sim::EgoState e;
+        e.pose = lane.centre.pose(s_front - 0.5 * length, d);
+        e.speed_mps = v;
+        w.set_ego(e);
+        w.step();
+        const auto a = w.agent(follower);
+        if (!a) break;
+        const double acc = (a->speed_mps - last_v) / dt;
+        last_v = a->speed_mps;
+        p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
+        if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = t;
+        for (sim::AgentId id : w.ego_contacts()) p.collision |= id == follower;
+      }
+      sw.points.push_back(p);
+    }
+    return sw;
+  }
+  return std::nullopt;
+}
+
+}  // namespace interplay::app

@@ -17,7 +17,10 @@ double power(double x, double delta) {
 
 double idm_free_acceleration(const IdmDriver& d, double v) {
   if (d.v0_mps <= 0.0) return -d.b_mps2;
-  if (v <= d.v0_mps) return d.a_max_mps2 * (1.0 - power(v / d.v0_mps, d.delta));
+  if (v <= d.v0_mps) {
+    if (d.free_road == FreeRoad::kCapped) return std::min(d.a_max_mps2, (d.v0_mps - v) / kCapStep_s);
+    return d.a_max_mps2 * (1.0 - power(v / d.v0_mps, d.delta));
+  }
   return d.a_max_mps2 * (1.0 - v / d.v0_mps);
 }
 
@@ -30,6 +33,24 @@ double idm_acceleration(const IdmDriver& d, double v, double gap_m, double dv) {
   const double ratio = idm_desired_gap(d, v, dv) / gap_m;
   const double a = d.plus ? std::min(idm_free_acceleration(d, v), d.a_max_mps2 * (1.0 - ratio * ratio))
                           : idm_free_acceleration(d, v) - d.a_max_mps2 * ratio * ratio;
+  return std::max(a, -d.emergency_mps2);
+}
+
+double cah_acceleration(const IdmDriver& d, double v, double gap_m, double v_lead, double a_lead) {
+  const double al = std::min(a_lead, d.a_max_mps2);
+  const double denom = v_lead * v_lead - 2.0 * gap_m * al;
+  if (v_lead * (v - v_lead) <= -2.0 * gap_m * al && denom > 0.0) return v * v * al / denom;
+  const double closing = std::max(v - v_lead, 0.0);
+  return al - closing * closing / (2.0 * gap_m);
+}
+
+double idm_acceleration(const IdmDriver& d, double v, double gap_m, double dv, double a_lead) {
+  const double a_idm = idm_acceleration(d, v, gap_m, dv);
+  if (d.coolness <= 0.0 || !(gap_m > 0.0)) return a_idm;
+  const double a_cah = cah_acceleration(d, v, gap_m, v - dv, a_lead);
+  if (a_idm >= a_cah) return a_idm;
+  const double c = d.coolness;
+  const double a = (1.0 - c) * a_idm + c * (a_cah + d.b_mps2 * std::tanh((a_idm - a_cah) / d.b_mps2));
   return std::max(a, -d.emergency_mps2);
 }
 

@@ -121,6 +121,8 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.idm.delta = p.idm.delta.sample(rng);
   d.idm.emergency_mps2 = p.idm.emergency_decel_mps2;
   d.idm.plus = p.idm.plus;
+  d.idm.free_road = p.idm.free_road;
+  d.idm.coolness = p.idm.coolness;
   d.sigma = p.idm.dawdle_sigma.sample(rng);
   d.politeness = p.mobil.politeness.sample(rng);
   d.threshold = p.mobil.threshold_mps2.sample(rng);
@@ -174,6 +176,7 @@ struct FlowState {
   double next_time = 0;  // next insertion (even spacing) or next Bernoulli trial (random)
   int pending = 0;       // insertions waiting for space
   int spawned = 0;
+  std::optional<std::uint64_t> head_seed;  // the first waiting car's parameters, drawn once
 };
 
 // The traffic car in the ego's capture window (the first takeover_min..max m of its start lane,
@@ -518,7 +521,7 @@ struct World::Impl {
   double follow_accel(const Vehicle& v, LaneId lane, const Leader& l) const {
     const IdmDriver d = idm_on(v, lane);
     if (l.vi < 0 || l.gap > opt.lookahead_m) return idm_free_acceleration(d, v.v);
-    return idm_acceleration(d, v.v, l.gap, v.v - l.v);
+    return idm_acceleration(d, v.v, l.gap, v.v - l.v, veh[static_cast<std::size_t>(l.vi)].a);
   }
 
   // ---------------------------------------------------------------- junctions
@@ -642,7 +645,7 @@ struct World::Impl {
       Vehicle tmp = v;
       tmp.route_pos = -1;
       const Leader l2 = leader_of(tmp, vi, old_lane, s_old, opt.lookahead_m);
-      if (l2.vi >= 0) a = std::min(a, idm_acceleration(d, v.v, l2.gap, v.v - l2.v));
+      if (l2.vi >= 0) a = std::min(a, idm_acceleration(d, v.v, l2.gap, v.v - l2.v, veh[static_cast<std::size_t>(l2.vi)].a));
     }
     // Walk ahead for dead ends and lower limits along the route.
     {
@@ -866,26 +869,30 @@ struct World::Impl {
 
   // ---------------------------------------------------------------- spawning
 
-  // Room at the start of `lane` for a car of `length`: false when under 2 m; else the gap to the
-  // rearmost car (infinite when none) and that car's speed.
-  bool entry_free(LaneId lane, double length, double* gap_out, double* leader_speed) const {
+  // Room at the start of `lane` for a car of `length`: false when the gap is under `min_gap`
+  // (SUMO refuses an insertion that violates the car's minGap and keeps the car in its queue);
+  // else the gap to the rearmost car (infinite when none) and that car's speed.
+  bool entry_free(LaneId lane, double length, double min_gap, double* gap_out, double* leader_speed, double* leader_accel) const {
     const auto& o = occ[static_cast<std::size_t>(lane)];
     // The rearmost car on the lane (or the first car reaching into it).
-    double rear = kInf, rear_speed = 0.0;
+    double rear = kInf, rear_speed = 0.0, rear_accel = 0.0;
     for (const Occ& x : o) {
       const Vehicle& u = veh[static_cast<std::size_t>(x.vi)];
       if (x.s - u.length < rear) {
         rear = x.s - u.length;
         rear_speed = u.v;
+        rear_accel = u.a;
       }
     }
     *gap_out = kInf;
     *leader_speed = 0.0;
+    *leader_accel = 0.0;
     if (rear == kInf) return true;
     const double gap = rear - length;
-    if (gap < 2.0) return false;
+    if (gap < min_gap) return false;
     *gap_out = gap;
     *leader_speed = rear_speed;
+    *leader_accel = rear_accel;
     return true;
   }
 
@@ -909,14 +916,18 @@ struct World::Impl {
       const LaneId entry = spec.route.front();
       double speed = std::min(g->lane(entry).speed_limit_mps, spec.speed_cap_mps.value_or(kInf));
       const double length = sc->traffic.vehicle.length_m;
-      double gap = kInf, leader_speed = 0.0;
-      if (!entry_free(entry, length, &gap, &leader_speed)) continue;
-      const std::uint64_t vseed = derive_seed(fs.rng.next_u64(), static_cast<std::uint64_t>(fs.spawned));
+      // The waiting car's parameters are drawn once, when it reaches the head of the queue, so
+      // the flow's stream does not depend on how long it waits.
+      if (!fs.head_seed) fs.head_seed = derive_seed(fs.rng.next_u64(), static_cast<std::uint64_t>(fs.spawned));
+      const std::uint64_t vseed = *fs.head_seed;
       Rng vrng(vseed);
       Vehicle v;
+      v.drv = draw_driver(spec.driver, &spec, vrng);
+      double gap = kInf, leader_speed = 0.0, leader_accel = 0.0;
+      if (!entry_free(entry, length, v.drv.idm.s0_m, &gap, &leader_speed, &leader_accel)) continue;
+      fs.head_seed.reset();
       v.id = next_id++;
       v.flow = fs.real.flow;
-      v.drv = draw_driver(spec.driver, &spec, vrng);
       v.length = length;
       v.width = sc->traffic.vehicle.width_m;
       v.coll_length = sc->traffic.vehicle.collision_length_m;
@@ -937,7 +948,7 @@ struct World::Impl {
         IdmDriver d = v.drv.idm;
         d.v0_mps = std::max(0.1, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
         const double cap = std::min(speed, d.v0_mps);
-        const auto ok = [&](double u) { return idm_acceleration(d, u, gap, u - leader_speed) >= -0.5 * d.b_mps2; };
+        const auto ok = [&](double u) { return idm_acceleration(d, u, gap, u - leader_speed, leader_accel) >= -0.5 * d.b_mps2; };
         if (!ok(cap)) {
           double lo = 0.0, hi = cap;
           for (int it = 0; it < 40; ++it) (ok(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
@@ -1054,9 +1065,15 @@ struct World::Impl {
       if (change[static_cast<std::size_t>(i)] != kNoLane)
         start_lane_change(v, change[static_cast<std::size_t>(i)], change_mandatory[static_cast<std::size_t>(i)]);
       double a = acc[static_cast<std::size_t>(i)];
-      // Dawdling only ever slows a car (never below its emergency floor): like Krauss's, it
-      // cannot make a car less safe towards the one ahead.
-      if (v.drv.sigma > 0.0) a = std::max(a - v.drv.sigma * v.drv.idm.a_max_mps2 * v.noise.uniform(), -v.drv.idm.emergency_mps2);
+      // Dawdling lowers the free-road term only: a car held back by a leader, a stop line or a
+      // junction follows its constraint exactly. Krauss dawdles the safe speed too, but its
+      // follower regains the safe speed in one step, so there the noise widens gaps by ~0.2 m;
+      // IDM's interaction term regains speed only gently, and the same noise on it would hold
+      // followers ~15 % beyond s* (calibrate: overtake column gaps 16 m where SUMO keeps 13.8 m).
+      if (v.drv.sigma > 0.0) {
+        const double noise = v.drv.sigma * v.drv.idm.a_max_mps2 * v.noise.uniform();
+        a = std::max(std::min(a, idm_free_acceleration(idm_on(v, v.lane), v.v) - noise), -v.drv.idm.emergency_mps2);
+      }
       advance(v, i, a, dt);
     }
     t += dt;

@@ -61,7 +61,23 @@ for s in d["scenarios"]:
     assert "median gap" in rows and "gap distribution (KS)" in rows
     assert 0.0 <= rows["gap distribution (KS)"]["distance"] <= 1.0
     assert s["interplay"]["cars"] > 0 and s["sumo"]["cars"] > 0
-print("ok   calibrate --against calibration/")
+# The scripted sweeps: a forced entry in the intersection (collisions only near offset 0, where
+# both cars reach the zone together; a priority car arriving 3 s early passes untouched), a cut-in
+# on the merge's and the overtake's roads (a cut-in 1 m ahead makes the follower brake).
+sweeps = {s["scenario"]: {w["name"]: w for w in s["sweeps"]} for s in d["scenarios"]}
+fe = sweeps["intersection"]["forced junction entry"]
+assert fe["runs"] >= 10 and fe["collisions"] >= 1, fe["collisions"]
+lo, hi = fe["collision_window"]
+assert -1.5 <= lo <= hi <= 1.5, (lo, hi)
+early = [p for p in fe["points"] if p["offset"] == -3.0]
+assert early and not early[0]["collision"] and early[0]["min_accel_mps2"] > -1.0
+assert "forced junction entry" not in sweeps["overtake"]
+ci = sweeps["overtake"]["cut-in"]
+assert ci["runs"] == 30
+first = ci["points"][0]
+assert first["offset"] == 1.0 and first["min_accel_mps2"] < -3.0, first
+assert ci["points"][-1]["min_accel_mps2"] > first["min_accel_mps2"]
+print("ok   calibrate --against calibration/ (statistics and sweeps)")
 PY
     ;;
   sumo)

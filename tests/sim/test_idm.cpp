@@ -116,3 +116,44 @@ TEST_CASE("IDM+: the min of the two terms; at the desired gap a car near v0 hold
   const double close = 0.5 * idm_desired_gap(d, 5.0, 0.0);
   CHECK(idm_acceleration(d, 5.0, close, 0.0) == doctest::Approx(d.a_max_mps2 * (1.0 - 4.0)));
 }
+
+TEST_CASE("capped free-road law: a_max up to v0, landing on v0 without overshoot; smooth is IDM's") {
+  IdmDriver d;
+  d.v0_mps = 10.0;
+  d.free_road = FreeRoad::kCapped;
+  CHECK(idm_free_acceleration(d, 0.0) == doctest::Approx(d.a_max_mps2));
+  CHECK(idm_free_acceleration(d, 9.0) == doctest::Approx(d.a_max_mps2));  // IDM: a_max (1 - 0.9^4) = 0.34 a_max
+  CHECK(idm_free_acceleration(d, 9.95) == doctest::Approx(0.05 / kCapStep_s));  // the last step lands on v0
+  CHECK(idm_free_acceleration(d, 10.0) == doctest::Approx(0.0));
+  CHECK(idm_free_acceleration(d, 12.0) < 0.0);  // above a lowered limit: the linear slow-down, as IDM
+  d.free_road = FreeRoad::kSmooth;
+  CHECK(idm_free_acceleration(d, 9.0) == doctest::Approx(d.a_max_mps2 * (1.0 - 0.6561)));
+}
+
+TEST_CASE("ACC (IDM + constant-acceleration heuristic): calmer than IDM for a leader pulling away, IDM where IDM is calmer") {
+  IdmDriver d;
+  d.v0_mps = 13.89;
+  d.plus = true;
+  // CAH by hand (Treiber & Kesting eq. 11.25). Leader faster, accelerating at 1: the first case
+  // (v_l (v - v_l) = 8 (-3) = -24 <= -2 s a_l = -8): v^2 a_l / (v_l^2 - 2 s a_l).
+  CHECK(cah_acceleration(d, 5.0, 4.0, 8.0, 1.0) == doctest::Approx(25.0 / 56.0));
+  // Closing on a leader that keeps its speed: -(v - v_l)^2 / (2 s).
+  CHECK(cah_acceleration(d, 10.0, 20.0, 6.0, 0.0) == doctest::Approx(-16.0 / 40.0));
+  // Leader braking, slower than the follower could stop behind: the first case v^2 a_l / (v_l^2 - 2 s a_l).
+  CHECK(cah_acceleration(d, 10.0, 20.0, 10.0, -2.0) == doctest::Approx(100.0 * -2.0 / (100.0 + 80.0)));
+  // A leader's acceleration above a_max counts as a_max.
+  CHECK(cah_acceleration(d, 5.0, 4.0, 8.0, 9.0) == doctest::Approx(25.0 * 2.6 / (64.0 - 8.0 * 2.6)));
+  // Just inserted 3 m behind a faster leader: IDM brakes hard, ACC (c = 0.99) much less.
+  const double idm = idm_acceleration(d, 5.0, 3.0, 5.0 - 8.0);
+  d.coolness = 0.99;
+  const double acc = idm_acceleration(d, 5.0, 3.0, 5.0 - 8.0, 1.0);
+  CHECK(idm < -3.0);
+  CHECK(acc > idm + 1.0);
+  const double a_cah = 25.0 / 58.0;
+  CHECK(acc == doctest::Approx(0.01 * idm + 0.99 * (a_cah + d.b_mps2 * std::tanh((idm - a_cah) / d.b_mps2))));
+  // Where IDM asks for more than CAH (a free road ahead) ACC is IDM.
+  CHECK(idm_acceleration(d, 5.0, 200.0, 0.0, 0.0) == doctest::Approx(idm_acceleration(d, 5.0, 200.0, 0.0)));
+  // Coolness 0 is plain IDM whatever the leader does.
+  d.coolness = 0.0;
+  CHECK(idm_acceleration(d, 5.0, 3.0, -3.0, 1.0) == doctest::Approx(idm));
+}

@@ -88,7 +88,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     std::uint64_t seed = 0;
     double sample_every_s = 1.0;
     bool sumo = false;
-    std::string against, out_dir;
+    std::string against, out_dir, samples_dir;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("calibrate", "traffic statistics without an ego over many drawn flow sets, beside SUMO's on the same flows");
@@ -99,6 +99,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_flag("--sumo", o->sumo, "also run the same flows in SUMO (netconvert and sumo on PATH)");
   cmd->add_option("--against", o->against, "compare with a stored SUMO run (the folder --sumo -o wrote)");
   cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
+  cmd->add_option("--samples", o->samples_dir,
+                  "folder for interplay's own statistics and samples (interplay-SCENARIO.json, the layout of a stored SUMO run)");
   c.add(cmd, [o, &out = c.out] {
     if (o->sumo && !o->against.empty()) throw std::runtime_error("--sumo and --against: choose one");
     std::string sumo_bin, netconvert;
@@ -121,6 +123,13 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       for (int k = 0; k < o->flows; ++k)
         ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration), sc->simulation.step_s, o->sample_every_s);
       nlohmann::json entry{{"scenario", sc->name}, {"duration_s", duration}, {"interplay", ours.summary()}};
+      if (!o->samples_dir.empty()) {
+        fs::create_directories(o->samples_dir);
+        const nlohmann::json mine{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"summary", entry["interplay"]},
+                                  {"gaps_m", thin(ours.gaps_m, 2000)}, {"headways_s", thin(ours.headways_s, 2000)},
+                                  {"speeds_mps", thin(ours.speeds_mps, 2000)}};
+        write_file((fs::path(o->samples_dir) / ("interplay-" + sc->name + ".json")).string(), mine.dump(1) + "\n");
+      }
       nlohmann::json sumo_summary;
       bool have_sumo = false;
       if (o->sumo) {
@@ -211,6 +220,28 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           << 100.0 * s["hard_braking_4_5_share"].get<double>() << " %, at 8+: " << 100.0 * s["hard_braking_8_share"].get<double>()
           << " %; junction: " << s["junction_cars"].get<long>() << " cars, mean standing " << s["junction_standing_mean_s"].get<double>()
           << " s\n";
+      }
+      // The scripted sweeps (interplay's side only: SUMO would need TraCI to script them).
+      entry["sweeps"] = nlohmann::json::array();
+      for (const std::optional<Sweep>& sw : {forced_entry_sweep(*sc), cut_in_sweep(*sc)}) {
+        if (!sw) continue;
+        const nlohmann::json j = sw->summary();
+        entry["sweeps"].push_back(j);
+        const auto num = [](const nlohmann::json& x, const char* unit) {
+          if (x.is_null()) return std::string("-");
+          char b[48];
+          std::snprintf(b, sizeof b, "%.2f%s", x.get<double>(), unit);
+          return std::string(b);
+        };
+        const auto range = [&](const nlohmann::json& x, const char* unit) {
+          return x.is_null() ? std::string("none") : num(x[0], "") + " to " + num(x[1], unit);
+        };
+        t << "  sweep: " << sw->name << " (" << sw->setup << ")\n    collisions " << j["collisions"].get<long>() << " of "
+          << j["runs"].get<long>() << " (offsets " << range(j["collision_window"], (" " + sw->offset_unit).c_str())
+          << "); braking runs " << j["braking_runs"].get<long>() << ", median strongest deceleration "
+          << num(j["median_min_accel_mps2"], " m/s^2") << " (strongest " << num(j["strongest_accel_mps2"], " m/s^2")
+          << "); braking onset " << range(j["onset_range_s"], " s") << (sw->offset_unit == "s" ? " before arrival" : " after the cut-in began")
+          << "\n";
       }
       text += t.str();
       doc["scenarios"].push_back(entry);

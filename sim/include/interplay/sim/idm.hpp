@@ -5,6 +5,16 @@
 
 namespace interplay::sim {
 
+/// How a driver below its desired speed accelerates on a free road.
+enum class FreeRoad {
+  kSmooth,  ///< IDM's a_max (1 - (v/v0)^delta): v0 is approached asymptotically
+  /// a_max up to v0, then held (delta -> infinity, a hard cap; Krauss's free-road law). With
+  /// driver noise IDM's smooth law settles where a_max (1 - (v/v0)^delta) equals the mean noise
+  /// (~0.93 v0 at sigma 0.5, delta 4) and a car that fell back never closes up; Krauss cruises
+  /// within sigma a dt of v0 and closes gaps at full acceleration.
+  kCapped,
+};
+
 /// One driver's IDM values (drawn at spawn).
 struct IdmDriver {
   double v0_mps = 13.89;        ///< desired speed
@@ -19,6 +29,12 @@ struct IdmDriver {
   /// column running at its desired speed keeps s0 + v T, where IDM's gap grows without bound
   /// as v -> v0 (SUMO's Krauss keeps tau v).
   bool plus = false;
+  FreeRoad free_road = FreeRoad::kSmooth;
+  /// The ACC model's coolness c (Treiber & Kesting, Traffic Flow Dynamics, 2013, sec. 11.3.7):
+  /// where IDM brakes harder than the constant-acceleration heuristic (CAH) says the situation
+  /// needs - a leader that is faster or pulling away, a car that just cut in or was inserted
+  /// close - the command blends toward CAH. 0: plain IDM; 0.99 the book's value.
+  double coolness = 0.0;
 };
 
 /// Time integration of one step.
@@ -27,9 +43,14 @@ enum class UpdateScheme {
   kEuler,      ///< semi-implicit Euler: v += a dt (>= 0), x += v_new dt
 };
 
-/// Free-road term: a_max (1 - (v/v0)^delta) up to v0; above v0 (a lowered limit) the linear
-/// a_max (1 - v/v0), so the car slows without slamming on the brakes.
+/// Free-road term: a_max (1 - (v/v0)^delta) up to v0 (kCapped: a_max, but no more than reaches
+/// v0 in one step of kCapStep_s); above v0 (a lowered limit) the linear a_max (1 - v/v0), so the
+/// car slows without slamming on the brakes.
 double idm_free_acceleration(const IdmDriver& d, double v_mps);
+
+/// The capped law's horizon: the acceleration that reaches v0 within this time, at most a_max
+/// (the simulator's step; a value type cannot know the step, and every scenario runs at 0.1 s).
+inline constexpr double kCapStep_s = 0.1;
 
 /// The desired gap s* = s0 + max(0, v T + v dv / (2 sqrt(a_max b))).
 double idm_desired_gap(const IdmDriver& d, double v_mps, double dv_mps);
@@ -37,6 +58,14 @@ double idm_desired_gap(const IdmDriver& d, double v_mps, double dv_mps);
 /// IDM with a leader: free term - a_max (s*/s)^2, floored at -emergency. gap_m is bumper to
 /// bumper; dv = v - v_leader (> 0 closing). A gap <= 0 gives -emergency.
 double idm_acceleration(const IdmDriver& d, double v_mps, double gap_m, double dv_mps);
+
+/// The same with the leader's acceleration a_lead: with d.coolness > 0 the ACC model (IDM
+/// blended with the constant-acceleration heuristic); with 0, idm_acceleration above.
+double idm_acceleration(const IdmDriver& d, double v_mps, double gap_m, double dv_mps, double a_lead_mps2);
+
+/// The constant-acceleration heuristic: the acceleration that just avoids a crash if the leader
+/// keeps its acceleration min(a_lead, a_max) (and the gap stays positive).
+double cah_acceleration(const IdmDriver& d, double v_mps, double gap_m, double v_lead_mps, double a_lead_mps2);
 
 /// Only the interaction part of IDM for a standing obstacle at gap_m (a virtual leader of
 /// length 0), combined with the free term: the same as idm_acceleration(d, v, gap, v).

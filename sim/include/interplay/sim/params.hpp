@@ -4,6 +4,7 @@
 // configuration and writes the reference in docs/configuration.md.
 
 #include "interplay/sim/distribution.hpp"
+#include "interplay/sim/idm.hpp"
 
 namespace interplay::sim {
 
@@ -21,6 +22,8 @@ struct IdmParams {
   /// by sigma * a * dt * U(0, 1). 0: noise-free.
   Distribution dawdle_sigma = Distribution::constant(0.5);
   bool plus = true;  ///< IDM+ (min of the free and interaction terms) instead of IDM's sum
+  FreeRoad free_road = FreeRoad::kCapped;  ///< free-road law: IDM's smooth approach or a hard cap at v0
+  double coolness = 0.99;  ///< ACC model's coolness c (IDM blended with CAH); 0 = plain IDM
 
   template <class V>
   void visit(V& v) {
@@ -32,6 +35,10 @@ struct IdmParams {
     v.field("delta", delta, 1.0, 10.0, "", "IDM acceleration exponent");
     v.field("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "m/s^2", "floor of every command (strongest braking)");
     v.field("plus", plus, "IDM+ (Schakel et al. 2012): the min of the free-road and interaction terms, not their sum; gaps stay s0 + v T near v0");
+    v.choice("free_road", free_road, {{"smooth", FreeRoad::kSmooth}, {"capped", FreeRoad::kCapped}},
+             "free-road law: smooth = IDM's a_max (1 - (v/v0)^delta); capped = a_max up to v0 (Krauss's law, delta -> inf)");
+    v.field("coolness", coolness, 0.0, 1.0, "",
+            "ACC model (Treiber & Kesting 2013): where IDM over-brakes for a faster or accelerating leader, blend toward the constant-acceleration heuristic; 0 = plain IDM");
     v.field("dawdle_sigma", dawdle_sigma, 0.0, 1.0, "",
             "driver imperfection like Krauss's sigma: each step the acceleration drops by sigma a_max U(0,1); 0 = noise-free");
   }
