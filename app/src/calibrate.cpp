@@ -147,6 +147,10 @@ nlohmann::json compare(const nlohmann::json& ours, const nlohmann::json& sumo, c
   row("speed p90", ours["speed_p90_mps"], sumo["speed_p90_mps"], std::abs(d("speed_p90_mps")), 0.3, "m/s");
   row("hard braking (<= -4.5 m/s^2), share of cars", ours["hard_braking_4_5_share"], sumo["hard_braking_4_5_share"],
       std::abs(d("hard_braking_4_5_share")), 0.01, "");
+  // Krauss's ordinary stop decelerates at exactly its decel (4.5 m/s^2, as late as possible), so
+  // the row above counts SUMO's ordinary stops; braking at 8 m/s^2 or harder is the emergency.
+  row("emergency braking (<= -8 m/s^2), share of cars", ours["hard_braking_8_share"], sumo["hard_braking_8_share"],
+      std::abs(d("hard_braking_8_share")), 0.01, "");
   return rows;
 }
 

@@ -49,7 +49,7 @@ struct Driver {
   double speed_cap = kInf;
   double politeness = 0.3, threshold = 0.2, safe_decel = 4.0, bias = 0.15, mandatory_factor = 2.0;
   double lc_period = 1.0, lc_duration = 3.0, lc_hold = 3.0;
-  double gap_s = 1.0, critical_gap_s = 5.5, decision_zone_m = 10.0;
+  double gap_s = 1.0, critical_gap_s = 0.0;
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;
 };
@@ -134,7 +134,6 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.lc_hold = p.lane_change.hold_s;
   d.gap_s = p.junction.gap_s.sample(rng);
   d.critical_gap_s = p.junction.critical_gap_s.sample(rng);
-  d.decision_zone_m = p.junction.decision_zone_m;
   if (flow) {
     if (flow->speed_cap_mps) d.speed_cap = *flow->speed_cap_mps;
     d.lane_changes = flow->lane_changes;
@@ -526,6 +525,18 @@ struct World::Impl {
 
   // ---------------------------------------------------------------- junctions
 
+  // Stopping for a line or a conflict zone `room` ahead: IDM's stop (a standing virtual leader),
+  // but never harder than the constant deceleration that stops the car at the point. IDM's stop
+  // brakes early and, from speed, well beyond b (s* grows with v^2 / (2 sqrt(a b)), and it stops
+  // s0 short): a minor-road car inserted at 14 m/s 23 m before its line asked for 9 m/s^2. SUMO's
+  // Krauss brakes toward the point with the deceleration needed, and so does this; a car that
+  // IDM would hold s0 short rolls up to the point instead (SUMO's cars wait at the line).
+  static double stop_before(const IdmDriver& d, double v, double room) {
+    const double a_idm = idm_stop_at(d, v, room);
+    if (v <= 0.0) return a_idm;
+    return std::max(a_idm, -v * v / (2.0 * std::max(room, 0.01)));
+  }
+
   // Distance from v's front to the start of the next connector on its route, and that connector.
   LaneId approaching_connector(const Vehicle& v, double* dist) const {
     if (v.lane == kNoLane || g->lane(v.lane).is_connector()) return kNoLane;
@@ -562,7 +573,11 @@ struct World::Impl {
           // First come, first served (ties to the lower id): a later foe is not a priority foe.
           if (arrive > my_arrive || (arrive == my_arrive && f.id > me.id)) return false;
         }
-        if (leave + me.drv.gap_s <= my_arrive) return false;  // it clears before I arrive
+        // SUMO's windows (MSLink::blockedByFoe, jmTimegapMinor = gap_s): behind a foe that has
+        // left a crossing zone when I arrive no gap is needed (into the same lane, gap_s); ahead of
+        // one, it must arrive gap_s after I leave (and no sooner than critical_gap_s, 0 by default).
+        const double follow_gap = cv.kind == Conflict::Kind::kCrossing ? 0.0 : me.drv.gap_s;
+        if (leave + follow_gap <= my_arrive) return false;  // it clears before I arrive
         if (arrive >= my_leave + me.drv.gap_s && arrive >= me.drv.critical_gap_s) return false;  // I clear first
         return true;
       };
@@ -699,21 +714,23 @@ struct World::Impl {
       bool go = v.committed == conn;
       if (!go) {
         go = may_enter(v, vi, conn, dist);
-        // Committed inside the decision zone once it could no longer stop comfortably before the
-        // line (or is at it): from then on it goes, so nobody is stranded in the box. Farther out, or
-        // slow enough to stop, the decision is revised every step.
+        // A decision to go becomes final once the car could no longer stop comfortably before the
+        // line (or is at it), wherever that is (SUMO: a vehicle that cannot brake for a link any
+        // more passes it): from then on it goes, so a window that closes late never asks for an
+        // emergency stop and nobody is stranded in the box. While a comfortable stop is possible
+        // the decision is revised every step.
         const bool cannot_stop = v.v * v.v > 2.0 * d.b_mps2 * std::max(dist - kStopLineBuffer_m, 0.0);
-        if (go && commit && dist < v.drv.decision_zone_m && (cannot_stop || dist < 1.0)) v.committed = conn;
+        if (go && commit && (cannot_stop || dist < 1.0)) v.committed = conn;
       }
       if (!go) {
-        a = std::min(a, idm_stop_at(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01)));
+        a = std::min(a, stop_before(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01)));
         out.yielding = true;
       }
       const double zone = box_foe_gap(v, vi, conn, dist);
-      if (zone < kInf) a = std::min(a, idm_stop_at(d, v.v, std::max(zone, 0.01)));
+      if (zone < kInf) a = std::min(a, stop_before(d, v.v, std::max(zone, 0.01)));
     } else if (lane.is_connector()) {
       const double zone = box_foe_gap(v, vi, v.lane, -v.s);
-      if (zone < kInf) a = std::min(a, idm_stop_at(d, v.v, std::max(zone, 0.01)));
+      if (zone < kInf) a = std::min(a, stop_before(d, v.v, std::max(zone, 0.01)));
     }
     out.a = std::max(a, -d.emergency_mps2);
     return out;
@@ -914,7 +931,6 @@ struct World::Impl {
       }
       if (fs.pending == 0) continue;
       const LaneId entry = spec.route.front();
-      double speed = std::min(g->lane(entry).speed_limit_mps, spec.speed_cap_mps.value_or(kInf));
       const double length = sc->traffic.vehicle.length_m;
       // The waiting car's parameters are drawn once, when it reaches the head of the queue, so
       // the flow's stream does not depend on how long it waits.
@@ -923,6 +939,9 @@ struct World::Impl {
       Rng vrng(vseed);
       Vehicle v;
       v.drv = draw_driver(spec.driver, &spec, vrng);
+      // departSpeed="max" is the car's own maximum on the lane: the limit times its speed factor
+      // (SUMO's speedFactor), within its flow's cap.
+      double speed = std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap);
       double gap = kInf, leader_speed = 0.0, leader_accel = 0.0;
       if (!entry_free(entry, length, v.drv.idm.s0_m, &gap, &leader_speed, &leader_accel)) continue;
       fs.head_seed.reset();

@@ -197,7 +197,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       if (have_sumo) {
         entry["sumo"] = sumo_summary;
         entry["comparison"] = compare(entry["interplay"], sumo_summary, ours, sumo);
-        t << "  statistic                                   interplay       SUMO   distance  aim    ok\n";
+        t << "  statistic                                         interplay       SUMO   distance  aim    ok\n";
         for (const auto& r : entry["comparison"]) {
           // A distribution's row has a distance only (KS); its value columns stay empty.
           const auto cell = [](const nlohmann::json& x) {
@@ -207,7 +207,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
             return std::string(b);
           };
           char line[256];
-          std::snprintf(line, sizeof line, "  %-42s %s %s %s %5.2f  %s\n", r["statistic"].get<std::string>().c_str(),
+          std::snprintf(line, sizeof line, "  %-48s %s %s %s %5.2f  %s\n", r["statistic"].get<std::string>().c_str(),
                         cell(r["interplay"]).c_str(), cell(r["sumo"]).c_str(), cell(r["distance"]).c_str(), r["aim"].get<double>(),
                         r["within_aim"].get<bool>() ? "yes" : "NO");
           t << line;

@@ -79,14 +79,15 @@ struct LaneChangeParams {
 /// Gap acceptance at unsignalized junctions.
 struct JunctionParams {
   Distribution gap_s = Distribution::constant(1.0);               ///< safety gap after a foe leaves
-  Distribution critical_gap_s = Distribution::uniform(4.0, 7.0);  ///< accepted time gap for turns
-  double decision_zone_m = 10.0;  ///< distance before the stop line where a decision is final
+  /// The least time an approaching priority foe may be away when a car goes ahead of it, on top of
+  /// the window (0: SUMO's windows only; the HCM's 4-7 s critical gaps left minor-road queues far
+  /// longer than SUMO's on the same flows).
+  Distribution critical_gap_s = Distribution::constant(0.0);
 
   template <class V>
   void visit(V& v) {
     v.field("gap_s", gap_s, 0.0, 10.0, "s", "safety gap kept after a priority foe leaves a conflict zone");
-    v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s", "accepted time gap before an approaching priority foe (turns)");
-    v.field("decision_zone_m", decision_zone_m, 0.0, 50.0, "m", "distance before the stop line inside which a decision to go is final");
+    v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s", "least time an approaching priority foe may be away when a car goes ahead of it, besides the window (0 = SUMO's windows only)");
   }
 };
 
