@@ -179,7 +179,7 @@ SumoExport export_sumo(const Scenario& sc, const std::vector<FlowRealisation>& f
     const IdmParams& idm = f.driver.idm;
     rou << "  <vType id=\"t_" << attr(f.id) << "\" carFollowModel=\"Krauss\" accel=\"" << num(idm.max_accel_mps2.mean())
         << "\" decel=\"" << num(idm.comfort_decel_mps2.mean()) << "\" emergencyDecel=\"" << num(idm.emergency_decel_mps2)
-        << "\" tau=\"" << num(idm.time_headway_s.mean()) << "\" minGap=\"" << num(idm.min_gap_m.mean()) << "\" sigma=\""
+        << "\" tau=\"" << num(idm.sumo_tau_s) << "\" minGap=\"" << num(idm.min_gap_m.mean()) << "\" sigma=\""
         << num(idm.dawdle_sigma.mean()) << "\" speedFactor=\"" << sumo_dist(idm.desired_speed_factor) << "\" length=\""
         << num(veh.length_m) << "\" width=\"" << num(veh.width_m) << "\"";
     if (f.speed_cap_mps) rou << " maxSpeed=\"" << num(*f.speed_cap_mps) << "\"";

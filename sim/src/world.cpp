@@ -26,6 +26,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDivergeOverlap_m = 10.0;  // cars this far into a sibling connector still block
 constexpr double kMergeRange_m = 40.0;      // zipper merging is considered this close to a merge
+constexpr double kMergeMinGap_m = 0.1;     // the least gap to a car merging in ahead on another connector
 constexpr double kStopLineBuffer_m = 0.5;   // yielding cars stop this far before the line
 constexpr double kLookback_m = 100.0;       // followers are searched this far back
 constexpr double kMergeRoom_m = 8.0;
@@ -446,8 +447,11 @@ struct World::Impl {
               if (x.vi == self) continue;
               const Vehicle& u = veh[static_cast<std::size_t>(x.vi)];
               const double their_remaining = lane_len(p) - x.s;
+              // A car merging in ahead on another connector is no physical overlap: a "gap" below
+              // zero only says it is first to the merge point, so it counts as just ahead (IDM's
+              // emergency stop for a gap <= 0 is for bodies that touch).
               if (their_remaining < my_remaining || (their_remaining == my_remaining && u.id < me.id))
-                consider(x.vi, my_remaining - their_remaining - u.length);
+                consider(x.vi, std::max(my_remaining - their_remaining - u.length, kMergeMinGap_m));
             }
           }
         }
@@ -688,12 +692,14 @@ struct World::Impl {
             // grows toward the end instead of the car crawling from 100 m out (IDM's standing
             // leader brakes that early); the last metres are IDM's stop.
             // It stops kMergeRoom_m before the end: a car needs that much to merge from rest.
-            const double room = std::max(offset - (v.lc_from == kNoLane && !lane_change_started ? kMergeRoom_m : 0.5), 0.1);
+            // Past that point (a lane change that went back, say), it stops at the end itself.
+            const bool keep_room = v.lc_from == kNoLane && !lane_change_started && offset > kMergeRoom_m + 1.0;
+            const double room = std::max(offset - (keep_room ? kMergeRoom_m : 0.5), 0.1);
             const double need = -v.v * v.v / (2.0 * room);
             if (need < -0.5 * d.b_mps2) a = std::min(a, need);
-            if (room < d.s0_m) a = std::min(a, idm_stop_at(d, v.v, room));
+            if (room < d.s0_m) a = std::min(a, stop_before(d, v.v, room));
           } else if (!route_end) {
-            a = std::min(a, idm_stop_at(d, v.v, offset));
+            a = std::min(a, stop_before(d, v.v, std::max(offset, 0.01)));
           }
           break;
         }
@@ -723,7 +729,16 @@ struct World::Impl {
         if (go && commit && (cannot_stop || dist < 1.0)) v.committed = conn;
       }
       if (!go) {
-        a = std::min(a, stop_before(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01)));
+        double a_stop = stop_before(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01));
+        // A window that closes as a slow car reaches its line: the line is not an obstacle, so it
+        // stops at b, a little past the line, where that still keeps it out of every conflict
+        // zone (a Krauss car brakes at its decel, not harder, for a link it may not pass).
+        if (a_stop < -d.b_mps2) {
+          double first_zone = kInf;
+          for (const ConflictView& cv : conflicts[static_cast<std::size_t>(conn)]) first_zone = std::min(first_zone, cv.my_begin);
+          if (v.v * v.v < 2.0 * d.b_mps2 * (dist + first_zone - 1.0)) a_stop = -d.b_mps2;
+        }
+        a = std::min(a, a_stop);
         out.yielding = true;
       }
       const double zone = box_foe_gap(v, vi, conn, dist);
@@ -963,7 +978,26 @@ struct World::Impl {
       // more than half its comfortable deceleration (bisection). Of the rules tried (gap >= s*,
       // a >= -b, a >= -b/2) this one is closest to SUMO on calibrate's statistics, with no hard
       // braking (docs/traffic.md).
-      if (gap < kInf) {
+      // An empty entry lane: the leader is farther along the route (a car standing past the
+      // line of a short approach).
+      if (gap == kInf) {
+        const Leader far = leader_of(v, -1, entry, v.s, opt.lookahead_m);
+        if (far.vi >= 0) {
+          gap = far.gap;
+          leader_speed = far.v;
+          leader_accel = veh[static_cast<std::size_t>(far.vi)].a;
+        }
+      }
+      // SUMO inserts no faster than lets the car stop at its decel before a junction it may have
+      // to yield at.
+      double to_line = 0.0;
+      const LaneId conn = approaching_connector(v, &to_line);
+      if (conn != kNoLane) {
+        bool may_yield = false;
+        for (const ConflictView& cv : conflicts[static_cast<std::size_t>(conn)]) may_yield |= cv.rel != Rel::kPriority;
+        if (may_yield) speed = std::min(speed, std::sqrt(2.0 * v.drv.idm.b_mps2 * std::max(to_line - kStopLineBuffer_m, 0.0)));
+      }
+      if (gap < kInf && gap > 0.0) {
         IdmDriver d = v.drv.idm;
         d.v0_mps = std::max(0.1, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
         const double cap = std::min(speed, d.v0_mps);

@@ -13,7 +13,14 @@ struct IdmParams {
   Distribution desired_speed_factor = Distribution::normal(1.0, 0.1, 0.8, 1.2);  ///< v0 / lane limit
   Distribution max_accel_mps2 = Distribution::constant(2.6);      ///< a_max, 0.5..5
   Distribution comfort_decel_mps2 = Distribution::constant(4.5);  ///< b, 1..9
-  Distribution time_headway_s = Distribution::constant(1.0);      ///< T, 0.3..3
+  /// T, calibrated (`interplay calibrate`) against SUMO's Krauss with tau = 1 s: a Krauss car
+  /// closes up from below to tau v at full acceleration, an IDM car relaxes to s0 + v T and
+  /// overshoots after accelerating behind a leader, so the same 1 s gave gaps ~1.5 m wider than
+  /// SUMO's on the merge; 0.9 s reproduces them (gap KS 0.19 -> 0.08).
+  Distribution time_headway_s = Distribution::constant(0.9);
+  /// The Krauss tau this driver stands for: what `export-sumo` writes as the vType's tau (SMARTS
+  /// writes 1 s). Not used by interplay's own IDM.
+  double sumo_tau_s = 1.0;
   Distribution min_gap_m = Distribution::constant(2.5);           ///< s0, 0.5..10
   Distribution delta = Distribution::constant(4.0);               ///< acceleration exponent, 1..8
   double emergency_decel_mps2 = 9.0;  ///< floor of every command, 4..12
@@ -30,7 +37,8 @@ struct IdmParams {
     v.field("desired_speed_factor", desired_speed_factor, 0.1, 2.0, "", "desired speed v0 as a factor of the lane limit, drawn per driver");
     v.field("max_accel_mps2", max_accel_mps2, 0.1, 10.0, "m/s^2", "IDM maximum acceleration a");
     v.field("comfort_decel_mps2", comfort_decel_mps2, 0.5, 12.0, "m/s^2", "IDM comfortable deceleration b");
-    v.field("time_headway_s", time_headway_s, 0.1, 5.0, "s", "IDM desired time headway T");
+    v.field("time_headway_s", time_headway_s, 0.1, 5.0, "s", "IDM desired time headway T (calibrated against SUMO's tau = 1 s)");
+    v.field("sumo_tau_s", sumo_tau_s, 0.1, 5.0, "s", "the Krauss tau export-sumo writes for this driver (SMARTS: 1 s); not used by the IDM");
     v.field("min_gap_m", min_gap_m, 0.1, 20.0, "m", "IDM bumper-to-bumper gap at standstill s0");
     v.field("delta", delta, 1.0, 10.0, "", "IDM acceleration exponent");
     v.field("emergency_decel_mps2", emergency_decel_mps2, 1.0, 15.0, "m/s^2", "floor of every command (strongest braking)");
