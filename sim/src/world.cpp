@@ -618,26 +618,53 @@ struct World::Impl {
     for (const ConflictView& cv : conflicts[static_cast<std::size_t>(C)]) {
       if (cv.kind != Conflict::Kind::kCrossing) continue;
       const double to_zone = dist_to_conn_start + cv.my_begin;
-      if (to_zone <= 0.0) continue;  // I am in it already
+      if (to_zone <= 0.0) {
+        // I am in the zone: if a foe is in it too (one that could not stop for me in time, say),
+        // the one farther in goes on and the other holds where it is (ties to the lower id).
+        if (dist_to_conn_start + cv.my_end + me.length <= 0.0) continue;  // I have left it
+        const double my_in = -to_zone;
+        for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)]) {
+          if (x.vi == self) continue;
+          const Vehicle& f = veh[static_cast<std::size_t>(x.vi)];
+          const double f_in = x.s - cv.foe_begin;
+          if (f.lane != cv.foe || f_in <= 0.0 || cv.foe_end + f.length - x.s <= 0.0) continue;
+          if (f_in > my_in || (f_in == my_in && f.id < me.id)) gap = std::min(gap, 0.01);
+        }
+        continue;
+      }
       const double my_arrive = arrival(me, to_zone);
-      for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)]) {
-        if (x.vi == self) continue;
-        const Vehicle& f = veh[static_cast<std::size_t>(x.vi)];
-        if (f.lane != cv.foe) continue;
-        const double to_end = cv.foe_end + f.length - x.s;
-        if (to_end <= 0.0) continue;  // it has cleared the zone
+      // `along`: the foe's front relative to the start of its connector (negative: approaching).
+      const auto consider = [&](int vi, double along) {
+        const Vehicle& f = veh[static_cast<std::size_t>(vi)];
+        const double to_end = cv.foe_end + f.length - along;
+        if (to_end <= 0.0) return;  // it has cleared the zone
         const double f_leave = to_end / std::max(f.v, 1.0);
-        if (f_leave + 0.5 < my_arrive) continue;  // gone before I get there
+        if (f_leave + 0.5 < my_arrive) return;  // gone before I get there
         if (dist_to_conn_start > 0.0) {
-          // I have not entered the junction: a car in it goes first if I can still stop.
-          if (me.v * me.v > 2.0 * me.drv.idm.emergency_mps2 * std::max(to_zone - 1.0, 0.01)) continue;
+          // I have not entered the junction: a car in it goes first if I can still stop (one
+          // still approaching, if I can stop comfortably).
+          const double decel = along >= 0.0 ? me.drv.idm.emergency_mps2 : me.drv.idm.b_mps2;
+          if (me.v * me.v > 2.0 * decel * std::max(to_zone - 1.0, 0.01)) return;
         } else {
           // Both in the junction: first come, first served (ties to the lower id).
-          const double f_arrive = arrival(f, cv.foe_begin - x.s);
-          if (f_arrive > my_arrive || (f_arrive == my_arrive && f.id > me.id)) continue;
+          const double f_arrive = arrival(f, cv.foe_begin - along);
+          if (f_arrive > my_arrive || (f_arrive == my_arrive && f.id > me.id)) return;
         }
         gap = std::min(gap, to_zone - 1.0);
+      };
+      for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)]) {
+        if (x.vi == self || veh[static_cast<std::size_t>(x.vi)].lane != cv.foe) continue;
+        consider(x.vi, x.s);
       }
+      // A car committed to the foe connector (it can no longer stop for its line) counts as in
+      // the junction: drivers see a car that is not going to stop, and a priority car that can
+      // still stop does so, where it would otherwise meet it in the zone.
+      for (LaneId p : g->lane(cv.foe).predecessors)
+        for (const Occ& x : occ[static_cast<std::size_t>(p)]) {
+          const Vehicle& f = veh[static_cast<std::size_t>(x.vi)];
+          if (x.vi == self || f.lane != p || f.committed != cv.foe) continue;
+          consider(x.vi, x.s - lane_len(p));
+        }
     }
     return gap;
   }
@@ -729,16 +756,7 @@ struct World::Impl {
         if (go && commit && (cannot_stop || dist < 1.0)) v.committed = conn;
       }
       if (!go) {
-        double a_stop = stop_before(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01));
-        // A window that closes as a slow car reaches its line: the line is not an obstacle, so it
-        // stops at b, a little past the line, where that still keeps it out of every conflict
-        // zone (a Krauss car brakes at its decel, not harder, for a link it may not pass).
-        if (a_stop < -d.b_mps2) {
-          double first_zone = kInf;
-          for (const ConflictView& cv : conflicts[static_cast<std::size_t>(conn)]) first_zone = std::min(first_zone, cv.my_begin);
-          if (v.v * v.v < 2.0 * d.b_mps2 * (dist + first_zone - 1.0)) a_stop = -d.b_mps2;
-        }
-        a = std::min(a, a_stop);
+        a = std::min(a, stop_before(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01)));
         out.yielding = true;
       }
       const double zone = box_foe_gap(v, vi, conn, dist);
