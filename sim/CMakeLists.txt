@@ -11,7 +11,16 @@ add_library(interplay_sim
   src/polynomial.cpp
   src/reference_path.cpp
   src/idm.cpp
+  src/junction.cpp
+  src/lane_change.cpp
   src/world.cpp
+  src/world_ego.cpp
+  src/world_following.cpp
+  src/world_insertion.cpp
+  src/world_junction.cpp
+  src/world_lane_change.cpp
+  src/world_lanes.cpp
+  src/world_routing.cpp
   src/lane_graph.cpp
   src/lane_graph_builder.cpp
   src/polyline.cpp

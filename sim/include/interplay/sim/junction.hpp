@@ -1,0 +1,36 @@
+#pragma once
+// The junction rules as free functions over plain values (World applies them to its cars), so each
+// can be tested without a world: SUMO's time windows for gap acceptance, the arrival estimate they
+// use, commitment, and the stop with the deceleration needed.
+
+#include "interplay/sim/idm.hpp"
+
+namespace interplay::sim {
+
+/// When a car's front reaches a conflict zone and when its rear has left it, seconds from now.
+struct ZoneWindow {
+  double arrive_s = 0.0;
+  double leave_s = 0.0;
+};
+
+/// The earliest time to cover `d_m` from speed `v` accelerating at `a` up to `vmax` (0 for d <= 0;
+/// at v >= vmax, constant speed).
+double time_to_cover(double d_m, double v_mps, double a_mps2, double vmax_mps);
+
+/// SUMO's gap acceptance (MSLink::blockedByFoe with jmTimegapMinor = gap_s): does a priority foe
+/// with window `foe` block a car with window `me`? Behind a foe no gap is needed when the zone is a
+/// crossing (`gap_s` when both go on in the same lane: a merge); ahead of one, the foe must arrive
+/// `gap_s` after the car leaves, and no sooner than `critical_gap_s` from now.
+bool foe_blocks(const ZoneWindow& me, const ZoneWindow& foe, bool merge, double gap_s, double critical_gap_s);
+
+/// A decision to go is final once a stop at b before the line (`room_m` ahead) is no longer
+/// possible, or the car is at the line (room under 0.5 m).
+bool must_commit(double v_mps, double b_mps2, double room_m);
+
+/// Stopping for a point `room_m` ahead (a line, a conflict zone, a lane end): IDM's stop (a
+/// standing virtual leader there), but never harder than the constant deceleration v^2 / (2 room)
+/// that stops the car at the point. IDM's own stop brakes early and, from speed, far beyond b, and
+/// holds the car s0 short; SUMO's Krauss brakes toward the point with the deceleration needed.
+double stop_at_point(const IdmDriver& d, double v_mps, double room_m);
+
+}  // namespace interplay::sim

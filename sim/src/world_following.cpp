@@ -1,0 +1,111 @@
+// World: car following. IDM (with the scenario's IDM+, free-road law and ACC options) and every
+// longitudinal constraint a car takes the minimum of (SUMO: MSCFModel).
+
+#include "world_impl.hpp"
+
+namespace interplay::sim {
+
+IdmDriver World::Impl::idm_on(const Vehicle& v, LaneId lane) const {
+  IdmDriver d = v.drv.idm;
+  d.v0_mps = std::min(g->lane(lane).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap);
+  return d;
+}
+
+double World::Impl::follow_accel(const Vehicle& v, LaneId lane, const Leader& l) const {
+  const IdmDriver d = idm_on(v, lane);
+  if (l.vi < 0 || l.gap > opt.lookahead_m) return idm_free_acceleration(d, v.v);
+  return idm_acceleration(d, v.v, l.gap, v.v - l.v, veh[static_cast<std::size_t>(l.vi)].a);
+}
+
+auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
+  Vehicle& v = veh[static_cast<std::size_t>(vi)];
+  const Lane& lane = g->lane(v.lane);
+  const IdmDriver d = idm_on(v, v.lane);
+  Plan out;
+  const Leader lead = leader_of(v, vi, v.lane, v.s, opt.lookahead_m);
+  double a = follow_accel(v, v.lane, lead);
+  // During a lane change, the old lane's leader while the body is still there.
+  double s_old = 0;
+  const LaneId old_lane = v.lc_from != kNoLane ? secondary_lane(v, &s_old) : kNoLane;
+  if (old_lane != kNoLane) {
+    Vehicle tmp = v;
+    tmp.route_pos = -1;
+    const Leader l2 = leader_of(tmp, vi, old_lane, s_old, opt.lookahead_m);
+    if (l2.vi >= 0) a = std::min(a, idm_acceleration(d, v.v, l2.gap, v.v - l2.v, veh[static_cast<std::size_t>(l2.vi)].a));
+  }
+  // Walk ahead for dead ends and lower limits along the route.
+  {
+    double offset = lane.length_m() - v.s;
+    LaneId L = v.lane;
+    int pos = v.route_pos;
+    Vehicle walker = v;
+    while (offset < opt.lookahead_m) {
+      walker.lane = L;
+      walker.route_pos = pos;
+      const LaneId next = route_next(walker);
+      if (next == kNoLane) {
+        // The end of the route is an exit (the car leaves the world there); anything else
+        // without a way on is a standing obstacle at the lane end.
+        const bool route_end = pos >= 0 && pos + 1 == static_cast<int>(v.route.size());
+        // The route goes on in a neighbour lane. Where this lane continues, the car may go on
+        // and re-plan past its end; only a true dead end is an obstacle.
+        const bool change_pending = pos >= 0 && !route_end;
+        bool into_junction = false;
+        for (LaneId n : g->lane(L).successors) into_junction |= g->lane(n).is_connector();
+        if (change_pending && !g->lane(L).successors.empty() && !into_junction) break;
+        if (change_pending && pos == v.route_pos) {
+          // A lane that ends where the route changes lanes (an acceleration lane): keep speed for
+          // the merge and brake late, at the deceleration the remaining distance needs, so urgency
+          // grows toward the end instead of the car crawling from 100 m out (IDM's standing
+          // leader brakes that early); the last metres are IDM's stop.
+          // It stops kMergeRoom_m before the end: a car needs that much to merge from rest.
+          // Past that point (a lane change that went back, say), it stops at the end itself.
+          const bool keep_room = v.lc_from == kNoLane && !lane_change_started && offset > kMergeRoom_m + 1.0;
+          const double room = std::max(offset - (keep_room ? kMergeRoom_m : 0.5), 0.1);
+          const double need = -v.v * v.v / (2.0 * room);
+          if (need < -0.5 * d.b_mps2) a = std::min(a, need);
+          if (room < d.s0_m) a = std::min(a, stop_at_point(d, v.v, room));
+        } else if (!route_end) {
+          a = std::min(a, stop_at_point(d, v.v, std::max(offset, 0.01)));
+        }
+        break;
+      }
+      const double lim = std::min(g->lane(next).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap);
+      if (v.v > lim && offset > 0.1) {
+        const double need = (lim * lim - v.v * v.v) / (2.0 * offset);
+        if (need < -0.5 * d.b_mps2) a = std::min(a, need);
+      }
+      offset += g->lane(next).length_m();
+      L = next;
+      pos = pos >= 0 ? pos + 1 : -1;
+    }
+  }
+  // Junction: yield at the stop line unless the gap test says go (or the car has committed).
+  double dist = 0.0;
+  const LaneId conn = approaching_connector(v, &dist);
+  if (conn != kNoLane) {
+    bool go = v.committed == conn;
+    if (!go) {
+      go = may_enter(v, vi, conn, dist);
+      // A decision to go becomes final once the car could no longer stop comfortably before the
+      // line (or is at it), wherever that is (SUMO: a vehicle that cannot brake for a link any
+      // more passes it): from then on it goes, so a window that closes late never asks for an
+      // emergency stop and nobody is stranded in the box. While a comfortable stop is possible
+      // the decision is revised every step.
+      if (go && commit && must_commit(v.v, d.b_mps2, dist - kStopLineBuffer_m)) v.committed = conn;
+    }
+    if (!go) {
+      a = std::min(a, stop_at_point(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01)));
+      out.yielding = true;
+    }
+    const double zone = box_foe_gap(v, vi, conn, dist);
+    if (zone < kInf) a = std::min(a, stop_at_point(d, v.v, std::max(zone, 0.01)));
+  } else if (lane.is_connector()) {
+    const double zone = box_foe_gap(v, vi, v.lane, -v.s);
+    if (zone < kInf) a = std::min(a, stop_at_point(d, v.v, std::max(zone, 0.01)));
+  }
+  out.a = std::max(a, -d.emergency_mps2);
+  return out;
+}
+
+}  // namespace interplay::sim

@@ -1,0 +1,120 @@
+// World: unsignalized junctions. Gap acceptance by SUMO's time windows over the conflict table,
+// cars in (or committed to) the box going first, stops with the deceleration needed (SUMO: MSLink).
+
+#include "world_impl.hpp"
+
+namespace interplay::sim {
+
+LaneId World::Impl::approaching_connector(const Vehicle& v, double* dist) const {
+  if (v.lane == kNoLane || g->lane(v.lane).is_connector()) return kNoLane;
+  const LaneId n = route_next(v);
+  if (n == kNoLane || !g->lane(n).is_connector()) return kNoLane;
+  *dist = lane_len(v.lane) - v.s;
+  return n;
+}
+
+bool World::Impl::may_enter(const Vehicle& me, int self, LaneId C, double dist_to_line) const {
+  const Lane& conn = g->lane(C);
+  const double my_v = std::max(me.v, 0.0);
+  const double a = me.drv.idm.a_max_mps2;
+  const double vmax = conn.speed_limit_mps;
+  for (const ConflictView& cv : conflicts[static_cast<std::size_t>(C)]) {
+    if (cv.rel == Rel::kPriority) continue;  // cars in the box are handled by box_foe_gap()
+    const double my_arrive = time_to_cover(dist_to_line + cv.my_begin, my_v, a, vmax);
+    const double my_leave = time_to_cover(dist_to_line + cv.my_end + me.length, my_v, a, vmax);
+    auto blocked_by = [&](int vi, double dist_to_foe_line) {
+      if (vi == self) return false;
+      const Vehicle& f = veh[static_cast<std::size_t>(vi)];
+      const double to_begin = dist_to_foe_line + cv.foe_begin;
+      const double to_end = dist_to_foe_line + cv.foe_end + f.length;
+      if (to_end <= 0.0) return false;  // already past the zone
+      const double arrive = time_to_cover(to_begin, f.v, f.drv.idm.a_max_mps2, std::max(f.v, g->lane(cv.foe).speed_limit_mps));
+      const double leave = to_end / std::max(f.v, 1.0);
+      if (cv.rel == Rel::kEqual) {
+        // First come, first served (ties to the lower id): a later foe is not a priority foe.
+        if (arrive > my_arrive || (arrive == my_arrive && f.id > me.id)) return false;
+      }
+      return foe_blocks({my_arrive, my_leave}, {arrive, leave}, cv.kind != Conflict::Kind::kCrossing, me.drv.gap_s,
+                        me.drv.critical_gap_s);
+    };
+    // Foes on the conflicting connector itself...
+    for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)])
+      if (blocked_by(x.vi, -x.s)) return false;
+    // ...and approaching it on its entry lane.
+    for (LaneId p : g->lane(cv.foe).predecessors) {
+      const double lp = lane_len(p);
+      for (const Occ& x : occ[static_cast<std::size_t>(p)]) {
+        const double dist = lp - x.s;
+        if (dist > opt.junction_range_m) continue;
+        const Vehicle& f = veh[static_cast<std::size_t>(x.vi)];
+        if (f.lane != p) continue;  // only its old lane during a lane change
+        if (route_next(f) != cv.foe) continue;
+        if (blocked_by(x.vi, dist)) return false;
+      }
+    }
+  }
+  return true;
+}
+
+double World::Impl::arrival(const Vehicle& v, double dist) const {
+  const double limit = v.lane != kNoLane ? g->lane(v.lane).speed_limit_mps : 13.89;
+  return time_to_cover(dist, v.v, v.drv.idm.a_max_mps2, std::max(v.v, limit));
+}
+
+double World::Impl::box_foe_gap(const Vehicle& me, int self, LaneId C, double dist_to_conn_start) const {
+  double gap = kInf;
+  for (const ConflictView& cv : conflicts[static_cast<std::size_t>(C)]) {
+    if (cv.kind != Conflict::Kind::kCrossing) continue;
+    const double to_zone = dist_to_conn_start + cv.my_begin;
+    if (to_zone <= 0.0) {
+      // I am in the zone: if a foe is in it too (one that could not stop for me in time, say),
+      // the one farther in goes on and the other holds where it is (ties to the lower id).
+      if (dist_to_conn_start + cv.my_end + me.length <= 0.0) continue;  // I have left it
+      const double my_in = -to_zone;
+      for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)]) {
+        if (x.vi == self) continue;
+        const Vehicle& f = veh[static_cast<std::size_t>(x.vi)];
+        const double f_in = x.s - cv.foe_begin;
+        if (f.lane != cv.foe || f_in <= 0.0 || cv.foe_end + f.length - x.s <= 0.0) continue;
+        if (f_in > my_in || (f_in == my_in && f.id < me.id)) gap = std::min(gap, 0.01);
+      }
+      continue;
+    }
+    const double my_arrive = arrival(me, to_zone);
+    // `along`: the foe's front relative to the start of its connector (negative: approaching).
+    const auto consider = [&](int vi, double along) {
+      const Vehicle& f = veh[static_cast<std::size_t>(vi)];
+      const double to_end = cv.foe_end + f.length - along;
+      if (to_end <= 0.0) return;  // it has cleared the zone
+      const double f_leave = to_end / std::max(f.v, 1.0);
+      if (f_leave + 0.5 < my_arrive) return;  // gone before I get there
+      if (dist_to_conn_start > 0.0) {
+        // I have not entered the junction: a car in it goes first if I can still stop (one
+        // still approaching, if I can stop comfortably).
+        const double decel = along >= 0.0 ? me.drv.idm.emergency_mps2 : me.drv.idm.b_mps2;
+        if (me.v * me.v > 2.0 * decel * std::max(to_zone - 1.0, 0.01)) return;
+      } else {
+        // Both in the junction: first come, first served (ties to the lower id).
+        const double f_arrive = arrival(f, cv.foe_begin - along);
+        if (f_arrive > my_arrive || (f_arrive == my_arrive && f.id > me.id)) return;
+      }
+      gap = std::min(gap, to_zone - 1.0);
+    };
+    for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)]) {
+      if (x.vi == self || veh[static_cast<std::size_t>(x.vi)].lane != cv.foe) continue;
+      consider(x.vi, x.s);
+    }
+    // A car committed to the foe connector (it can no longer stop for its line) counts as in
+    // the junction: drivers see a car that is not going to stop, and a priority car that can
+    // still stop does so, where it would otherwise meet it in the zone.
+    for (LaneId p : g->lane(cv.foe).predecessors)
+      for (const Occ& x : occ[static_cast<std::size_t>(p)]) {
+        const Vehicle& f = veh[static_cast<std::size_t>(x.vi)];
+        if (x.vi == self || f.lane != p || f.committed != cv.foe) continue;
+        consider(x.vi, x.s - lane_len(p));
+      }
+  }
+  return gap;
+}
+
+}  // namespace interplay::sim

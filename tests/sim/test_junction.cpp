@@ -1,0 +1,99 @@
+// The junction and lane-change rules on their own (sim/junction.hpp, sim/lane_change.hpp), by
+// hand-computed cases; test_reactive.cpp and test_world.cpp check them inside a world.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "interplay/sim/junction.hpp"
+#include "interplay/sim/lane_change.hpp"
+
+using namespace interplay::sim;
+
+TEST_CASE("time_to_cover: constant acceleration up to vmax, then constant speed") {
+  CHECK(time_to_cover(0.0, 5.0, 2.0, 10.0) == 0.0);
+  CHECK(time_to_cover(-3.0, 5.0, 2.0, 10.0) == 0.0);
+  CHECK(time_to_cover(20.0, 10.0, 2.0, 10.0) == doctest::Approx(2.0));  // at vmax already
+  // From rest at 2 m/s^2: 4 m in 2 s (still below vmax = 10).
+  CHECK(time_to_cover(4.0, 0.0, 2.0, 10.0) == doctest::Approx(2.0));
+  // From rest to 10 m/s takes 5 s and 25 m; 45 m: 5 s + 20 m at 10 m/s = 7 s.
+  CHECK(time_to_cover(45.0, 0.0, 2.0, 10.0) == doctest::Approx(7.0));
+}
+
+TEST_CASE("foe_blocks: SUMO's windows for a crossing and a merge") {
+  const double gap = 1.0;
+  const ZoneWindow me{3.0, 5.0};  // I reach the zone in 3 s and leave it at 5 s
+  // Behind a foe: on a crossing no gap is needed; a merge needs gap_s.
+  CHECK_FALSE(foe_blocks(me, {1.0, 3.0}, false, gap, 0.0));
+  CHECK_FALSE(foe_blocks(me, {1.0, 2.9}, false, gap, 0.0));
+  CHECK(foe_blocks(me, {1.0, 3.1}, false, gap, 0.0));  // still in the zone when I arrive
+  CHECK(foe_blocks(me, {1.0, 2.5}, true, gap, 0.0));   // merge: it left 0.5 s before, needs 1 s
+  CHECK_FALSE(foe_blocks(me, {0.5, 2.0}, true, gap, 0.0));
+  // Ahead of a foe: it must arrive gap_s after I leave.
+  CHECK_FALSE(foe_blocks(me, {6.0, 8.0}, false, gap, 0.0));
+  CHECK(foe_blocks(me, {5.9, 8.0}, false, gap, 0.0));
+  // Overlapping windows always block.
+  CHECK(foe_blocks(me, {4.0, 4.5}, false, gap, 0.0));
+  // A critical gap on top: a foe 6 s away is not enough when 7 s are demanded.
+  CHECK(foe_blocks(me, {6.0, 8.0}, false, gap, 7.0));
+  CHECK_FALSE(foe_blocks(me, {7.0, 9.0}, false, gap, 7.0));
+}
+
+TEST_CASE("must_commit: once a stop at b is no longer possible, or at the line") {
+  // 10 m/s needs 100 / (2 * 4.5) = 11.1 m to stop at 4.5 m/s^2.
+  CHECK_FALSE(must_commit(10.0, 4.5, 12.0));
+  CHECK(must_commit(10.0, 4.5, 11.0));
+  CHECK_FALSE(must_commit(0.5, 4.5, 0.6));
+  CHECK(must_commit(0.5, 4.5, 0.4));   // at the line
+  CHECK(must_commit(0.0, 4.5, -1.0));  // past it
+}
+
+TEST_CASE("stop_at_point: IDM's stop, never harder than the deceleration the distance needs") {
+  IdmDriver d;
+  d.v0_mps = 13.89;
+  d.plus = true;
+  // From 14 m/s, 23 m before the point: IDM asks for far more than b; the kinematic need is
+  // 196 / 46 = 4.26 m/s^2.
+  CHECK(idm_stop_at(d, 14.0, 23.0) < -7.0);
+  CHECK(stop_at_point(d, 14.0, 23.0) == doctest::Approx(-196.0 / 46.0));
+  // Far out IDM's own (gentler) command stands.
+  CHECK(stop_at_point(d, 5.0, 200.0) == doctest::Approx(idm_stop_at(d, 5.0, 200.0)));
+  // Standing: IDM's (it holds the car; no kinematic term).
+  CHECK(stop_at_point(d, 0.0, 1.0) == doctest::Approx(idm_stop_at(d, 0.0, 1.0)));
+  // A slow car within s0 of the point rolls up to it instead of stopping hard s0 short.
+  CHECK(idm_stop_at(d, 1.0, 1.5) < -4.0);
+  CHECK(stop_at_point(d, 1.0, 1.5) == doctest::Approx(-1.0 / 3.0));
+  // Integrated at 0.1 s from 14 m/s, 23 m out, it stops at the point without passing it and
+  // without braking harder than the need it started with (plus the last step's rounding).
+  double s = 0.0, v = 14.0, worst = 0.0;
+  for (int k = 0; k < 200 && v > 0.0; ++k) {
+    const double a = stop_at_point(d, v, 23.0 - s);
+    worst = std::min(worst, a);
+    const LongitudinalState x = integrate(UpdateScheme::kBallistic, {s, v}, a, 0.1);
+    s = x.position_m;
+    v = x.speed_mps;
+  }
+  CHECK(v == 0.0);
+  CHECK(s <= 23.0);
+  CHECK(s > 21.0);
+  CHECK(worst > -6.0);
+}
+
+TEST_CASE("lane change execution: quintic offset, its pace at low speed, the mandatory safe deceleration") {
+  CHECK(lane_change_offset(3.2, 0.0) == doctest::Approx(3.2));
+  CHECK(lane_change_offset(3.2, 0.5) == doctest::Approx(1.6));
+  CHECK(lane_change_offset(3.2, 1.0) == doctest::Approx(0.0));
+  CHECK(lane_change_offset(3.2, 1.5) == doctest::Approx(0.0));  // clamped
+  CHECK(lane_change_offset_rate(3.2, 0.0) == 0.0);  // smooth at both ends
+  CHECK(lane_change_offset_rate(3.2, 1.0) == 0.0);
+  CHECK(lane_change_offset_rate(3.2, 0.5) == doctest::Approx(-3.2 * 1.875));  // the peak
+  // Pace: a 3.2 m change over 3 s peaks at 2 m/s laterally; at 0.2 slope that needs 10 m/s.
+  CHECK(lane_change_pace(3.2, 3.0, 13.89, 0.2) == 1.0);
+  CHECK(lane_change_pace(3.2, 3.0, 5.0, 0.2) == doctest::Approx(0.5));
+  CHECK(lane_change_pace(3.2, 3.0, 0.0, 0.2) == 0.0);
+  CHECK(lane_change_pace(0.0, 3.0, 0.0, 0.2) == 1.0);
+  // Safe deceleration: discretionary b_safe; mandatory from 1.5 x (factor 2) up to 2 x at the end.
+  CHECK(lane_change_safe_decel(4.0, 2.0, false, 10.0) == 4.0);
+  CHECK(lane_change_safe_decel(4.0, 2.0, true, 300.0) == doctest::Approx(6.0));
+  CHECK(lane_change_safe_decel(4.0, 2.0, true, 25.0) == doctest::Approx(7.0));
+  CHECK(lane_change_safe_decel(4.0, 2.0, true, 0.0) == doctest::Approx(8.0));
+}
