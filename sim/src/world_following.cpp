@@ -14,7 +14,11 @@ IdmDriver World::Impl::idm_on(const Vehicle& v, LaneId lane) const {
 double World::Impl::follow_accel(const Vehicle& v, LaneId lane, const Leader& l) const {
   const IdmDriver d = idm_on(v, lane);
   if (l.vi < 0 || l.gap > opt.lookahead_m) return idm_free_acceleration(d, v.v);
-  return idm_acceleration(d, v.v, l.gap, v.v - l.v, veh[static_cast<std::size_t>(l.vi)].a);
+  const double a = idm_acceleration(d, v.v, l.gap, v.v - l.v, veh[static_cast<std::size_t>(l.vi)].a);
+  // Behind a standing car, stop at s0 (Krauss's minGap is a hard floor): IDM approaches s0 only
+  // asymptotically and, in 0.1 s steps, settled up to 0.15 m inside it.
+  if (l.v < kStandingSpeed_mps && v.v > 0.0 && l.gap > d.s0_m) return std::min(a, -v.v * v.v / (2.0 * (l.gap - d.s0_m)));
+  return a;
 }
 
 auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {

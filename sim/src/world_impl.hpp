@@ -33,6 +33,7 @@ inline constexpr double kLookback_m = 100.0;       // followers are searched thi
 inline constexpr double kMergeRoom_m = 8.0;         // a car waiting to merge stops this far before its lane's end
 inline constexpr double kLaneChangeMinGap_m = 2.0;  // bumper-to-bumper room a lane change needs on both sides
 inline constexpr double kMaxLaneChangeSlope = 0.2;  // lateral / forward speed during a lane change
+inline constexpr double kStandingSpeed_mps = 0.05;  // a leader this slow counts as standing
 inline constexpr double kMaxVehicleLength_m = 20.0;  // bounds the scan for cars alongside
 
 enum class Rel { kYield, kPriority, kEqual };
