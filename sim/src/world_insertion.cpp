@@ -146,9 +146,6 @@ void World::Impl::spawn_flows() {
     double speed = std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap);
     double gap = kInf, leader_speed = 0.0, leader_accel = 0.0;
     if (!entry_free(entry, length, v.drv.idm.s0_m, &gap, &leader_speed, &leader_accel)) continue;
-    fs.head_seed.reset();
-    v.id = next_id++;
-    v.flow = fs.real.flow;
     v.length = length;
     v.width = sc->traffic.vehicle.width_m;
     v.coll_length = sc->traffic.vehicle.collision_length_m;
@@ -157,14 +154,6 @@ void World::Impl::spawn_flows() {
     v.route_pos = 0;
     v.lane = entry;
     v.s = length;
-    // SUMO's departSpeed="max" (as SMARTS writes its flows): the fastest speed that is safe
-    // by the car's own car-following model. SUMO's Krauss cars take Krauss's safe speed; for
-    // an IDM car that speed (-T b + sqrt((T b)^2 + v_l^2 + 2 b (gap - s0))) is too fast: IDM
-    // then brakes at its comfortable limit and beyond right after insertion (`interplay
-    // calibrate`: 30-50 % of cars, SUMO 0 %). So: the fastest speed at which IDM asks for no
-    // more than half its comfortable deceleration (bisection). Of the rules tried (gap >= s*,
-    // a >= -b, a >= -b/2) this one is closest to SUMO on calibrate's statistics, with no hard
-    // braking (docs/traffic.md).
     // An empty entry lane: the leader is farther along the route (a car standing past the
     // line of a short approach).
     if (gap == kInf) {
@@ -184,17 +173,28 @@ void World::Impl::spawn_flows() {
       for (const ConflictView& cv : conflicts[static_cast<std::size_t>(conn)]) may_yield |= cv.rel != Rel::kPriority;
       if (may_yield) speed = std::min(speed, std::sqrt(2.0 * v.drv.idm.b_mps2 * std::max(to_line - kStopLineBuffer_m, 0.0)));
     }
+    // SUMO's departSpeed="max" (as SMARTS writes its flows): the fastest speed that is safe by the
+    // car's own car-following model. For an IDM car Krauss's safe speed is too fast (IDM then
+    // brakes at b and beyond right after insertion: 30-50 % of cars, SUMO 0 %), so the car enters
+    // at the fastest speed at which its command asks for no more than b/2 (bisection). And it
+    // enters no slower than its leader (it waits in the queue until it can): a car inserted
+    // slower than an IDM leader lags behind it while both accelerate and keeps the extra gap for
+    // good (the overtake's column: gaps 4 m beyond s*), where a Krauss car closes up from below.
     if (gap < kInf && gap > 0.0) {
       IdmDriver d = v.drv.idm;
       d.v0_mps = std::max(0.1, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
       const double cap = std::min(speed, d.v0_mps);
       const auto ok = [&](double u) { return idm_acceleration(d, u, gap, u - leader_speed, leader_accel) >= -0.5 * d.b_mps2; };
+      if (!ok(std::min(cap, leader_speed))) continue;
       if (!ok(cap)) {
-        double lo = 0.0, hi = cap;
+        double lo = std::min(cap, leader_speed), hi = cap;
         for (int it = 0; it < 40; ++it) (ok(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
         speed = lo;
       }
     }
+    fs.head_seed.reset();
+    v.id = next_id++;
+    v.flow = fs.real.flow;
     v.v = std::min(speed, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
     v.next_decision = t + vrng.uniform(0.0, v.drv.lc_period);
     v.noise = Rng(derive_seed(vseed, 0x6E6F697365));

@@ -14,10 +14,10 @@ struct IdmParams {
   Distribution max_accel_mps2 = Distribution::constant(2.6);      ///< a_max, 0.5..5
   Distribution comfort_decel_mps2 = Distribution::constant(4.5);  ///< b, 1..9
   /// T, calibrated (`interplay calibrate`) against SUMO's Krauss with tau = 1 s: a Krauss car
-  /// closes up from below to tau v at full acceleration, an IDM car relaxes to s0 + v T and
-  /// overshoots after accelerating behind a leader, so the same 1 s gave gaps ~1.5 m wider than
-  /// SUMO's on the merge; 0.9 s reproduces them (gap KS 0.19 -> 0.08).
-  Distribution time_headway_s = Distribution::constant(0.9);
+  /// closes up from below to tau v at full acceleration, an IDM car relaxes to s0 + v T gently and
+  /// comes out of a transient a little wide. Of 0.9 / 0.95 / 1.0 s, 0.95 s gives the smallest sum
+  /// of gap and headway KS distances over the three scenarios (docs/traffic.md).
+  Distribution time_headway_s = Distribution::constant(0.95);
   /// The Krauss tau this driver stands for: what `export-sumo` writes as the vType's tau (SMARTS
   /// writes 1 s). Not used by interplay's own IDM.
   double sumo_tau_s = 1.0;
