@@ -10,7 +10,7 @@ if(NOT INTERPLAY_NEURAL)
 endif()
 find_package(Torch REQUIRED)
 find_package(OpenMP REQUIRED)  # ATen's parallel_for is a header template over `omp parallel`
-add_library(interplay_neural SHARED src/benchmark.cpp src/neural_api.cpp src/online.cpp src/trainer.cpp
+add_library(interplay_neural SHARED src/benchmark.cpp src/neural_api.cpp src/online.cpp src/rl.cpp src/trainer.cpp
   $<TARGET_OBJECTS:interplay_predictor_torch>)
 # The plugin is the torch side: its learn/ sources see the predictor's private LibTorch module.
 target_include_directories(interplay_neural PUBLIC include ${PROJECT_SOURCE_DIR}/predictor/include
