@@ -10,6 +10,7 @@
 
 #include "interplay/sim/config.hpp"
 #include "interplay/sim/scenario.hpp"
+#include "output.hpp"
 #include "stats.hpp"
 
 namespace interplay::app {
@@ -21,7 +22,9 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text) {
   auto number = [&](const std::string& s) -> std::uint64_t {
     if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos)
       throw std::runtime_error("--seeds: expected numbers and ranges like 0-49 or 1,5,9, got \"" + text + "\"");
-    return std::stoull(s);
+    const auto v = parse_exact_uint(s, kMaxSeed);
+    if (!v) throw std::runtime_error("--seeds: " + s + " is above the largest seed, " + std::to_string(kMaxSeed));
+    return *v;
   };
   while (std::getline(ss, item, ',')) {
     const auto dash = item.find('-');
@@ -40,15 +43,13 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text) {
 }
 
 std::pair<int, int> parse_shard(const std::string& text) {
+  // Exactly two decimal numbers around one slash: "1/2x", "0/1/5", "-0/2" and " 1/2" are errors.
   const auto slash = text.find('/');
-  try {
-    if (slash != std::string::npos) {
-      const int i = std::stoi(text.substr(0, slash)), n = std::stoi(text.substr(slash + 1));
-      if (n >= 1 && i >= 0 && i < n) return {i, n};
-    }
-  } catch (const std::exception&) {
+  if (slash != std::string::npos) {
+    const auto i = parse_exact_uint(text.substr(0, slash), 100000), n = parse_exact_uint(text.substr(slash + 1), 100000);
+    if (i && n && *n >= 1 && *i < *n) return {static_cast<int>(*i), static_cast<int>(*n)};
   }
-  throw std::runtime_error("--shard: expected i/n with 0 <= i < n, got \"" + text + "\"");
+  throw std::runtime_error("--shard: expected i/n with 0 <= i < n <= 100000, got \"" + text + "\"");
 }
 
 namespace {

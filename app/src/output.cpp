@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -70,6 +71,23 @@ void write_file(const std::string& file, const std::string& text) {
   std::error_code ec;
   std::filesystem::rename(tmp, file, ec);
   if (ec) throw std::runtime_error(file + ": cannot write: " + ec.message());
+}
+
+std::optional<std::uint64_t> parse_exact_uint(const std::string& text, std::uint64_t max) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || v > max) return std::nullopt;
+  return v;
+}
+
+CLI::Validator seed_validator() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        if (parse_exact_uint(s, kMaxSeed)) return {};
+        return "expected a seed: an integer in [0, " + std::to_string(kMaxSeed) + "], got \"" + s + "\"";
+      },
+      "SEED", "seed");
 }
 
 }  // namespace interplay::app

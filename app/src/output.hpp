@@ -3,7 +3,9 @@
 // configuration options (--config FILE, --set key.path=value) applied onto a parameter struct.
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -56,5 +58,16 @@ class ConfigOptions {
 /// Writes `text` to `file` atomically (temporary file + rename), making its folder; throws naming
 /// the file.
 void write_file(const std::string& file, const std::string& text);
+
+/// The largest seed any command takes: the configuration's seed is a number, exact up to 2^53,
+/// so every command stops at the same 9e15 (`train --seed` and `run --seed` agree on a run).
+inline constexpr std::uint64_t kMaxSeed = 9'000'000'000'000'000ull;
+
+/// A decimal integer in [0, max] written as digits only (no sign, exponent, spaces or
+/// overflow): the value, else nullopt.
+std::optional<std::uint64_t> parse_exact_uint(const std::string& text, std::uint64_t max);
+
+/// CLI11 check for a --seed: digits only, at most kMaxSeed ("-1" is an error, not 2^64 - 1).
+CLI::Validator seed_validator();
 
 }  // namespace interplay::app

@@ -67,6 +67,15 @@ printf 't,position,speed\n0,30,10\n0.1,31,10\n0.2,32,10\n' >"$tmp/leader.csv"
 printf 't,position,speed\n0,30,10\n0.1,oops,10\n' >"$tmp/bad_leader.csv"
 expect_error "follow: bad CSV" 1 "bad_leader.csv:3: position: expected a number" "$bin" follow "$tmp/bad_leader.csv"
 expect_error "follow: bad --idm" 1 "unknown key \"vmax\"" "$bin" follow "$tmp/leader.csv" --idm vmax=3
+# Exact integers: no sign, exponent or wrap-around; shards i/n and nothing else.
+expect_error "run: negative --seed" 2 'expected a seed: an integer in [0, 9000000000000000], got "-1"' \
+  "$bin" run "$scenario" --predictor cvtr --seed -1
+expect_error "run: overflowing --seed" 2 'got "99999999999999999999"' "$bin" run "$scenario" --predictor cvtr --seed 99999999999999999999
+expect_error "export-sumo: --seed 1e3" 2 'got "1e3"' "$bin" export-sumo "$scenario" --seed 1e3 -o "$tmp/x"
+expect_error "bench: --seeds above the limit" 1 "above the largest seed, 9000000000000000" "$bin" bench --predictor cvtr --seeds 99999999999999999999
+expect_error "bench: --shard 1/2x" 1 'expected i/n with 0 <= i < n <= 100000, got "1/2x"' "$bin" bench --predictor cvtr --shard 1/2x
+expect_error "bench: --shard 0/1/5" 1 'got "0/1/5"' "$bin" bench --predictor cvtr --shard 0/1/5
+expect_error "bench: --shard 2/2" 1 'got "2/2"' "$bin" bench --predictor cvtr --shard 2/2
 if ! "$bin" follow "$tmp/leader.csv" --idm v0=15,a=1.5 --scheme euler | head -1 | grep -qx "t,position,speed,gap,acceleration"; then
   echo "FAIL follow: no CSV header"; fails=$((fails + 1))
 else

@@ -21,7 +21,7 @@ void add_export_sumo(CLI::App& cli, Commands& c) {
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("export-sumo", "the scenario and one seed's drawn flows as SUMO input (plain XML, routes, .sumocfg)");
   shipped_data(cmd->add_option("scenario", o->file, "scenario YAML")->required());
-  cmd->add_option("--seed", o->seed, "the episode seed whose flows are exported");
+  cmd->add_option("--seed", o->seed, "the episode seed whose flows are exported")->check(seed_validator());
   cmd->add_option("-o,--out", o->out_dir, "output folder")->required();
   cmd->add_option("--end", o->end_s, "seconds of traffic (default: the ego's start time plus an episode's length)")
       ->check(CLI::Range(1.0, 1e6));

@@ -71,7 +71,7 @@ void add_run(CLI::App& cli, Commands& c) {
   auto r = std::make_shared<RunOpts>();
   auto* cmd = cli.add_subcommand("run", "run seeded episodes of a scenario file");
   shipped_data(cmd->add_option("scenario", r->file, "scenario YAML")->required());
-  cmd->add_option("--seed", r->seed, "seed of the first episode (episode k uses seed + k)");
+  cmd->add_option("--seed", r->seed, "seed of the first episode (episode k uses seed + k)")->check(seed_validator());
   cmd->add_option("--episodes", r->episodes, "number of episodes")->check(CLI::Range(1, 1000000));
   cmd->add_option("--workers", r->workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
   cmd->add_option("--render", r->render_out, "picture of the first episode's last step with trails (.svg/.png)");
