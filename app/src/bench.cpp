@@ -1,6 +1,7 @@
 #include "bench.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -172,6 +173,54 @@ nlohmann::json to_json(const BenchResult& r) {
   return j;
 }
 
+namespace {
+
+// A stored result is checked against its own configuration before anything uses it: a hand-edited
+// or foreign file must not merge into a table.
+void validate_bench_config(const BenchResult& r) {
+  const BenchConfig& c = r.config;
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
+    throw std::runtime_error("config.shard: expected [i, n] with 0 <= i < n, got [" + std::to_string(c.shard_index) + ", " +
+                             std::to_string(c.shard_count) + "]");
+  if (r.scenario_names.size() != c.scenario_files.size())
+    throw std::runtime_error("scenarios: " + std::to_string(r.scenario_names.size()) + " names for " +
+                             std::to_string(c.scenario_files.size()) + " scenario files");
+  if (c.methods.empty() || c.seeds.empty()) throw std::runtime_error("config: no methods or no seeds");
+  if (std::set<std::uint64_t>(c.seeds.begin(), c.seeds.end()).size() != c.seeds.size())
+    throw std::runtime_error("config.seeds: a seed is listed twice");
+}
+
+void validate_bench_episode(const BenchResult& r, const BenchEpisode& e, std::size_t k) {
+  const std::string at = "episodes[" + std::to_string(k) + "]";
+  const auto index_of = [](const auto& list, const auto& value) -> long {
+    const auto it = std::find(list.begin(), list.end(), value);
+    return it == list.end() ? -1 : static_cast<long>(it - list.begin());
+  };
+  const long s = index_of(r.scenario_names, e.scenario), m = index_of(r.config.methods, e.method),
+             q = index_of(r.config.seeds, e.seed);
+  if (s < 0) throw std::runtime_error(at + ".scenario: \"" + e.scenario + "\" is not one of this benchmark's scenarios");
+  if (m < 0) throw std::runtime_error(at + ".method: \"" + e.method + "\" is not one of this benchmark's methods");
+  if (q < 0) throw std::runtime_error(at + ".seed: " + std::to_string(e.seed) + " is not one of this benchmark's seeds");
+  // The job order of run_bench(): this shard holds the jobs j with j % n == i.
+  const std::size_t job = (static_cast<std::size_t>(s) * r.config.methods.size() + static_cast<std::size_t>(m)) * r.config.seeds.size() +
+                          static_cast<std::size_t>(q);
+  if (static_cast<int>(job % static_cast<std::size_t>(r.config.shard_count)) != r.config.shard_index)
+    throw std::runtime_error(at + ": " + e.scenario + "/" + e.method + "/" + std::to_string(e.seed) + " does not belong to shard " +
+                             std::to_string(r.config.shard_index) + "/" + std::to_string(r.config.shard_count));
+  static const std::set<std::string> kOutcomes{"reached_goal", "collision", "off_road", "timeout"};
+  if (!kOutcomes.count(e.outcome))
+    throw std::runtime_error(at + ".outcome: expected reached_goal, collision, off_road or timeout, got \"" + e.outcome + "\"");
+  if (e.steps < 0 || e.steps > 100000000) throw std::runtime_error(at + ".steps: expected a count >= 0, got " + std::to_string(e.steps));
+  // time_s is the episode's steps times its scenario's step, which scenario files keep in
+  // [0.01, 1] s.
+  const double steps = static_cast<double>(e.steps);
+  if (!std::isfinite(e.time_s) || e.time_s < 0.01 * steps * (1.0 - 1e-9) || e.time_s > steps * (1.0 + 1e-9))
+    throw std::runtime_error(at + ".time_s: expected steps x a step in [0.01, 1] s (" + std::to_string(e.steps) + " steps), got " +
+                             std::to_string(e.time_s));
+}
+
+}  // namespace
+
 BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) {
   try {
     const std::string format = j.value("format", "");
@@ -187,11 +236,17 @@ BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) 
     if (format == "interplay-bench-1") r.config.settings.driving.replan_every = c.at("replan_every").get<int>();  // the rest was the defaults
     else sim::from_json_text(sim::describe(r.config.settings), c.at("settings").dump(), source + " (settings)");
     r.scenario_names = j.at("scenarios").get<std::vector<std::string>>();
-    for (const auto& e : j.at("episodes"))
+    validate_bench_config(r);
+    const auto& eps = j.at("episodes");
+    if (!eps.is_array()) throw std::runtime_error("episodes: expected a list");
+    std::size_t k = 0;
+    for (const auto& e : eps) {
       r.episodes.push_back({e.at("scenario").get<std::string>(), e.at("method").get<std::string>(),
                             e.at("seed").get<std::uint64_t>(), e.at("outcome").get<std::string>(),
                             e.at("time_s").get<double>(), e.at("steps").get<long>(), e.at("reason").get<std::string>(),
                             e.at("log_hash").get<std::uint64_t>()});
+      validate_bench_episode(r, r.episodes.back(), k++);
+    }
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(source + ": " + e.what());

@@ -76,6 +76,34 @@ expect_error "bench: --seeds above the limit" 1 "above the largest seed, 9000000
 expect_error "bench: --shard 1/2x" 1 'expected i/n with 0 <= i < n <= 100000, got "1/2x"' "$bin" bench --predictor cvtr --shard 1/2x
 expect_error "bench: --shard 0/1/5" 1 'got "0/1/5"' "$bin" bench --predictor cvtr --shard 0/1/5
 expect_error "bench: --shard 2/2" 1 'got "2/2"' "$bin" bench --predictor cvtr --shard 2/2
+# bench-merge checks every stored episode against its own file's configuration and shard.
+"$bin" bench --predictor cvtr --seeds 0-1 --shard 0/2 -o "$tmp/s0" >/dev/null 2>&1
+"$bin" bench --predictor cvtr --seeds 0-1 --shard 1/2 -o "$tmp/s1" >/dev/null 2>&1
+python3 - "$tmp" <<'PY'
+import json, sys
+t = sys.argv[1]
+def variant(name, change):
+    d = json.load(open(f"{t}/s0/bench.json"))
+    change(d)
+    json.dump(d, open(f"{t}/{name}.json", "w"))
+variant("outcome", lambda d: d["episodes"][0].__setitem__("outcome", "flew"))
+variant("time", lambda d: d["episodes"][0].__setitem__("time_s", -5))
+variant("seed", lambda d: d["episodes"][0].__setitem__("seed", 999))
+variant("shard", lambda d: d["config"].__setitem__("shard", [1, 2]))
+PY
+expect_error "bench-merge: unknown outcome" 1 'outcome.json: episodes[0].outcome: expected reached_goal, collision, off_road or timeout, got "flew"' \
+  "$bin" bench-merge "$tmp/outcome.json" "$tmp/s1/bench.json" -o "$tmp/m1"
+expect_error "bench-merge: negative time" 1 "time.json: episodes[0].time_s: expected steps x a step" \
+  "$bin" bench-merge "$tmp/time.json" "$tmp/s1/bench.json" -o "$tmp/m2"
+expect_error "bench-merge: foreign seed" 1 "seed.json: episodes[0].seed: 999 is not one of this benchmark's seeds" \
+  "$bin" bench-merge "$tmp/seed.json" "$tmp/s1/bench.json" -o "$tmp/m3"
+expect_error "bench-merge: shard field contradicting the episodes" 1 "does not belong to shard 1/2" \
+  "$bin" bench-merge "$tmp/shard.json" "$tmp/s1/bench.json" -o "$tmp/m4"
+if "$bin" bench-merge "$tmp/s0/bench.json" "$tmp/s1/bench.json" -o "$tmp/m5" >/dev/null 2>&1 && [ -s "$tmp/m5/bench.md" ]; then
+  echo "ok   bench-merge of two good shards"
+else
+  echo "FAIL bench-merge of two good shards"; fails=$((fails + 1))
+fi
 if ! "$bin" follow "$tmp/leader.csv" --idm v0=15,a=1.5 --scheme euler | head -1 | grep -qx "t,position,speed,gap,acceleration"; then
   echo "FAIL follow: no CSV header"; fails=$((fails + 1))
 else
