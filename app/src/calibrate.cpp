@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <set>
 
+#include "interplay/sim/lane_change.hpp"
 #include "interplay/sim/world.hpp"
 
 namespace interplay::app {
@@ -189,6 +192,31 @@ std::pair<sim::LaneId, double> along(const sim::LaneGraph& g, const std::vector<
   return {lanes.back(), u};
 }
 
+// One run of a sweep: the scripted car (the ego slot) follows `script` (t -> its state, nullopt to
+// stop), and the reacting car's realised deceleration, braking onset (`onset(t)` at the first
+// step below kOnsetAccel_mps2) and contact with the scripted car are recorded.
+SweepPoint run_sweep_point(sim::World& w, sim::AgentId reacting, double v0, double dt, int max_steps,
+                           const std::function<std::optional<sim::EgoState>(double)>& script, const std::function<double(double)>& onset) {
+  SweepPoint p;
+  p.onset_s = std::nan("");
+  double last_v = v0;
+  for (int step = 0; step < max_steps; ++step) {
+    const double t = (step + 1) * dt;
+    const std::optional<sim::EgoState> e = script(t);
+    if (!e) break;
+    w.set_ego(*e);
+    w.step();
+    const auto a = w.agent(reacting);
+    if (!a) break;  // it has left
+    const double acc = (a->speed_mps - last_v) / dt;
+    last_v = a->speed_mps;
+    p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
+    if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = onset(t);
+    for (sim::AgentId id : w.ego_contacts()) p.collision |= id == reacting;
+  }
+  return p;
+}
+
 }  // namespace
 
 nlohmann::json Sweep::summary() const {
@@ -273,27 +301,18 @@ std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario) {
         sim::IdmDriver idm;
         idm.v0_mps = v_prio;
         const sim::AgentId prio = w.add_vehicle(start_lane, its_route, std::max(s_front, length), v_prio, idm, false);
-        SweepPoint p;
-        p.offset = off;
-        p.onset_s = std::nan("");
-        double last_v = v_prio;
         const double dt = sc->simulation.step_s;
-        for (int step = 0; step < 200; ++step) {
-          const double t = (step + 1) * dt;
-          const auto [lane, s_front_forced] = along(g, forced_lanes, forced_u0 + v_forced * t);
-          sim::EgoState e;
-          e.pose = g.lane(lane).centre.pose(std::max(s_front_forced - 0.5 * length, 0.0), 0.0, true);
-          e.speed_mps = v_forced;
-          w.set_ego(e);
-          w.step();
-          const auto a = w.agent(prio);
-          if (!a) break;  // it has left
-          const double acc = (a->speed_mps - last_v) / dt;
-          last_v = a->speed_mps;
-          p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
-          if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = t_prio - t;
-          for (sim::AgentId id : w.ego_contacts()) p.collision |= id == prio;
-        }
+        SweepPoint p = run_sweep_point(
+            w, prio, v_prio, dt, 200,
+            [&](double t) -> std::optional<sim::EgoState> {
+              const auto [lane, s_front_forced] = along(g, forced_lanes, forced_u0 + v_forced * t);
+              sim::EgoState e;
+              e.pose = g.lane(lane).centre.pose(std::max(s_front_forced - 0.5 * length, 0.0), 0.0, true);
+              e.speed_mps = v_forced;
+              return e;
+            },
+            [&](double t) { return t_prio - t; });
+        p.offset = off;
         sw.points.push_back(p);
       }
       if (!sw.points.empty()) return sw;
@@ -325,30 +344,18 @@ std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
       const double follower_s = 20.0;
       const sim::AgentId follower = w.add_vehicle(L, {}, follower_s, v, idm, false);
       const double cutter_s0 = follower_s + gap + length;
-      SweepPoint p;
+      SweepPoint p = run_sweep_point(
+          w, follower, v, sc->simulation.step_s, 100,
+          [&](double t) -> std::optional<sim::EgoState> {
+            const double s_front = cutter_s0 + v * t;
+            if (s_front > lane.length_m() - 1.0) return std::nullopt;
+            sim::EgoState e;
+            e.pose = lane.centre.pose(s_front - 0.5 * length, sim::lane_change_offset(width, std::min(t / duration, 1.0)));
+            e.speed_mps = v;
+            return e;
+          },
+          [](double t) { return t; });
       p.offset = gap;
-      p.onset_s = std::nan("");
-      double last_v = v;
-      const double dt = sc->simulation.step_s;
-      for (int step = 0; step < 100; ++step) {
-        const double t = (step + 1) * dt;
-        const double s_front = cutter_s0 + v * t;
-        if (s_front > lane.length_m() - 1.0) break;
-        const double u = std::min(t / duration, 1.0);
-        const double d = width * (1.0 - u * u * u * (10.0 - 15.0 * u + 6.0 * u * u));
-        sim::EgoState e;
-        e.pose = lane.centre.pose(s_front - 0.5 * length, d);
-        e.speed_mps = v;
-        w.set_ego(e);
-        w.step();
-        const auto a = w.agent(follower);
-        if (!a) break;
-        const double acc = (a->speed_mps - last_v) / dt;
-        last_v = a->speed_mps;
-        p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
-        if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = t;
-        for (sim::AgentId id : w.ego_contacts()) p.collision |= id == follower;
-      }
       sw.points.push_back(p);
     }
     return sw;
