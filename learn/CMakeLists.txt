@@ -1,7 +1,7 @@
 # Online learning (paper Section III-C, Algorithm 1). interplay_learn holds what needs no LibTorch
 # (replay buffer, configuration); libinterplay_neural.so holds the trainer, the training loop,
 # the benchmarks and the predictor's LibTorch part, behind one table (neural_api.hpp).
-add_library(interplay_learn STATIC src/replay_buffer.cpp src/train_config.cpp)
+add_library(interplay_learn STATIC src/driving_env.cpp src/replay_buffer.cpp src/rl_train_config.cpp src/train_config.cpp)
 target_include_directories(interplay_learn PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(interplay_learn PUBLIC interplay_planner interplay_predictor PRIVATE interplay_warnings)
 
@@ -10,7 +10,7 @@ if(NOT INTERPLAY_NEURAL)
 endif()
 find_package(Torch REQUIRED)
 find_package(OpenMP REQUIRED)  # ATen's parallel_for is a header template over `omp parallel`
-add_library(interplay_neural SHARED src/benchmark.cpp src/neural_api.cpp src/online.cpp src/rl.cpp src/trainer.cpp
+add_library(interplay_neural SHARED src/benchmark.cpp src/neural_api.cpp src/online.cpp src/rl.cpp src/rl_extractor.cpp src/rl_train.cpp src/trainer.cpp
   $<TARGET_OBJECTS:interplay_predictor_torch>)
 # The plugin is the torch side: its learn/ sources see the predictor's private LibTorch module.
 target_include_directories(interplay_neural PUBLIC include ${PROJECT_SOURCE_DIR}/predictor/include

@@ -24,7 +24,7 @@ if(INTERPLAY_NEURAL)
   target_include_directories(test_predictor PRIVATE ${PROJECT_SOURCE_DIR}/predictor/src)
   target_link_libraries(test_predictor PRIVATE ${TORCH_LIBRARIES})
   set(INTERPLAY_TEST_LIBS interplay_neural)
-  interplay_test(test_learn learn/main.cpp learn/test_learn.cpp learn/test_rl.cpp)
+  interplay_test(test_learn learn/main.cpp learn/test_learn.cpp learn/test_rl.cpp learn/test_driving.cpp)
   target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/learn/src)
   target_link_libraries(test_learn PRIVATE ${TORCH_LIBRARIES})
   # The RL algorithms learning classic control (minutes): slow.

@@ -15,11 +15,15 @@ std::unique_ptr<sim::Predictor> make_predictor(const std::string& method, const 
   throw std::runtime_error("unknown predictor \"" + method + "\": expected cvtr or neural (with --model FILE)");
 }
 
+bool is_policy_method(const std::string& method) { return method.rfind("policy:", 0) == 0; }
+
 std::string DriverSpec::label() const { return kind == Kind::kRuleBased ? "rule-based" : "planner " + method_label(predictor); }
 
 std::string method_label(const std::string& m) {
   if (m == "cvtr") return "w/ CVTR";
   if (m.rfind("neural:", 0) == 0) return "neural (" + std::filesystem::path(m.substr(7)).filename().string() + ")";
+  if (is_policy_method(m)) return "RL policy (" + std::filesystem::path(m.substr(7)).parent_path().filename().string() + "/" +
+                                   std::filesystem::path(m.substr(7)).filename().string() + ")";
   return m;
 }
 
@@ -27,7 +31,16 @@ planner::EpisodeDriver DriverSpec::driver() const {
   planner::EpisodeDriver d;
   d.kind = kind == Kind::kRuleBased ? planner::EpisodeDriver::Kind::kRuleBased : planner::EpisodeDriver::Kind::kPlanner;
   d.closed_loop = closed_loop;
-  if (kind == Kind::kPlanner) d.make_predictor = [method = predictor, dev = device] { return make_predictor(method, dev); };
+  if (kind == Kind::kPlanner && is_policy_method(predictor)) {
+    // Each worker its own policy (one torch thread: the workers are the parallelism).
+    d.kind = planner::EpisodeDriver::Kind::kCustom;
+    d.make_custom = [file = predictor.substr(7)] {
+      std::shared_ptr<learn::DrivingPolicy> policy = neural().load_policy(file, 1);
+      return std::function<void(sim::Episode&)>([policy](sim::Episode& ep) { policy->drive(ep); });
+    };
+  } else if (kind == Kind::kPlanner) {
+    d.make_predictor = [method = predictor, dev = device] { return make_predictor(method, dev); };
+  }
   return d;
 }
 

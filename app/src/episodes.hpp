@@ -13,11 +13,12 @@
 
 namespace interplay::app {
 
-/// Who drives the ego: the rule-based baseline, or the planner with a predictor.
+/// Who drives the ego: the rule-based baseline, the planner with a predictor, or a trained RL
+/// policy.
 struct DriverSpec {
   enum class Kind { kRuleBased, kPlanner };
   Kind kind = Kind::kPlanner;
-  std::string predictor = "cvtr";    ///< planner: a method string (see make_predictor)
+  std::string predictor = "cvtr";    ///< planner: a method string (see make_predictor); "policy:FILE" drives with an RL policy
   planner::ClosedLoopParams closed_loop;
   std::string device = "cpu";
   std::string label() const;
@@ -29,7 +30,9 @@ struct DriverSpec {
 /// reference's weights.json). `device` is "cpu" (or "cuda" where LibTorch has it). Throws
 /// std::runtime_error naming the problem.
 std::unique_ptr<sim::Predictor> make_predictor(const std::string& method, const std::string& device = "cpu");
-/// "w/ CVTR", "neural (model.ipred)".
+/// True for "policy:FILE" (an RL baseline of `interplay train-rl`, not the planner).
+bool is_policy_method(const std::string& method);
+/// "w/ CVTR", "neural (model.ipred)", "ppo (policy.pt)".
 std::string method_label(const std::string& method);
 
 using planner::EpisodeSummary;

@@ -14,7 +14,9 @@ std::unique_ptr<sim::Predictor> load_predictor(const std::string& file, const st
 }
 
 const NeuralApi kApi{&load_predictor,      &predictor::check_parity, &predictor::benchmark_predictor, &benchmark_training,
-                     &run_training,        &resume_training,         &predictor::kernel_isa};
+                     &run_training,        &resume_training,         &predictor::kernel_isa,
+                     &run_rl_training,     &resume_rl_training,      &load_policy,
+                     &benchmark_rl};
 
 }  // namespace
 

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <cstdio>
+#include <fstream>
 #include <stdexcept>
 
 #include "rl_nets.hpp"
@@ -45,7 +47,6 @@ torch::Tensor MlpImpl::forward(torch::Tensor x) {
   return x;
 }
 
-namespace {
 torch::Tensor uniform(sim::Rng& rng, std::vector<std::int64_t> shape, double bound) {
   std::int64_t n = 1;
   for (std::int64_t s : shape) n *= s;
@@ -53,7 +54,6 @@ torch::Tensor uniform(sim::Rng& rng, std::vector<std::int64_t> shape, double bou
   for (float& x : v) x = static_cast<float>(rng.uniform(-bound, bound));
   return torch::from_blob(v.data(), shape, torch::kFloat32).clone();
 }
-}  // namespace
 
 void init_default(Mlp& m, sim::Rng& rng) {
   torch::NoGradGuard no_grad;
@@ -165,6 +165,29 @@ std::vector<float> from_box(const Space& s, const std::vector<float>& a) {
   return out;
 }
 
+torch::Tensor floats(const std::vector<float>& v) {
+  return torch::from_blob(const_cast<float*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kFloat32).clone();
+}
+std::vector<float> floats_of(const torch::Tensor& t) { return to_vector(t.to(torch::kFloat32)); }
+torch::Tensor int64s(const std::vector<std::int64_t>& v) {
+  return torch::from_blob(const_cast<std::int64_t*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kInt64).clone();
+}
+std::vector<std::int64_t> int64s_of(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous().to(torch::kInt64);
+  return std::vector<std::int64_t>(c.data_ptr<std::int64_t>(), c.data_ptr<std::int64_t>() + c.numel());
+}
+
+using torch::serialize::InputArchive;
+using torch::serialize::OutputArchive;
+
+// A fresh tensor per key: InputArchive::read into a defined tensor set_()s its storage, keeping
+// the old dtype (an int64 read into a float tensor comes back as reinterpreted bits).
+torch::Tensor read_tensor(InputArchive& ar, const std::string& key) {
+  torch::Tensor t;
+  ar.read(key, t);
+  return t;
+}
+
 // Uniform replay memory (obs, action in [-1, 1], reward, next obs, terminated).
 class Replay {
  public:
@@ -204,6 +227,26 @@ class Replay {
     const auto t = [](std::vector<float>& v, std::vector<std::int64_t> shape) { return torch::from_blob(v.data(), shape, torch::kFloat32).clone(); };
     return {t(o, {n, od_}), t(a, {n, ad_}), t(r, {n, 1}), t(o2, {n, od_}), t(d, {n, 1})};
   }
+  void save(OutputArchive& ar) const {
+    ar.write("replay_obs", floats(obs_));
+    ar.write("replay_next", floats(next_));
+    ar.write("replay_act", floats(act_));
+    ar.write("replay_rew", floats(rew_));
+    ar.write("replay_term", floats(term_));
+    ar.write("replay_pos", int64s({pos_}));
+  }
+  void load(InputArchive& ar) {
+    rew_ = floats_of(read_tensor(ar, "replay_rew"));
+    term_ = floats_of(read_tensor(ar, "replay_term"));
+    obs_ = floats_of(read_tensor(ar, "replay_obs"));
+    next_ = floats_of(read_tensor(ar, "replay_next"));
+    act_ = floats_of(read_tensor(ar, "replay_act"));
+    pos_ = static_cast<long>(int64s_of(read_tensor(ar, "replay_pos")).at(0));
+    const std::size_t n = rew_.size();
+    if (static_cast<long>(n) > cap_ || term_.size() != n || obs_.size() != n * static_cast<std::size_t>(od_) ||
+        next_.size() != obs_.size() || act_.size() != n * static_cast<std::size_t>(ad_) || pos_ < 0 || pos_ >= std::max(cap_, 1L))
+      throw std::runtime_error("the replay buffer does not fit this agent's spaces and capacity");
+  }
 
  private:
   int od_, ad_;
@@ -215,6 +258,95 @@ torch::optim::Adam adam(const std::vector<torch::Tensor>& params, double lr, dou
   return torch::optim::Adam(params, torch::optim::AdamOptions(lr).eps(eps));
 }
 
+constexpr const char* kAgentFormat = "interplay-rl-agent-1";
+
+// What every agent keeps in its archive: the networks (under one root module), its random stream
+// and counters; subclasses add optimisers and what they collected.
+class Saved : public Agent {
+ public:
+  explicit Saved(std::uint64_t seed) : rng_(seed), root_(std::make_shared<torch::nn::Module>("agent")) {}
+
+  void save(const std::string& file, bool memory, const std::string& meta) override {
+    OutputArchive ar;
+    ar.write("format", c10::IValue(std::string(kAgentFormat)));
+    ar.write("algo", c10::IValue(name()));
+    ar.write("meta", c10::IValue(meta));
+    OutputArchive nets;
+    root_->save(nets);
+    ar.write("nets", nets);
+    const std::uint64_t* st = rng_.state();
+    ar.write("rng", int64s({static_cast<std::int64_t>(st[0]), static_cast<std::int64_t>(st[1]), static_cast<std::int64_t>(st[2]),
+                            static_cast<std::int64_t>(st[3])}));
+    ar.write("counters", int64s(counters()));
+    ar.write("memory", int64s({memory ? 1 : 0}));
+    save_extra(ar, memory);
+    const std::string tmp = file + ".tmp";
+    ar.save_to(tmp);
+    if (std::rename(tmp.c_str(), file.c_str()) != 0) throw std::runtime_error(file + ": cannot write the agent");
+  }
+
+  void load(const std::string& file) override {
+    if (!std::ifstream(file)) throw std::runtime_error(file + ": cannot open the agent (no such file)");
+    try {
+      InputArchive ar;
+      ar.load_from(file);
+      c10::IValue format, algo;
+      ar.read("format", format);
+      if (!format.isString() || format.toStringRef() != kAgentFormat) throw std::runtime_error("not an interplay RL agent archive");
+      ar.read("algo", algo);
+      if (!algo.isString() || algo.toStringRef() != name())
+        throw std::runtime_error("an agent of " + (algo.isString() ? algo.toStringRef() : std::string("?")) + ", not " + name());
+      // LibTorch's Module::load takes tensors of any shape: compare against ours.
+      std::vector<std::vector<std::int64_t>> shapes;
+      for (const auto& p : root_->named_parameters()) shapes.push_back(p.value().sizes().vec());
+      InputArchive nets;
+      ar.read("nets", nets);
+      root_->load(nets);
+      std::size_t i = 0;
+      for (const auto& p : root_->named_parameters())
+        if (i >= shapes.size() || p.value().sizes().vec() != shapes[i++])
+          throw std::runtime_error("network " + p.key() + " has another shape (another configuration?)");
+      const auto st = int64s_of(read_tensor(ar, "rng"));
+      if (st.size() != 4) throw std::runtime_error("bad random state");
+      const std::uint64_t s4[4] = {static_cast<std::uint64_t>(st[0]), static_cast<std::uint64_t>(st[1]), static_cast<std::uint64_t>(st[2]),
+                                   static_cast<std::uint64_t>(st[3])};
+      rng_.set_state(s4);
+      set_counters(int64s_of(read_tensor(ar, "counters")));
+      load_extra(ar, int64s_of(read_tensor(ar, "memory")).at(0) != 0);
+    } catch (const c10::Error& e) {
+      throw std::runtime_error(file + ": not a readable agent archive: " + std::string(e.what_without_backtrace()));
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      if (what.rfind(file, 0) == 0) throw;
+      throw std::runtime_error(file + ": " + what);
+    }
+  }
+
+ protected:
+  template <class M>
+  M reg(const std::string& key, M m) {
+    return root_->register_module(key, m);
+  }
+  virtual std::vector<std::int64_t> counters() const = 0;
+  virtual void set_counters(const std::vector<std::int64_t>& c) = 0;
+  virtual void save_extra(OutputArchive& ar, bool memory) = 0;
+  virtual void load_extra(InputArchive& ar, bool memory) = 0;
+
+  static void save_opt(OutputArchive& ar, const std::string& key, torch::optim::Optimizer& opt) {
+    OutputArchive o;
+    opt.save(o);
+    ar.write(key, o);
+  }
+  static void load_opt(InputArchive& ar, const std::string& key, torch::optim::Optimizer& opt) {
+    InputArchive o;
+    ar.read(key, o);
+    opt.load(o);
+  }
+
+  sim::Rng rng_;
+  std::shared_ptr<torch::nn::Module> root_;
+};
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------- SAC
@@ -224,11 +356,11 @@ namespace {
 // SAC and TD3 share the off-policy driver: uniform random actions before learning_starts, then
 // the policy; every transition into the replay buffer; gradient_steps updates every train_freq
 // steps once past learning_starts (SB3's schedule).
-class OffPolicy : public Agent {
+class OffPolicy : public Saved {
  public:
   OffPolicy(const Space& obs, const Space& act, long buffer, long learning_starts, int train_freq, int gradient_steps,
             std::uint64_t seed, const char* algo)
-      : act_space_(act), od_(obs.dim()), ad_(act.dim()), rng_(seed), replay_(od_, ad_, buffer), learning_starts_(learning_starts),
+      : Saved(seed), act_space_(act), od_(obs.dim()), ad_(act.dim()), replay_(od_, ad_, buffer), learning_starts_(learning_starts),
         train_freq_(train_freq), gradient_steps_(gradient_steps) {
     check_box(act, algo);
   }
@@ -261,36 +393,75 @@ class OffPolicy : public Agent {
   virtual std::vector<float> policy(const torch::Tensor& obs, bool deterministic) = 0;
   virtual Metrics update() = 0;
 
+  std::vector<std::int64_t> counters() const override { return {steps_, updates_}; }
+  void set_counters(const std::vector<std::int64_t>& c) override {
+    if (c.size() < 2) throw std::runtime_error("bad counters");
+    steps_ = static_cast<long>(c[0]);
+    updates_ = static_cast<long>(c[1]);
+  }
+  void save_memory(OutputArchive& ar, bool memory) const {
+    if (memory) replay_.save(ar);
+  }
+  void load_memory(InputArchive& ar, bool memory) {
+    if (memory) replay_.load(ar);
+  }
+
   Space act_space_;
   int od_, ad_;
-  sim::Rng rng_;
   Replay replay_;
   long learning_starts_;
   int train_freq_, gradient_steps_;
   long steps_ = 0, updates_ = 0;
 };
 
+// A critic pair over one extractor: Q1(feat(s), a), Q2(feat(s), a), registered under `key`.
+struct Critics {
+  detail::Extractor ext{nullptr};
+  Mlp q1{nullptr}, q2{nullptr};
+
+  Critics() = default;
+  Critics(torch::nn::Module& root, const std::string& key, const ExtractorConfig& c, int obs_dim, int act_dim, const std::vector<int>& hidden) {
+    ext = root.register_module(key + "_extractor", detail::Extractor(c, obs_dim));
+    q1 = root.register_module(key + "_q1", Mlp(ext->out_dim + act_dim, hidden, 1, false));
+    q2 = root.register_module(key + "_q2", Mlp(ext->out_dim + act_dim, hidden, 1, false));
+  }
+  std::vector<torch::Tensor> parameters() const { return detail::parameters_of({ext.get(), q1.get(), q2.get()}); }
+  /// this <- tau source + (1 - tau) this.
+  void follow(const Critics& source, double tau) {
+    detail::polyak(*ext, *source.ext, tau);
+    detail::polyak(*q1, *source.q1, tau);
+    detail::polyak(*q2, *source.q2, tau);
+  }
+  static torch::Tensor q(Mlp& net, const torch::Tensor& feat, const torch::Tensor& a) { return net->forward(torch::cat({feat, a}, 1)); }
+};
+
 class Sac final : public OffPolicy {
  public:
   Sac(const Space& obs, const Space& act, const SacConfig& c, std::uint64_t seed)
-      : OffPolicy(obs, act, c.buffer_size, c.learning_starts, c.train_freq, c.gradient_steps, seed, "SAC"), c_(c),
-        actor_(od_, c.hidden, 2 * ad_, false), q1_(od_ + ad_, c.hidden, 1, false), q2_(od_ + ad_, c.hidden, 1, false),
-        q1t_(od_ + ad_, c.hidden, 1, false), q2t_(od_ + ad_, c.hidden, 1, false),
-        log_alpha_(torch::full({1}, std::log(c.init_entropy_coef), torch::kFloat32).requires_grad_(true)),
-        actor_opt_(adam(actor_->parameters(), c.learning_rate)),
-        critic_opt_(adam(detail::parameters_of({q1_.get(), q2_.get()}), c.learning_rate)),
-        alpha_opt_(adam({log_alpha_}, c.learning_rate)) {
+      : OffPolicy(obs, act, c.buffer_size, c.learning_starts, c.train_freq, c.gradient_steps, seed, "SAC"), c_(c) {
+    actor_ext_ = reg("actor_extractor", detail::Extractor(c.extractor, od_));
+    actor_ = reg("actor", Mlp(actor_ext_->out_dim, c.hidden, 2 * ad_, false));
+    critic_ = make_critics("critic");
+    target_ = make_critics("critic_target");
+    log_alpha_ = root_->register_parameter("log_alpha", torch::full({1}, std::log(c.init_entropy_coef), torch::kFloat32));
     detail::init_default(actor_, rng_);
-    detail::init_default(q1_, rng_);
-    detail::init_default(q2_, rng_);
-    detail::polyak(*q1t_, *q1_, 1.0);
-    detail::polyak(*q2t_, *q2_, 1.0);
+    detail::init_default(critic_.q1, rng_);
+    detail::init_default(critic_.q2, rng_);
+    detail::init_linear_default(*actor_ext_, rng_);
+    detail::init_linear_default(*critic_.ext, rng_);
+    copy_targets(1.0);
+    actor_opt_ = std::make_unique<torch::optim::Adam>(adam(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate));
+    critic_opt_ = std::make_unique<torch::optim::Adam>(adam(critic_.parameters(), c.learning_rate));
+    alpha_opt_ = std::make_unique<torch::optim::Adam>(adam({log_alpha_}, c.learning_rate));
     target_entropy_ = c.target_entropy != 0.0 ? c.target_entropy : -static_cast<double>(ad_);
   }
 
   std::string name() const override { return "sac"; }
 
  private:
+  Critics make_critics(const std::string& key) { return Critics(*root_, key, c_.extractor, od_, ad_, c_.hidden); }
+  void copy_targets(double tau) { target_.follow(critic_, tau); }
+
   std::vector<float> policy(const torch::Tensor& obs, bool deterministic) override {
     const auto [mean, log_std] = head(obs);
     const torch::Tensor u = deterministic ? mean : mean + torch::exp(log_std) * detail::randn(rng_, {1, ad_});
@@ -298,10 +469,10 @@ class Sac final : public OffPolicy {
   }
 
   std::pair<torch::Tensor, torch::Tensor> head(const torch::Tensor& obs) {
-    const torch::Tensor out = actor_->forward(obs);
+    const torch::Tensor out = actor_->forward(actor_ext_->forward(obs));
     return {out.slice(1, 0, ad_), torch::clamp(out.slice(1, ad_, 2 * ad_), -20.0, 2.0)};
   }
-  torch::Tensor q(Mlp& net, const torch::Tensor& obs, const torch::Tensor& a) { return net->forward(torch::cat({obs, a}, 1)); }
+  static torch::Tensor q(Mlp& net, const torch::Tensor& feat, const torch::Tensor& a) { return Critics::q(net, feat, a); }
 
   Metrics update() override {
     const Replay::Batch b = replay_.sample(c_.batch_size, rng_);
@@ -312,9 +483,9 @@ class Sac final : public OffPolicy {
     const torch::Tensor logp = detail::squashed_log_prob(u, mean, log_std).unsqueeze(1);
     // Temperature first, as SB3 does.
     const torch::Tensor alpha_loss = -(log_alpha_ * (logp + target_entropy_).detach()).mean();
-    alpha_opt_.zero_grad();
+    alpha_opt_->zero_grad();
     alpha_loss.backward();
-    alpha_opt_.step();
+    alpha_opt_->step();
     const torch::Tensor alpha = torch::exp(log_alpha_.detach());
     // Critics: soft Bellman target, masked by termination only.
     torch::Tensor target;
@@ -324,29 +495,52 @@ class Sac final : public OffPolicy {
       const torch::Tensor u2 = m2 + torch::exp(ls2) * detail::randn(rng_, {c_.batch_size, ad_});
       const torch::Tensor a2 = torch::tanh(u2);
       const torch::Tensor logp2 = detail::squashed_log_prob(u2, m2, ls2).unsqueeze(1);
-      const torch::Tensor q_next = torch::min(q(q1t_, b.next, a2), q(q2t_, b.next, a2)) - alpha * logp2;
+      const torch::Tensor f2 = target_.ext->forward(b.next);
+      const torch::Tensor q_next = torch::min(q(target_.q1, f2, a2), q(target_.q2, f2, a2)) - alpha * logp2;
       target = b.rew + (1.0 - b.term) * c_.gamma * q_next;
     }
-    const torch::Tensor critic_loss =
-        0.5 * (torch::mse_loss(q(q1_, b.obs, b.act), target) + torch::mse_loss(q(q2_, b.obs, b.act), target));
-    critic_opt_.zero_grad();
+    const torch::Tensor f = critic_.ext->forward(b.obs);
+    const torch::Tensor critic_loss = 0.5 * (torch::mse_loss(q(critic_.q1, f, b.act), target) + torch::mse_loss(q(critic_.q2, f, b.act), target));
+    critic_opt_->zero_grad();
     critic_loss.backward();
-    critic_opt_.step();
-    // Actor: maximise min Q - alpha log pi.
-    const torch::Tensor actor_loss = (alpha * logp - torch::min(q(q1_, b.obs, a_pi), q(q2_, b.obs, a_pi))).mean();
-    actor_opt_.zero_grad();
+    critic_opt_->step();
+    // Actor: maximise min Q - alpha log pi. The critic's features carry no gradient to the actor
+    // (its extractor is the critic's), so they are computed without one.
+    torch::Tensor f_pi;
+    {
+      torch::NoGradGuard no_grad;
+      f_pi = critic_.ext->forward(b.obs);
+    }
+    const torch::Tensor actor_loss = (alpha * logp - torch::min(q(critic_.q1, f_pi, a_pi), q(critic_.q2, f_pi, a_pi))).mean();
+    actor_opt_->zero_grad();
     actor_loss.backward();
-    actor_opt_.step();
-    detail::polyak(*q1t_, *q1_, c_.tau);
-    detail::polyak(*q2t_, *q2_, c_.tau);
+    actor_opt_->step();
+    copy_targets(c_.tau);
     return {{"actor_loss", actor_loss.item<double>()}, {"critic_loss", critic_loss.item<double>()},
             {"entropy_coef", alpha.item<double>()}, {"entropy_coef_loss", alpha_loss.item<double>()}};
   }
 
+  void save_extra(OutputArchive& ar, bool memory) override {
+    if (!memory) return;
+    save_opt(ar, "actor_opt", *actor_opt_);
+    save_opt(ar, "critic_opt", *critic_opt_);
+    save_opt(ar, "alpha_opt", *alpha_opt_);
+    save_memory(ar, memory);
+  }
+  void load_extra(InputArchive& ar, bool memory) override {
+    if (!memory) return;
+    load_opt(ar, "actor_opt", *actor_opt_);
+    load_opt(ar, "critic_opt", *critic_opt_);
+    load_opt(ar, "alpha_opt", *alpha_opt_);
+    load_memory(ar, memory);
+  }
+
   SacConfig c_;
-  Mlp actor_, q1_, q2_, q1t_, q2t_;
+  detail::Extractor actor_ext_{nullptr};
+  Mlp actor_{nullptr};
+  Critics critic_, target_;
   torch::Tensor log_alpha_;
-  torch::optim::Adam actor_opt_, critic_opt_, alpha_opt_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
   double target_entropy_ = -1.0;
 };
 
@@ -355,30 +549,43 @@ class Sac final : public OffPolicy {
 class Td3 final : public OffPolicy {
  public:
   Td3(const Space& obs, const Space& act, const Td3Config& c, std::uint64_t seed)
-      : OffPolicy(obs, act, c.buffer_size, c.learning_starts, c.train_freq, c.gradient_steps, seed, "TD3"), c_(c),
-        actor_(od_, c.hidden, ad_, false), actor_t_(od_, c.hidden, ad_, false), q1_(od_ + ad_, c.hidden, 1, false),
-        q2_(od_ + ad_, c.hidden, 1, false), q1t_(od_ + ad_, c.hidden, 1, false), q2t_(od_ + ad_, c.hidden, 1, false),
-        actor_opt_(adam(actor_->parameters(), c.learning_rate)),
-        critic_opt_(adam(detail::parameters_of({q1_.get(), q2_.get()}), c.learning_rate)) {
+      : OffPolicy(obs, act, c.buffer_size, c.learning_starts, c.train_freq, c.gradient_steps, seed, "TD3"), c_(c) {
+    actor_ext_ = reg("actor_extractor", detail::Extractor(c.extractor, od_));
+    actor_ = reg("actor", Mlp(actor_ext_->out_dim, c.hidden, ad_, false));
+    actor_ext_t_ = reg("actor_target_extractor", detail::Extractor(c.extractor, od_));
+    actor_t_ = reg("actor_target", Mlp(actor_ext_->out_dim, c.hidden, ad_, false));
+    critic_ = make_critics("critic");
+    target_ = make_critics("critic_target");
     detail::init_default(actor_, rng_);
-    detail::init_default(q1_, rng_);
-    detail::init_default(q2_, rng_);
-    detail::polyak(*actor_t_, *actor_, 1.0);
-    detail::polyak(*q1t_, *q1_, 1.0);
-    detail::polyak(*q2t_, *q2_, 1.0);
+    detail::init_default(critic_.q1, rng_);
+    detail::init_default(critic_.q2, rng_);
+    detail::init_linear_default(*actor_ext_, rng_);
+    detail::init_linear_default(*critic_.ext, rng_);
+    copy_targets(1.0);
+    actor_opt_ = std::make_unique<torch::optim::Adam>(adam(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate));
+    critic_opt_ = std::make_unique<torch::optim::Adam>(adam(critic_.parameters(), c.learning_rate));
   }
 
   std::string name() const override { return "td3"; }
 
  private:
+  Critics make_critics(const std::string& key) { return Critics(*root_, key, c_.extractor, od_, ad_, c_.hidden); }
+  void copy_targets(double tau) {
+    target_.follow(critic_, tau);
+    detail::polyak(*actor_ext_t_, *actor_ext_, tau);
+    detail::polyak(*actor_t_, *actor_, tau);
+  }
+
+  torch::Tensor pi(const torch::Tensor& obs) { return torch::tanh(actor_->forward(actor_ext_->forward(obs))); }
+
   std::vector<float> policy(const torch::Tensor& obs, bool deterministic) override {
-    std::vector<float> a = to_vector(torch::tanh(actor_->forward(obs)));
+    std::vector<float> a = to_vector(pi(obs));
     if (!deterministic && c_.exploration_noise > 0.0)
       for (float& x : a) x = std::clamp(x + static_cast<float>(c_.exploration_noise * rng_.normal()), -1.0f, 1.0f);
     return a;
   }
 
-  torch::Tensor q(Mlp& net, const torch::Tensor& obs, const torch::Tensor& a) { return net->forward(torch::cat({obs, a}, 1)); }
+  static torch::Tensor q(Mlp& net, const torch::Tensor& feat, const torch::Tensor& a) { return Critics::q(net, feat, a); }
 
   Metrics update() override {
     const Replay::Batch b = replay_.sample(c_.batch_size, rng_);
@@ -388,23 +595,28 @@ class Td3 final : public OffPolicy {
       // Target policy smoothing: clipped Gaussian noise on the target actor's action.
       const torch::Tensor noise =
           torch::clamp(detail::randn(rng_, {c_.batch_size, ad_}) * c_.target_policy_noise, -c_.target_noise_clip, c_.target_noise_clip);
-      const torch::Tensor a2 = torch::clamp(torch::tanh(actor_t_->forward(b.next)) + noise, -1.0, 1.0);
-      target = b.rew + (1.0 - b.term) * c_.gamma * torch::min(q(q1t_, b.next, a2), q(q2t_, b.next, a2));
+      const torch::Tensor a2 = torch::clamp(torch::tanh(actor_t_->forward(actor_ext_t_->forward(b.next))) + noise, -1.0, 1.0);
+      const torch::Tensor f2 = target_.ext->forward(b.next);
+      target = b.rew + (1.0 - b.term) * c_.gamma * torch::min(q(target_.q1, f2, a2), q(target_.q2, f2, a2));
     }
-    const torch::Tensor critic_loss = torch::mse_loss(q(q1_, b.obs, b.act), target) + torch::mse_loss(q(q2_, b.obs, b.act), target);
-    critic_opt_.zero_grad();
+    const torch::Tensor f = critic_.ext->forward(b.obs);
+    const torch::Tensor critic_loss = torch::mse_loss(q(critic_.q1, f, b.act), target) + torch::mse_loss(q(critic_.q2, f, b.act), target);
+    critic_opt_->zero_grad();
     critic_loss.backward();
-    critic_opt_.step();
+    critic_opt_->step();
     Metrics m{{"critic_loss", critic_loss.item<double>()}};
     // Delayed: the actor (on Q1 only) and every target, each policy_delay critic updates.
     if ((updates_ + 1) % c_.policy_delay == 0) {
-      const torch::Tensor actor_loss = -q(q1_, b.obs, torch::tanh(actor_->forward(b.obs))).mean();
-      actor_opt_.zero_grad();
+      torch::Tensor f_pi;
+      {
+        torch::NoGradGuard no_grad;
+        f_pi = critic_.ext->forward(b.obs);
+      }
+      const torch::Tensor actor_loss = -q(critic_.q1, f_pi, pi(b.obs)).mean();
+      actor_opt_->zero_grad();
       actor_loss.backward();
-      actor_opt_.step();
-      detail::polyak(*q1t_, *q1_, c_.tau);
-      detail::polyak(*q2t_, *q2_, c_.tau);
-      detail::polyak(*actor_t_, *actor_, c_.tau);
+      actor_opt_->step();
+      copy_targets(c_.tau);
       ++actor_updates_;
       m["actor_loss"] = actor_loss.item<double>();
     }
@@ -412,24 +624,48 @@ class Td3 final : public OffPolicy {
     return m;
   }
 
+  std::vector<std::int64_t> counters() const override { return {steps_, updates_, actor_updates_}; }
+  void set_counters(const std::vector<std::int64_t>& c) override {
+    OffPolicy::set_counters(c);
+    if (c.size() < 3) throw std::runtime_error("bad counters");
+    actor_updates_ = static_cast<long>(c[2]);
+  }
+  void save_extra(OutputArchive& ar, bool memory) override {
+    if (!memory) return;
+    save_opt(ar, "actor_opt", *actor_opt_);
+    save_opt(ar, "critic_opt", *critic_opt_);
+    save_memory(ar, memory);
+  }
+  void load_extra(InputArchive& ar, bool memory) override {
+    if (!memory) return;
+    load_opt(ar, "actor_opt", *actor_opt_);
+    load_opt(ar, "critic_opt", *critic_opt_);
+    load_memory(ar, memory);
+  }
+
   Td3Config c_;
-  Mlp actor_, actor_t_, q1_, q2_, q1t_, q2t_;
-  torch::optim::Adam actor_opt_, critic_opt_;
+  detail::Extractor actor_ext_{nullptr}, actor_ext_t_{nullptr};
+  Mlp actor_{nullptr}, actor_t_{nullptr};
+  Critics critic_, target_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
   long actor_updates_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------- PPO
 
-class Ppo final : public Agent {
+class Ppo final : public Saved {
  public:
   Ppo(const Space& obs, const Space& act, const PpoConfig& c, std::uint64_t seed)
-      : c_(c), act_space_(act), od_(obs.dim()), discrete_(act.discrete), out_(act.discrete ? act.n : act.dim()), rng_(seed),
-        pi_(od_, c.hidden, out_, true), vf_(od_, c.hidden, 1, true),
-        log_std_(torch::full({out_}, c.log_std_init, torch::kFloat32).requires_grad_(!act.discrete)),
-        opt_(adam(params(), c.learning_rate, 1e-5)) {
+      : Saved(seed), c_(c), act_space_(act), od_(obs.dim()), discrete_(act.discrete), out_(act.discrete ? act.n : act.dim()) {
     if (act.discrete ? act.n < 2 : act.low.empty()) throw std::invalid_argument("PPO: empty action space");
+    ext_ = reg("extractor", detail::Extractor(c.extractor, od_));
+    pi_ = reg("pi", Mlp(ext_->out_dim, c.hidden, out_, true));
+    vf_ = reg("vf", Mlp(ext_->out_dim, c.hidden, 1, true));
+    log_std_ = root_->register_parameter("log_std", torch::full({out_}, c.log_std_init, torch::kFloat32), !act.discrete);
     detail::init_orthogonal(pi_, 0.01, rng_);
     detail::init_orthogonal(vf_, 1.0, rng_);
+    detail::init_linear_default(*ext_, rng_);
+    opt_ = std::make_unique<torch::optim::Adam>(adam(params(), c.learning_rate, 1e-5));
   }
 
   std::string name() const override { return "ppo"; }
@@ -438,7 +674,8 @@ class Ppo final : public Agent {
   std::vector<float> act(const std::vector<float>& obs, bool deterministic) override {
     torch::NoGradGuard no_grad;
     const torch::Tensor o = row(obs);
-    const torch::Tensor out = pi_->forward(o);
+    const torch::Tensor feat = ext_->forward(o);
+    const torch::Tensor out = pi_->forward(feat);
     std::vector<float> raw;
     if (discrete_) {
       const torch::Tensor logits = out[0];
@@ -465,7 +702,7 @@ class Ppo final : public Agent {
     if (!deterministic) {
       pending_raw_ = raw;
       pending_logp_ = log_prob(out, raw_tensor({raw})).item<double>();
-      pending_value_ = vf_->forward(o).item<double>();
+      pending_value_ = vf_->forward(feat).item<double>();
     }
     if (discrete_) return raw;
     // Clipped only at the env boundary; the log-probability is the raw sample's.
@@ -485,6 +722,12 @@ class Ppo final : public Agent {
     next_obs_.push_back(r.obs);
     if (static_cast<int>(rewards_.size()) < c_.n_steps) return {};
     Metrics m = update();
+    clear_rollout();
+    return m;
+  }
+
+ private:
+  void clear_rollout() {
     obs_.clear();
     raw_.clear();
     logp_.clear();
@@ -493,17 +736,15 @@ class Ppo final : public Agent {
     terminated_.clear();
     ended_.clear();
     next_obs_.clear();
-    return m;
   }
 
- private:
   std::vector<torch::Tensor> params() {
-    std::vector<torch::Tensor> p = detail::parameters_of({pi_.get(), vf_.get()});
+    std::vector<torch::Tensor> p = detail::parameters_of({ext_.get(), pi_.get(), vf_.get()});
     if (!discrete_) p.push_back(log_std_);
     return p;
   }
 
-  torch::Tensor raw_tensor(const std::vector<std::vector<float>>& rows) const {
+  static torch::Tensor raw_tensor(const std::vector<std::vector<float>>& rows) {
     const std::int64_t n = static_cast<std::int64_t>(rows.size()), d = static_cast<std::int64_t>(rows.front().size());
     std::vector<float> flat;
     flat.reserve(static_cast<std::size_t>(n * d));
@@ -523,6 +764,8 @@ class Ppo final : public Agent {
     return (0.5 + 0.5 * std::log(2.0 * M_PI) + log_std_).sum().expand({out.size(0)});
   }
 
+  torch::Tensor value_of(const std::vector<float>& obs) { return vf_->forward(ext_->forward(row(obs))); }
+
   Metrics update() {
     const int n = static_cast<int>(rewards_.size());
     // V(s_{t+1}): the next step's stored value within an episode, else evaluated (the terminal
@@ -533,7 +776,7 @@ class Ppo final : public Agent {
       for (int t = 0; t < n; ++t) {
         const std::size_t k = static_cast<std::size_t>(t);
         if (!ended_[k] && t + 1 < n) next_values[k] = values_[k + 1];
-        else if (!terminated_[k]) next_values[k] = vf_->forward(row(next_obs_[k])).item<double>();
+        else if (!terminated_[k]) next_values[k] = value_of(next_obs_[k]).item<double>();
       }
     }
     const Gae g = compute_gae(rewards_, values_, next_values, terminated_, ended_, c_.gamma, c_.gae_lambda);
@@ -552,9 +795,10 @@ class Ppo final : public Agent {
       for (int start = 0; start < n; start += c_.batch_size) {
         const int len = std::min(c_.batch_size, n - start);
         const torch::Tensor sel = torch::tensor(std::vector<std::int64_t>(idx.begin() + start, idx.begin() + start + len));
-        const torch::Tensor out = pi_->forward(obs.index_select(0, sel));
+        const torch::Tensor feat = ext_->forward(obs.index_select(0, sel));
+        const torch::Tensor out = pi_->forward(feat);
         const torch::Tensor logp = log_prob(out, raw.index_select(0, sel));
-        const torch::Tensor values = vf_->forward(obs.index_select(0, sel)).squeeze(1);
+        const torch::Tensor values = vf_->forward(feat).squeeze(1);
         torch::Tensor adv = adv_all.index_select(0, sel);
         if (c_.normalize_advantage && len > 1) adv = (adv - adv.mean()) / (adv.std() + 1e-8);
         const torch::Tensor ratio = torch::exp(logp - old_logp.index_select(0, sel));
@@ -562,10 +806,10 @@ class Ppo final : public Agent {
         const torch::Tensor v_loss = torch::mse_loss(values, ret_all.index_select(0, sel));
         const torch::Tensor ent_loss = -entropy(out).mean();
         const torch::Tensor loss = pg_loss + c_.ent_coef * ent_loss + c_.vf_coef * v_loss;
-        opt_.zero_grad();
+        opt_->zero_grad();
         loss.backward();
         torch::nn::utils::clip_grad_norm_(params(), c_.max_grad_norm);
-        opt_.step();
+        opt_->step();
         torch::NoGradGuard no_grad;
         const torch::Tensor log_ratio = logp - old_logp.index_select(0, sel);
         const double kl = ((torch::exp(log_ratio) - 1.0) - log_ratio).mean().item<double>();
@@ -587,15 +831,69 @@ class Ppo final : public Agent {
     return m;
   }
 
+  std::vector<std::int64_t> counters() const override { return {updates_}; }
+  void set_counters(const std::vector<std::int64_t>& c) override {
+    if (c.empty()) throw std::runtime_error("bad counters");
+    updates_ = static_cast<long>(c[0]);
+  }
+  // The rollout in progress (a checkpoint between updates keeps it).
+  static torch::Tensor rows_tensor(const std::vector<std::vector<float>>& rows, std::int64_t width) {
+    if (rows.empty()) return torch::zeros({0, width});
+    return raw_tensor(rows);
+  }
+  static std::vector<std::vector<float>> rows_of(const torch::Tensor& t) {
+    std::vector<std::vector<float>> out;
+    for (std::int64_t i = 0; i < t.size(0); ++i) out.push_back(to_vector(t[i]));
+    return out;
+  }
+  void save_extra(OutputArchive& ar, bool memory) override {
+    if (!memory) return;
+    save_opt(ar, "opt", *opt_);
+    const std::int64_t ad = discrete_ ? 1 : out_;
+    ar.write("rollout_obs", rows_tensor(obs_, od_));
+    ar.write("rollout_next", rows_tensor(next_obs_, od_));
+    ar.write("rollout_raw", rows_tensor(raw_, ad));
+    ar.write("rollout_scalars", torch::tensor(std::vector<double>(logp_.begin(), logp_.end()), torch::kFloat64));
+    ar.write("rollout_values", torch::tensor(std::vector<double>(values_.begin(), values_.end()), torch::kFloat64));
+    ar.write("rollout_rewards", torch::tensor(std::vector<double>(rewards_.begin(), rewards_.end()), torch::kFloat64));
+    std::vector<std::int64_t> flags;
+    for (std::size_t i = 0; i < terminated_.size(); ++i) flags.push_back(terminated_[i] + 2 * ended_[i]);
+    ar.write("rollout_flags", int64s(flags));
+  }
+  void load_extra(InputArchive& ar, bool memory) override {
+    clear_rollout();
+    if (!memory) return;
+    load_opt(ar, "opt", *opt_);
+    obs_ = rows_of(read_tensor(ar, "rollout_obs"));
+    next_obs_ = rows_of(read_tensor(ar, "rollout_next"));
+    raw_ = rows_of(read_tensor(ar, "rollout_raw"));
+    const auto doubles = [&](const char* key) {
+      const torch::Tensor c = read_tensor(ar, key).contiguous().to(torch::kFloat64);
+      return std::vector<double>(c.data_ptr<double>(), c.data_ptr<double>() + c.numel());
+    };
+    logp_ = doubles("rollout_scalars");
+    values_ = doubles("rollout_values");
+    rewards_ = doubles("rollout_rewards");
+    for (std::int64_t f : int64s_of(read_tensor(ar, "rollout_flags"))) {
+      terminated_.push_back(static_cast<char>(f & 1));
+      ended_.push_back(static_cast<char>((f >> 1) & 1));
+    }
+    const std::size_t n = rewards_.size();
+    if (obs_.size() != n || next_obs_.size() != n || raw_.size() != n || logp_.size() != n || values_.size() != n || terminated_.size() != n)
+      throw std::runtime_error("the saved rollout is inconsistent");
+    for (const auto& o : obs_)
+      if (static_cast<int>(o.size()) != od_) throw std::runtime_error("the saved rollout has observations of another size");
+  }
+
   PpoConfig c_;
   Space act_space_;
   int od_;
   bool discrete_;
   int out_;
-  sim::Rng rng_;
-  Mlp pi_, vf_;
+  detail::Extractor ext_{nullptr};
+  Mlp pi_{nullptr}, vf_{nullptr};
   torch::Tensor log_std_;
-  torch::optim::Adam opt_;
+  std::unique_ptr<torch::optim::Adam> opt_;
   std::vector<float> pending_raw_;
   double pending_logp_ = 0.0, pending_value_ = 0.0;
   std::vector<std::vector<float>> obs_, raw_, next_obs_;
@@ -606,6 +904,23 @@ class Ppo final : public Agent {
 };
 
 }  // namespace
+
+std::pair<std::string, std::string> read_agent_meta(const std::string& file) {
+  if (!std::ifstream(file)) throw std::runtime_error(file + ": cannot open the policy (no such file)");
+  try {
+    InputArchive ar;
+    ar.load_from(file);
+    c10::IValue format, algo, meta;
+    ar.read("format", format);
+    if (!format.isString() || format.toStringRef() != kAgentFormat) throw std::runtime_error(file + ": not an interplay RL agent archive");
+    ar.read("algo", algo);
+    ar.read("meta", meta);
+    if (!algo.isString() || !meta.isString()) throw std::runtime_error(file + ": the agent archive lacks its algorithm or description");
+    return {algo.toStringRef(), meta.toStringRef()};
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(file + ": not a readable agent archive: " + std::string(e.what_without_backtrace()));
+  }
+}
 
 std::unique_ptr<Agent> make_sac(const Space& obs, const Space& act, const SacConfig& c, std::uint64_t seed) {
   return std::make_unique<Sac>(obs, act, c, seed);

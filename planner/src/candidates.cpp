@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "interplay/sim/polynomial.hpp"
 #include "interplay/sim/prediction.hpp"
@@ -51,38 +53,78 @@ Candidate sample(const sim::ReferencePath& path, const sim::LaneGraph& graph, do
 
 }  // namespace
 
+namespace {
+
+// Where the ego starts on one path: its Frenet coordinates, speed along and across the path, the
+// speed cap and the quintic lateral move to the path centre.
+struct PathStart {
+  sim::FrenetCoord f;
+  double v0 = 0.0, v_max = 0.0, t_lat = 0.0;
+  sim::Polynomial1d lat;
+};
+
+PathStart start_on(const sim::ReferencePath& path, const sim::EgoState& ego, const sim::LaneGraph& graph, const SamplingParams& p) {
+  PathStart st;
+  st.f = path.line.project(ego.pose.position);
+  const double dpsi = sim::wrap_angle(ego.pose.heading_rad - path.line.heading(st.f.s_m));
+  st.v0 = ego.speed_mps * std::cos(dpsi);
+  const double dd0 = ego.speed_mps * std::sin(dpsi);
+  st.v_max = p.cap_at_lane_limit ? std::min(p.max_speed_mps, path.speed_limit_at(graph, st.f.s_m)) : p.max_speed_mps;
+  // Quintic lateral move to the path centre: x(0) = d, x'(0) = d', x''(0) = 0, zero at T.
+  st.t_lat = std::clamp(std::abs(st.f.d_m) / p.lateral_rate_mps, p.lateral_min_time_s, p.lateral_max_time_s);
+  st.lat = sim::Polynomial1d::quintic(st.f.d_m, dd0, 0.0, 0.0, 0.0, 0.0, st.t_lat);
+  return st;
+}
+
+// Cubic speed: v(0) = v0, v'(0) = a0, v(T) = target, v'(T) = 0; then constant.
+Candidate to_target(const sim::ReferencePath& path, const sim::LaneGraph& graph, const PathStart& st, const sim::EgoState& ego,
+                    double target, double t_lon, int path_index) {
+  const sim::Polynomial1d lon = sim::Polynomial1d::cubic_speed(0.0, st.v0, ego.accel_mps2, target, t_lon);
+  Candidate c = sample(path, graph, st.f.s_m, lon, st.lat, st.t_lat, true);
+  c.path = path_index;
+  c.target_speed_mps = target;
+  return c;
+}
+
+}  // namespace
+
+int occupied_path(const sim::Observation& obs, sim::Vec2 position) {
+  int own = -1;
+  double own_abs_d = 1e9;
+  for (int k = 0; k < static_cast<int>(obs.reference_paths.size()); ++k) {
+    const double d = std::abs(obs.reference_paths[static_cast<std::size_t>(k)].line.project(position).d_m);
+    if (d < own_abs_d) {
+      own_abs_d = d;
+      own = k;
+    }
+  }
+  return own;
+}
+
+Candidate candidate_to_speed(const sim::Observation& obs, const sim::EgoState& ego, const sim::LaneGraph& graph,
+                             const SamplingParams& p, int path, double target_mps) {
+  if (path < 0 || path >= static_cast<int>(obs.reference_paths.size()))
+    throw std::out_of_range("candidate_to_speed: no reference path " + std::to_string(path));
+  const sim::ReferencePath& ref = obs.reference_paths[static_cast<std::size_t>(path)];
+  return to_target(ref, graph, start_on(ref, ego, graph, p), ego, std::max(0.0, target_mps), p.longitudinal_time_s, path);
+}
+
 std::vector<Candidate> generate_candidates(const sim::Observation& obs, const sim::EgoState& ego,
                                            const sim::LaneGraph& graph, const SamplingParams& p) {
   std::vector<Candidate> out;
-  int own_path = 0;
-  double own_abs_d = 1e9;
+  const int own_path = std::max(0, occupied_path(obs, ego.pose.position));
   for (int k = 0; k < static_cast<int>(obs.reference_paths.size()); ++k) {
     const sim::ReferencePath& path = obs.reference_paths[static_cast<std::size_t>(k)];
-    const sim::FrenetCoord f = path.line.project(ego.pose.position);
-    if (std::abs(f.d_m) < own_abs_d) {
-      own_abs_d = std::abs(f.d_m);
-      own_path = k;
-    }
-    const double dpsi = sim::wrap_angle(ego.pose.heading_rad - path.line.heading(f.s_m));
-    const double v0 = ego.speed_mps * std::cos(dpsi);
-    const double dd0 = ego.speed_mps * std::sin(dpsi);
-    const double v_max = p.cap_at_lane_limit ? std::min(p.max_speed_mps, path.speed_limit_at(graph, f.s_m)) : p.max_speed_mps;
-    // Quintic lateral move to the path centre: x(0) = d, x'(0) = d', x''(0) = 0, zero at T.
-    const double t_lat = std::clamp(std::abs(f.d_m) / p.lateral_rate_mps, p.lateral_min_time_s, p.lateral_max_time_s);
-    const sim::Polynomial1d lat = sim::Polynomial1d::quintic(f.d_m, dd0, 0.0, 0.0, 0.0, 0.0, t_lat);
+    const PathStart st = start_on(path, ego, graph, p);
     for (double a : p.accelerations_mps2) {
-      const double target = std::clamp(v0 + a * p.longitudinal_time_s, 0.0, std::max(v_max, 0.0));
+      const double target = std::clamp(st.v0 + a * p.longitudinal_time_s, 0.0, std::max(st.v_max, 0.0));
       // The authors reach the target in (target - v) / a (rounded to 1 ms as they do), at least
       // 0.1 s: braking to a stop from 10 m/s at -5 m/s^2 takes 2 s, not 3.
       double t_lon = p.longitudinal_time_s;
       if (p.speed_timing == SpeedTiming::kReach && a != 0.0)
-        t_lon = std::clamp(std::round((target - v0) / a * 1000.0) / 1000.0, 0.1, p.longitudinal_time_s);
-      // Cubic speed: v(0) = v0, v'(0) = a0, v(T) = target, v'(T) = 0; then constant.
-      const sim::Polynomial1d lon = sim::Polynomial1d::cubic_speed(0.0, v0, ego.accel_mps2, target, t_lon);
-      Candidate c = sample(path, graph, f.s_m, lon, lat, t_lat, true);
-      c.path = k;
+        t_lon = std::clamp(std::round((target - st.v0) / a * 1000.0) / 1000.0, 0.1, p.longitudinal_time_s);
+      Candidate c = to_target(path, graph, st, ego, target, t_lon, k);
       c.accel_option_mps2 = a;
-      c.target_speed_mps = target;
       out.push_back(std::move(c));
     }
   }

@@ -55,9 +55,11 @@ PlanTrace trace_of(const PlanResult& r, const sim::Observation& obs) {
 std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenario>& scenario,
                                          const std::vector<std::uint64_t>& seeds, const sim::EpisodeParams& params,
                                          const EpisodeDriver& driver, const EpisodeRunOptions& opt) {
-  const bool planner = driver.kind == EpisodeDriver::Kind::kPlanner;
+  const bool planner = driver.kind == EpisodeDriver::Kind::kPlanner, custom = driver.kind == EpisodeDriver::Kind::kCustom;
   if (planner && !driver.make_predictor) throw std::invalid_argument("run_episodes: a planner driver needs a predictor factory");
+  if (custom && !driver.make_custom) throw std::invalid_argument("run_episodes: a custom driver needs a factory");
   if (planner) (void)driver.make_predictor();  // a bad model fails here, before any thread starts
+  if (custom) (void)driver.make_custom();
   std::vector<EpisodeSummary> out(seeds.size());
   std::vector<std::string> errors(seeds.size());
   std::atomic<std::size_t> next{0};
@@ -65,8 +67,10 @@ std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenar
   std::mutex progress_mutex;
   auto work = [&] {
     std::unique_ptr<sim::Predictor> predictor;
+    std::function<void(sim::Episode&)> drive;
     try {
       if (planner) predictor = driver.make_predictor();
+      if (custom) drive = driver.make_custom();
     } catch (const std::exception& e) {
       for (std::size_t k = next++; k < seeds.size(); k = next++) errors[k] = e.what();
       return;
@@ -74,7 +78,9 @@ std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenar
     for (std::size_t k = next++; k < seeds.size(); k = next++) try {
         sim::Episode ep(scenario, params);
         ep.reset(seeds[k]);
-        if (!planner) {
+        if (custom) {
+          drive(ep);
+        } else if (!planner) {
           while (!ep.done()) ep.step(sim::rule_based_plan(ep.world()));
         } else {
           // The exploration switch has its own stream, derived from the episode's seed.

@@ -89,6 +89,11 @@ std::string value_text(const ParamInfo& p, bool json) {
       for (double v : *static_cast<const std::vector<double>*>(p.target)) o += (o.size() > 1 ? ", " : "") + number_text(v);
       return o + "]";
     }
+    case ParamInfo::Kind::kIntegerList: {
+      std::string o = "[";
+      for (int v : *static_cast<const std::vector<int>*>(p.target)) o += (o.size() > 1 ? ", " : "") + std::to_string(v);
+      return o + "]";
+    }
     case ParamInfo::Kind::kStringList: {
       std::string o = "[";
       for (const auto& v : *static_cast<const std::vector<std::string>*>(p.target)) o += (o.size() > 1 ? ", " : "") + quoted(v);
@@ -110,6 +115,7 @@ std::string expected_text(const ParamInfo& p) {
     case ParamInfo::Kind::kBool: return "true or false";
     case ParamInfo::Kind::kDistribution: return "a number, {uniform: [lo, hi]} or {normal: {mean, std, min, max}} in " + range_text(p.lo, p.hi);
     case ParamInfo::Kind::kNumberList: return "a list of numbers in " + range_text(p.lo, p.hi);
+    case ParamInfo::Kind::kIntegerList: return "a list of integers in " + range_text(p.lo, p.hi);
     case ParamInfo::Kind::kStringList: return "a list of strings";
     case ParamInfo::Kind::kChoice: {
       std::string o = "one of ";
@@ -134,6 +140,13 @@ void parse_into(const ParamInfo& p, const YamlReader& r) {
       for (const auto& x : r.items()) v.push_back(x.as_number(p.lo, p.hi));
       if (v.empty()) r.fail("expected at least one value");
       *static_cast<std::vector<double>*>(p.target) = v;
+      return;
+    }
+    case ParamInfo::Kind::kIntegerList: {
+      std::vector<int> v;
+      for (const auto& x : r.items()) v.push_back(x.as_integer(static_cast<int>(p.lo), static_cast<int>(p.hi)));
+      if (v.empty()) r.fail("expected at least one value");
+      *static_cast<std::vector<int>*>(p.target) = v;
       return;
     }
     case ParamInfo::Kind::kStringList: {
@@ -346,7 +359,8 @@ std::string markdown_table(const Schema& schema) {
       case ParamInfo::Kind::kInteger:
       case ParamInfo::Kind::kUnsigned:
       case ParamInfo::Kind::kDistribution:
-      case ParamInfo::Kind::kNumberList: range = range_text(p.lo, p.hi); break;
+      case ParamInfo::Kind::kNumberList:
+      case ParamInfo::Kind::kIntegerList: range = range_text(p.lo, p.hi); break;
       case ParamInfo::Kind::kChoice: range = expected_text(p).substr(7); break;
       case ParamInfo::Kind::kBool: range = "true, false"; break;
       case ParamInfo::Kind::kStringList: range = "files"; break;

@@ -219,6 +219,88 @@ TEST_CASE("cost features (the authors' definitions): values computed by hand fro
   CHECK(off.total == doctest::Approx(off.target + 0.5 * off.speed + 0.1 * off.jerk + 0.1 * off.lateral_accel));
 }
 
+TEST_CASE("executed-segment cost (the RL reward): the authors' formulas on realised states, by hand") {
+  const sim::Scenario sc = road(2, 0.0, 0.0, 300.0);
+  const sim::Pose2 start{{20.0, 0.0}, 0.0};
+  const sim::Observation obs = observation_on(sc, start, {0, 1});
+  const sim::ReferencePath& path = obs.reference_paths[0];
+  const planner::CostParams p;
+  const auto goals = planner::path_goals(obs, sc.graph, 1, {120.0, 3.2}, 50.0);
+  // Three states before the segment and five executed, at 10 m/s along the lane (x = 20 + 10 t).
+  planner::ExecutedSegment seg;
+  seg.history = 3;
+  for (int k = -2; k <= 5; ++k) {
+    sim::TrajectoryPoint q;
+    q.x_m = 20.0 + 1.0 * k;
+    q.speed_mps = 10.0;
+    seg.states.push_back(q);
+  }
+  // A car standing at x = 29: the executed states at x = 21 ... 25 reach the check radius (5 m)
+  // at x = 24 and the Frenet window (|ds| < 5, |dd| < 2.5) at x = 25, 4 m from it.
+  for (int t = 0; t < 5; ++t) {
+    seg.agents.push_back({{29.0, 0.0}});
+    seg.speed_limit_mps.push_back(13.89);
+  }
+  const planner::CostBreakdown b = planner::segment_cost(seg, path, goals[0], p);
+  CHECK(b.target == doctest::Approx(std::hypot(50.0, 3.2) - 50.0).epsilon(1e-3));
+  CHECK(b.speed == doctest::Approx((13.89 - 10.0) / 13.89).epsilon(1e-9));
+  CHECK(b.jerk == doctest::Approx(0.0).epsilon(1e-9));
+  CHECK(b.lateral_accel == doctest::Approx(0.0).epsilon(1e-9));
+  // Step index 4 (the fifth executed state, x = 25, 4 m from the car) is the first inside
+  // |ds| < 5: ttc = 1 - 5 x 0.1 / 3; the nearest in the corridor up to it is 4 m.
+  CHECK(b.time_to_collision == doctest::Approx(1.0 - 0.5 / 3.0).epsilon(1e-9));
+  CHECK(b.distance_to_agents == doctest::Approx(std::exp(-0.3 * 1.0)).epsilon(1e-9));
+  CHECK(b.collision == 0.0);  // only the simulator's contact counts
+  seg.collided = true;
+  const planner::CostBreakdown hit = planner::segment_cost(seg, path, goals[0], p);
+  CHECK(hit.collision == 1.0);
+  CHECK(hit.total == doctest::Approx(hit.target + 0.5 * hit.speed + 0.1 * hit.jerk + 0.1 * hit.lateral_accel +
+                                     1.0 * hit.distance_to_agents + 5.0 * hit.time_to_collision + 10.0 * hit.collision));
+  // Braking by 1 m/s per step over the segment: the finite differences give the jerk only where
+  // the deceleration starts (the history was at constant speed).
+  planner::ExecutedSegment brake = seg;
+  brake.agents.assign(5, {});
+  double x = 20.0, v = 10.0;
+  for (int t = 0; t < 5; ++t) {
+    v -= 1.0;
+    x += v * 0.1;
+    brake.states[static_cast<std::size_t>(3 + t)].x_m = x;
+    brake.states[static_cast<std::size_t>(3 + t)].speed_mps = v;
+  }
+  const planner::CostBreakdown bb = planner::segment_cost(brake, path, goals[0], p);
+  // lon speeds from positions: 10, 10, 9, 8, 7, 6, 5 -> second differences 1 then 0 x 4, over
+  // dt^2: |jerk| 100 once among the 5 terms ending on executed states; / 10 (comfort scale).
+  CHECK(bb.jerk == doctest::Approx(100.0 / 5.0 / 10.0).epsilon(1e-6));
+  CHECK(bb.distance_to_agents == doctest::Approx(std::exp(-0.3 * 400.0)));  // nobody in the corridor
+  CHECK(bb.time_to_collision == 0.0);
+  CHECK_THROWS_AS(planner::segment_cost(planner::ExecutedSegment{}, path, goals[0], p), std::invalid_argument);
+}
+
+TEST_CASE("candidate_to_speed: the generator's cubic to an exact target on a chosen path; occupied_path") {
+  const sim::Scenario sc = road(2, 0.0, 0.0, 300.0);
+  const sim::Pose2 start{{20.0, 0.0}, 0.0};
+  const sim::EgoState ego{start, 10.0, 0.0, 0.0, 0.0};
+  const sim::Observation obs = observation_on(sc, start, {0, 1});
+  CHECK(planner::occupied_path(obs, start.position) == 0);
+  CHECK(planner::occupied_path(obs, {30.0, 3.0}) == 1);
+  const auto cands = planner::generate_candidates(obs, ego, sc.graph, {});
+  // Every unclipped candidate is an action: option +1 m/s^2 on lane 1 = target 13 m/s there.
+  const planner::Candidate c = planner::candidate_to_speed(obs, ego, sc.graph, {}, 1, 13.0);
+  const planner::Candidate& same = cands[7 + 4];
+  REQUIRE(same.path == 1);
+  REQUIRE(same.accel_option_mps2 == 1.0);
+  REQUIRE(c.trajectory.points.size() == same.trajectory.points.size());
+  for (std::size_t t = 0; t < c.trajectory.points.size(); ++t) {
+    CHECK(c.trajectory.points[t].x_m == doctest::Approx(same.trajectory.points[t].x_m).epsilon(1e-12));
+    CHECK(c.trajectory.points[t].y_m == doctest::Approx(same.trajectory.points[t].y_m).epsilon(1e-12));
+  }
+  CHECK(c.trajectory.points.back().speed_mps == doctest::Approx(13.0).epsilon(1e-9));
+  // Above the planner's 16 m/s clip the target is kept; below 0 it is a stop.
+  CHECK(planner::candidate_to_speed(obs, ego, sc.graph, {}, 0, 20.0).target_speed_mps == 20.0);
+  CHECK(planner::candidate_to_speed(obs, ego, sc.graph, {}, 0, -3.0).target_speed_mps == 0.0);
+  CHECK_THROWS_AS(planner::candidate_to_speed(obs, ego, sc.graph, {}, 2, 5.0), std::out_of_range);
+}
+
 TEST_CASE("CVTR: an agent on a constant turn stays on its circle") {
   sim::Observation obs;
   const double R = 20.0, v = 8.0, w = v / R;

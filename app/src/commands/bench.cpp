@@ -8,6 +8,7 @@
 
 #include "bench.hpp"
 #include "commands.hpp"
+#include "neural_plugin.hpp"
 #include "paths.hpp"
 
 namespace interplay::app {
@@ -45,7 +46,7 @@ int write_bench(const BenchResult& result, const std::string& out_dir, const Out
 void add_bench(CLI::App& cli, Commands& c) {
   struct Opts {
     BenchConfig cfg;
-    std::vector<std::string> predictors, models;
+    std::vector<std::string> predictors, models, policies;
     std::string seeds = "0-49", shard = "0/1", out_dir;
     ConfigOptions config;
   };
@@ -55,6 +56,7 @@ void add_bench(CLI::App& cli, Commands& c) {
   cmd->add_option("--predictor", o->predictors, "methods: cvtr and/or neural (each --model is one neural method)")
       ->check(CLI::IsMember({"cvtr", "neural"}));
   cmd->add_option("--model", o->models, "checkpoints (.ipred) or reference weights (.json), one method each");
+  cmd->add_option("--policy", o->policies, "RL policies of `interplay train-rl` (policy.pt), one method each (deterministic actions)");
   cmd->add_option("--seeds", o->seeds, "traffic-flow seeds, e.g. 0-49 or 1,5,9");
   cmd->add_option("--workers", o->cfg.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
   cmd->add_option("--shard", o->shard, "run only shard i of n (i/n); combine with bench-merge");
@@ -68,16 +70,20 @@ void add_bench(CLI::App& cli, Commands& c) {
     // Methods in the order given: cvtr, then one neural method per model; by default the paper's
     // comparison, CVTR and the shipped model.
     std::vector<std::string> predictors = o->predictors, models = o->models;
-    if (predictors.empty() && models.empty()) predictors = {"cvtr", "neural"};
+    if (predictors.empty() && models.empty() && o->policies.empty()) predictors = {"cvtr", "neural"};
     const bool neural = std::find(predictors.begin(), predictors.end(), "neural") != predictors.end();
     if (neural && models.empty()) models = {data_file("models/interplay.ipred").string()};
     cfg.methods.clear();
     if (std::find(predictors.begin(), predictors.end(), "cvtr") != predictors.end()) cfg.methods.push_back("cvtr");
     for (const auto& f : models) cfg.methods.push_back("neural:" + f);
+    for (const auto& f : o->policies) cfg.methods.push_back("policy:" + f);
     cfg.seeds = parse_seed_list(o->seeds);
     std::tie(cfg.shard_index, cfg.shard_count) = parse_shard(o->shard);
     if (cfg.workers <= 0) cfg.workers = default_workers();
-    for (const auto& m : cfg.methods) (void)make_predictor(m);  // an unknown method or a bad model fails now
+    for (const auto& m : cfg.methods) {  // an unknown method or a bad model or policy fails now
+      if (is_policy_method(m)) (void)app::neural().load_policy(m.substr(7), 1);
+      else (void)make_predictor(m);
+    }
     const bool tty = out.progress();
     const auto result = run_bench(cfg, [&](std::size_t done, std::size_t total) {
       if (tty) std::fprintf(stderr, "\r[bench] %zu/%zu episodes", done, total);

@@ -12,7 +12,9 @@
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/observation.hpp"
 #include "interplay/sim/scenario.hpp"
+#include "paths.hpp"
 #include "perf.hpp"
+#include "interplay/learn/rl_train.hpp"
 
 namespace interplay::app {
 
@@ -214,6 +216,44 @@ void add_perf_sim(CLI::App* perf, Commands& c) {
 
 }  // namespace
 
+void add_perf_rl(CLI::App* perf, Commands& c) {
+  struct Opts {
+    int decisions = 300, updates = 20;
+    ConfigOptions config;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("rl", "RL baselines: environment step, policy decision and update times, estimated training time");
+  cmd->add_option("--decisions", o->decisions, "decisions collected with random actions")->check(CLI::Range(10, 1000000));
+  cmd->add_option("--updates", o->updates, "updates timed")->check(CLI::Range(1, 100000));
+  o->config.add_to(cmd);
+  o->config.alias(cmd, "--algo", "algo", "ppo, sac or td3");
+  o->config.alias(cmd, "--threads", "threads", "torch intra-op threads");
+  c.add(cmd, [o, &out = c.out] {
+    learn::RlTrainConfig cfg;
+    cfg.scenario_files = paper_scenarios();
+    o->config.apply(sim::describe(cfg));
+    const learn::RlPerf p = neural().benchmark_rl(cfg, o->decisions, o->updates);
+    const nlohmann::json j{{"algo", p.algo},
+                           {"threads", p.threads},
+                           {"d_model", p.d_model},
+                           {"env_step_ms", p.env_step_ms},
+                           {"act_ms", p.act_ms},
+                           {"update_ms", p.update_ms},
+                           {"updates_per_decision", p.updates_per_decision},
+                           {"sim_steps_per_decision", p.sim_steps_per_decision},
+                           {"budget_steps", p.budget_steps},
+                           {"estimated_training_min", p.estimated_training_min}};
+    out.emit(j, [&] {
+      std::printf("%s, d_model %d, %d torch thread(s)\n", p.algo.c_str(), p.d_model, p.threads);
+      std::printf("  environment decision: %8.3f ms (%.2f simulator steps)\n", p.env_step_ms, p.sim_steps_per_decision);
+      std::printf("  policy decision:      %8.3f ms (deterministic, batch 1)\n", p.act_ms);
+      std::printf("  update:               %8.3f ms (%.4g per decision)\n", p.update_ms, p.updates_per_decision);
+      std::printf("  estimated training:   %8.1f min for %ld simulator steps\n", p.estimated_training_min, p.budget_steps);
+    });
+    return 0;
+  });
+}
+
 void add_perf(CLI::App& cli, Commands& c) {
   auto* perf = cli.add_subcommand("perf", "speed benchmarks");
   perf->require_subcommand(1);
@@ -222,6 +262,7 @@ void add_perf(CLI::App& cli, Commands& c) {
   add_perf_predictor(perf, c);
   add_perf_train(perf, c);
   add_perf_sim(perf, c);
+  add_perf_rl(perf, c);
 }
 
 }  // namespace interplay::app

@@ -12,6 +12,7 @@
 
 #include "interplay/learn/benchmark.hpp"
 #include "interplay/learn/online.hpp"
+#include "interplay/learn/rl_train.hpp"
 #include "interplay/predictor/benchmark.hpp"
 #include "interplay/predictor/neural.hpp"
 #include "interplay/sim/prediction.hpp"
@@ -31,6 +32,12 @@ struct NeuralApi {
   void (*resume_training)(const std::filesystem::path& run_dir, int episodes_override, int threads_override,
                           const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop);
   std::string (*kernel_isa)();
+  void (*run_rl_training)(const RlTrainConfig& config, const std::filesystem::path& run_dir,
+                          const std::function<void(const RlEpisodeReport&)>& progress, const std::atomic<bool>* stop);
+  void (*resume_rl_training)(const std::filesystem::path& run_dir, long budget_override,
+                             const std::function<void(const RlEpisodeReport&)>& progress, const std::atomic<bool>* stop);
+  std::unique_ptr<DrivingPolicy> (*load_policy)(const std::string& file, int threads);
+  RlPerf (*benchmark_rl)(const RlTrainConfig& config, int decisions, int updates);
 };
 
 }  // namespace interplay::learn

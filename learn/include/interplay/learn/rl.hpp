@@ -60,35 +60,94 @@ Gae compute_gae(const std::vector<double>& rewards, const std::vector<double>& v
 /// Named scalars of one update (losses, entropy coefficient, clip fraction, ...).
 using Metrics = std::map<std::string, double>;
 
+/// What the networks see: the observation as it is (classic control), or the attention feature
+/// extractor of RL_BASELINES.md §5 over the driving observation (learn/driving_env.hpp's layout:
+/// the predictor's encoders with fresh weights, 3 x d_model features). Each network that SB3 gives
+/// its own extractor has its own (SAC's and TD3's actor and critic; PPO's one is shared).
+struct ExtractorConfig {
+  enum class Kind { kFlat, kAttention };
+  Kind kind = Kind::kFlat;
+  int d_model = 128;
+  int heads = 8;
+  int ffn = 512;
+  int hidden = 64;  ///< the state and waypoint MLPs: in -> hidden -> d_model
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("kind", kind, {{"flat", Kind::kFlat}, {"attention", Kind::kAttention}},
+             "flat: the observation as is; attention: the predictor's encoders (driving observations)");
+    v.field("d_model", d_model, 8, 1024, "", "attention: feature width (the paper's 128; 64 saves CPU)");
+    v.field("heads", heads, 1, 64, "", "attention: heads (d_model must divide by it)");
+    v.field("ffn", ffn, 8, 8192, "", "attention: feed-forward width of each block");
+    v.field("hidden", hidden, 4, 4096, "", "attention: the state and waypoint MLPs' hidden width");
+  }
+};
+
 /// Stable-Baselines3 (1.x) defaults; the classic-control tests use the tuned values written there.
 struct SacConfig {
   std::vector<int> hidden = {256, 256};
   double learning_rate = 3e-4;  ///< actor, critics and the entropy coefficient
-  long buffer_size = 1000000;
+  int buffer_size = 1000000;
   int batch_size = 256;
   double gamma = 0.99;
   double tau = 0.005;           ///< Polyak factor of the target critics
-  long learning_starts = 100;   ///< uniform random actions before this many steps
+  int learning_starts = 100;   ///< uniform random actions before this many steps
   int train_freq = 1;           ///< environment steps between updates
   int gradient_steps = 1;       ///< updates each time
   double init_entropy_coef = 1.0;  ///< automatic temperature, log alpha learned from here
   double target_entropy = 0.0;     ///< 0: -dim(A)
+  ExtractorConfig extractor;
+
+  template <class V>
+  void visit(V& v) {
+    v.list("hidden", hidden, 1, 4096, "", "actor and critic MLP widths (ReLU)");
+    v.field("learning_rate", learning_rate, 1e-7, 1.0, "", "Adam: actor, critics, entropy coefficient");
+    v.field("buffer_size", buffer_size, 1, 100000000, "", "replay capacity (transitions)");
+    v.field("batch_size", batch_size, 1, 65536, "", "minibatch");
+    v.field("gamma", gamma, 0.0, 1.0, "", "discount");
+    v.field("tau", tau, 0.0, 1.0, "", "Polyak factor of the target critics");
+    v.field("learning_starts", learning_starts, 0, 100000000, "", "uniform random actions before this many steps");
+    v.field("train_freq", train_freq, 1, 100000, "", "environment steps between updates");
+    v.field("gradient_steps", gradient_steps, 1, 100000, "", "updates each time");
+    v.field("init_entropy_coef", init_entropy_coef, 1e-8, 1e3, "", "automatic temperature: alpha starts here");
+    v.field("target_entropy", target_entropy, -1e3, 0.0, "", "0: -dim(A)");
+    v.section("extractor", extractor, "the feature extractor (actor and critic have one each)");
+  }
 };
 
 struct Td3Config {
   std::vector<int> hidden = {400, 300};
   double learning_rate = 1e-3;
-  long buffer_size = 1000000;
+  int buffer_size = 1000000;
   int batch_size = 256;  ///< SB3 >= 2.3 (100 before, with per-episode training)
   double gamma = 0.99;
   double tau = 0.005;
-  long learning_starts = 100;
+  int learning_starts = 100;
   int train_freq = 1;
   int gradient_steps = 1;
   int policy_delay = 2;           ///< actor and targets updated every policy_delay critic updates
   double target_policy_noise = 0.2;
   double target_noise_clip = 0.5;
   double exploration_noise = 0.1;  ///< N(0, sigma) on the actor's output while collecting; 0 = SB3's default (none)
+  ExtractorConfig extractor;
+
+  template <class V>
+  void visit(V& v) {
+    v.list("hidden", hidden, 1, 4096, "", "actor and critic MLP widths (ReLU)");
+    v.field("learning_rate", learning_rate, 1e-7, 1.0, "", "Adam: actor and critics");
+    v.field("buffer_size", buffer_size, 1, 100000000, "", "replay capacity (transitions)");
+    v.field("batch_size", batch_size, 1, 65536, "", "minibatch (SB3 >= 2.3: 256)");
+    v.field("gamma", gamma, 0.0, 1.0, "", "discount");
+    v.field("tau", tau, 0.0, 1.0, "", "Polyak factor of the targets");
+    v.field("learning_starts", learning_starts, 0, 100000000, "", "uniform random actions before this many steps");
+    v.field("train_freq", train_freq, 1, 100000, "", "environment steps between updates");
+    v.field("gradient_steps", gradient_steps, 1, 100000, "", "critic updates each time");
+    v.field("policy_delay", policy_delay, 1, 1000, "", "actor and targets updated every this many critic updates");
+    v.field("target_policy_noise", target_policy_noise, 0.0, 10.0, "", "target policy smoothing: N(0, this) on the target action");
+    v.field("target_noise_clip", target_noise_clip, 0.0, 10.0, "", "... clipped to +-this");
+    v.field("exploration_noise", exploration_noise, 0.0, 10.0, "", "N(0, this) on the actor's action while collecting (0: SB3's default, none)");
+    v.section("extractor", extractor, "the feature extractor (actor and critic have one each, with targets)");
+  }
 };
 
 struct PpoConfig {
@@ -105,6 +164,25 @@ struct PpoConfig {
   double max_grad_norm = 0.5;
   bool normalize_advantage = true;  ///< per minibatch, eps 1e-8 (skipped for a minibatch of one)
   double log_std_init = 0.0;        ///< Box actions: state-independent log sigma starts here
+  ExtractorConfig extractor;
+
+  template <class V>
+  void visit(V& v) {
+    v.list("hidden", hidden, 1, 4096, "", "policy and value MLP widths (tanh)");
+    v.field("learning_rate", learning_rate, 1e-7, 1.0, "", "Adam (eps 1e-5)");
+    v.field("n_steps", n_steps, 1, 10000000, "", "rollout length per update");
+    v.field("batch_size", batch_size, 1, 1000000, "", "minibatch");
+    v.field("n_epochs", n_epochs, 1, 1000, "", "passes over each rollout");
+    v.field("gamma", gamma, 0.0, 1.0, "", "discount");
+    v.field("gae_lambda", gae_lambda, 0.0, 1.0, "", "GAE lambda");
+    v.field("clip_range", clip_range, 0.0, 10.0, "", "clipped objective: ratio in 1 +- this");
+    v.field("ent_coef", ent_coef, 0.0, 10.0, "", "entropy bonus");
+    v.field("vf_coef", vf_coef, 0.0, 100.0, "", "value loss weight");
+    v.field("max_grad_norm", max_grad_norm, 0.0, 1e6, "", "gradient norm clip");
+    v.field("normalize_advantage", normalize_advantage, "per-minibatch advantage normalisation");
+    v.field("log_std_init", log_std_init, -20.0, 2.0, "", "Box actions: initial state-independent log sigma");
+    v.section("extractor", extractor, "the feature extractor (shared by policy and value)");
+  }
 };
 
 /// One algorithm: acts and learns from its own experience (off-policy: a replay buffer; PPO: a
@@ -120,11 +198,23 @@ class Agent {
   virtual Metrics observe(const std::vector<float>& obs, const std::vector<float>& action, const StepResult& r) = 0;
   virtual long updates() const = 0;
   virtual std::string name() const = 0;
+  /// The agent's networks, random stream and counters, and with `memory` everything needed to go
+  /// on training (optimisers, the replay buffer or the rollout in progress), to `file` (a
+  /// LibTorch archive; written to file.tmp, then renamed). `meta`: text stored alongside (the
+  /// configuration that rebuilds the agent; read_agent_meta).
+  virtual void save(const std::string& file, bool memory, const std::string& meta) = 0;
+  /// Reads what save() wrote into an agent made with the same spaces and configuration; throws
+  /// std::runtime_error naming the file when it is not such an archive.
+  virtual void load(const std::string& file) = 0;
 };
 
 std::unique_ptr<Agent> make_sac(const Space& obs, const Space& act, const SacConfig& c, std::uint64_t seed);
 std::unique_ptr<Agent> make_td3(const Space& obs, const Space& act, const Td3Config& c, std::uint64_t seed);
 std::unique_ptr<Agent> make_ppo(const Space& obs, const Space& act, const PpoConfig& c, std::uint64_t seed);
+
+/// The algorithm name and `meta` text of an agent archive; throws std::runtime_error naming the
+/// file when it is not one.
+std::pair<std::string, std::string> read_agent_meta(const std::string& file);
 
 /// What a training run did: each finished episode's return, length and the environment step at
 /// which it ended; the metrics of the last update.

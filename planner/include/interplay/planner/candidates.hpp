@@ -32,6 +32,16 @@ struct Candidate {
 std::vector<Candidate> generate_candidates(const sim::Observation& observation, const sim::EgoState& ego,
                                            const sim::LaneGraph& graph, const SamplingParams& params);
 
+/// The reference path the ego at `position` is on: the one with the smallest |d| (-1: none).
+int occupied_path(const sim::Observation& observation, sim::Vec2 position);
+
+/// The generator's trajectory on reference path `path` to the target speed `target_mps` (at least
+/// 0): the cubic speed profile over longitudinal_time_s and the quintic lateral move to the path,
+/// as generate_candidates makes them (without its clipping to max_speed_mps). The RL baselines'
+/// actions (learn/driving_env.hpp); every unclipped planner candidate is one of them.
+Candidate candidate_to_speed(const sim::Observation& observation, const sim::EgoState& ego, const sim::LaneGraph& graph,
+                             const SamplingParams& params, int path, double target_mps);
+
 /// The candidates' plans in the ego frame (the predictor's input), K x 30 x 5.
 sim::PlanBatch to_plan_batch(const std::vector<Candidate>& candidates, const sim::Pose2& ego_frame);
 

@@ -41,4 +41,23 @@ CostBreakdown evaluate(const Candidate& candidate, int candidate_index, const si
                        const sim::Pose2& ego_frame, const sim::ReferencePath& path, const PathGoal& goal,
                        const CostParams& params, bool safety = true);
 
+/// What the ego did over one executed segment (the RL baselines' reward, RL_BASELINES.md §5).
+struct ExecutedSegment {
+  /// The ego's states: `history` before the segment (for the finite differences), then one per
+  /// executed step.
+  std::vector<sim::TrajectoryPoint> states;
+  int history = 0;
+  std::vector<double> speed_limit_mps;          ///< per executed step, where the ego was
+  std::vector<std::vector<sim::Vec2>> agents;   ///< per executed step, the neighbours' realised positions
+  bool collided = false;                        ///< the simulator reported a collision
+};
+
+/// The seven features of an executed segment with the authors' definitions, as `evaluate` computes
+/// them for a plan: the path's distance to the goal (`goal`: the path the ego occupies), mean
+/// |v - limit| / limit over the executed steps, jerk and lateral acceleration from the finite
+/// differences ending on executed states, d2a and ttc from the realised neighbours in `path`'s
+/// Frenet frame, and collision as the simulator reported it. `total` carries every weight.
+CostBreakdown segment_cost(const ExecutedSegment& segment, const sim::ReferencePath& path, const PathGoal& goal,
+                           const CostParams& params);
+
 }  // namespace interplay::planner

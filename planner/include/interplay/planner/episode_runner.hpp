@@ -13,12 +13,15 @@
 
 namespace interplay::planner {
 
-/// Who drives the ego: the rule-based baseline, or the planner with a predictor. Each worker
-/// thread makes its own predictor with `make_predictor` (predictors keep per-call buffers).
+/// Who drives the ego: the rule-based baseline, the planner with a predictor, or a custom driver
+/// (a learned policy). Each worker thread makes its own predictor with `make_predictor`
+/// (predictors keep per-call buffers), or its own custom driver with `make_custom`: a function
+/// that drives a reset episode to its end.
 struct EpisodeDriver {
-  enum class Kind { kRuleBased, kPlanner };
+  enum class Kind { kRuleBased, kPlanner, kCustom };
   Kind kind = Kind::kPlanner;
   std::function<std::unique_ptr<sim::Predictor>()> make_predictor;
+  std::function<std::function<void(sim::Episode&)>()> make_custom;
   ClosedLoopParams closed_loop;
 };
 

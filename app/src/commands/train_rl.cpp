@@ -1,0 +1,91 @@
+// `interplay train-rl`: the paper's RL baselines (PPO, SAC, TD3) in the driving environment,
+// resumable; Ctrl-C saves a checkpoint.
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "interplay/learn/rl_train.hpp"
+#include "neural_plugin.hpp"
+#include "paths.hpp"
+
+namespace interplay::app {
+
+namespace {
+
+// Ctrl-C: the loop polls this between episodes, saves and returns (a handler can only reach a
+// global; it is the app's).
+std::atomic<bool> g_stop_rl{false};
+extern "C" void on_sigint_rl(int) { g_stop_rl.store(true); }
+
+}  // namespace
+
+void add_train_rl(CLI::App& cli, Commands& c) {
+  struct Opts {
+    std::string out_dir = "runs/train-rl", resume, budget_from;
+    ConfigOptions config;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = cli.add_subcommand("train-rl", "train an RL baseline of the paper's Table 1 (PPO, SAC, TD3) on the three scenarios");
+  cmd->add_option("-o,--out", o->out_dir, "run folder (policy.pt, logs, merged config, checkpoint/)");
+  cmd->add_option("--resume", o->resume, "continue the run in this folder from its last checkpoint (only --budget applies)");
+  cmd->add_option("--budget-from", o->budget_from, "the budget: the simulator steps of this planner_log.csv of `interplay train`");
+  o->config.add_to(cmd);
+  auto& a = o->config;
+  a.alias(cmd, "--algo", "algo", "ppo, sac or td3");
+  a.alias(cmd, "--seed", "seed", "run seed");
+  a.alias(cmd, "--budget", "budget_steps", "simulator steps of training (default: those of the shipped model's training)");
+  a.alias(cmd, "--checkpoint-every", "checkpoint_every", "episodes between checkpoints");
+  a.alias(cmd, "--threads", "threads", "torch intra-op threads");
+  c.add(cmd, [o, cmd, &out = c.out] {
+    learn::RlTrainConfig cfg;
+    cfg.scenario_files = paper_scenarios();
+    o->config.apply(sim::describe(cfg));
+    if (!o->budget_from.empty()) {
+      if (cmd->count("--budget")) throw std::runtime_error("--budget-from: not with --budget");
+      const long b = learn::budget_from_planner_log(o->budget_from);
+      if (b > 2000000000L) throw std::runtime_error(o->budget_from + ": a budget of " + std::to_string(b) + " steps is too large");
+      cfg.budget_steps = static_cast<int>(b);
+    }
+    long budget_override = 0;
+    if (!o->resume.empty()) {
+      for (const char* f : {"--config", "--set", "--algo", "--seed", "--checkpoint-every", "--threads", "--out"})
+        if (cmd->count(f)) throw std::runtime_error(std::string(f) + ": not with --resume (the run keeps its saved configuration)");
+      if (cmd->count("--budget") || !o->budget_from.empty()) budget_override = cfg.budget_steps;
+    }
+    std::signal(SIGINT, on_sigint_rl);
+    const bool tty = isatty(2);
+    const auto start = std::chrono::steady_clock::now();
+    nlohmann::json reports = nlohmann::json::array();
+    const auto report = [&](const learn::RlEpisodeReport& r) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (out.json) {
+        reports.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"outcome", r.outcome}, {"timesteps", r.timesteps},
+                           {"sim_steps", r.sim_steps}, {"return", r.episode_return}, {"success_rate", r.success_rate},
+                           {"updates", r.updates}, {"seconds", r.seconds}});
+      } else if (tty || r.episode % 10 == 0 || r.sim_steps >= r.budget) {
+        const double frac = r.budget > 0 ? static_cast<double>(r.sim_steps) / static_cast<double>(r.budget) : 0.0;
+        const double eta = frac > 0.0 ? elapsed * (1.0 - frac) / frac : 0.0;
+        std::fprintf(stderr, "%s[train-rl] episode %d %-12s %-12s return %8.1f success(60) %.2f steps %ld/%ld updates %ld  %.1f s/ep, ETA %d min%s",
+                     tty ? "\r" : "", r.episode, r.scenario.c_str(), r.outcome.c_str(), r.episode_return, r.success_rate, r.sim_steps,
+                     r.budget, r.updates, r.seconds, static_cast<int>(eta / 60.0 + 0.5), tty ? "" : "\n");
+      }
+    };
+    if (o->resume.empty()) neural().run_rl_training(cfg, o->out_dir, report, &g_stop_rl);
+    else neural().resume_rl_training(o->resume, budget_override, report, &g_stop_rl);
+    if (tty && !out.json) std::fprintf(stderr, "\n");
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
+    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", g_stop_rl.load()}}, [&] {
+      std::printf("%s after %.1f s: %s/policy.pt, planner_log.csv, rl_log.csv, config.yaml, checkpoint/\n",
+                  g_stop_rl.load() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
+    });
+    return 0;
+  });
+}
+
+}  // namespace interplay::app
