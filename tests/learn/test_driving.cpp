@@ -301,6 +301,16 @@ TEST_CASE("train-rl: logs on both axes, a policy file, and an interrupted then r
     h = sim::hash_log(ep.log());
   }
   CHECK(hashes[0] == hashes[1]);
+  // The shipped PPO policy loads and drives.
+  auto shipped = load_policy(std::string(INTERPLAY_SOURCE_DIR) + "/models/rl/ppo.policy.pt", 1);
+  CHECK(shipped->algo() == "ppo");
+  CHECK(shipped->env().decision_steps == 5);
+  {
+    sim::Episode ep(scenario("merge"));
+    ep.reset(0);
+    shipped->drive(ep);
+    CHECK(ep.done());
+  }
   // The default budget's source.
   CHECK(budget_from_planner_log(std::string(INTERPLAY_SOURCE_DIR) + "/models/interplay.planner_log.csv") == RlTrainConfig{}.budget_steps);
   std::ofstream(root / "bad.csv") << "episodes,timesteps\n1,12\n2,x\n";
