@@ -39,6 +39,9 @@ add_test(NAME config_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/config_do
 if(INTERPLAY_NEURAL)
   # An installed copy in a temporary prefix: run, bench, the CMake package (builds a consumer project).
   add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/install.sh ${CMAKE_BINARY_DIR})
+  # interplay experiment end to end on a tiny configuration (train, train-rl, bench shards, merge,
+  # tables, figures, resume, Slurm scripts).
+  add_test(NAME experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/experiment.sh $<TARGET_FILE:interplay>)
   # The simulator, planner, parsers and commands again under AddressSanitizer + UBSan, without
   # LibTorch (its own build in build-sanitize/; several minutes).
   add_test(NAME sanitizers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize ${CMAKE_BINARY_DIR}/../build-sanitize)

@@ -103,6 +103,7 @@ std::string value_text(const ParamInfo& p, bool json) {
       const std::string name = p.choices[static_cast<std::size_t>(p.get_choice())];
       return json ? quoted(name) : name;
     }
+    case ParamInfo::Kind::kString: return quoted(*static_cast<const std::string*>(p.target));
   }
   return "";
 }
@@ -117,6 +118,7 @@ std::string expected_text(const ParamInfo& p) {
     case ParamInfo::Kind::kNumberList: return "a list of numbers in " + range_text(p.lo, p.hi);
     case ParamInfo::Kind::kIntegerList: return "a list of integers in " + range_text(p.lo, p.hi);
     case ParamInfo::Kind::kStringList: return "a list of strings";
+    case ParamInfo::Kind::kString: return "a string";
     case ParamInfo::Kind::kChoice: {
       std::string o = "one of ";
       for (std::size_t i = 0; i < p.choices.size(); ++i) o += (i ? ", " : "") + p.choices[i];
@@ -156,6 +158,10 @@ void parse_into(const ParamInfo& p, const YamlReader& r) {
       *static_cast<std::vector<std::string>*>(p.target) = v;
       return;
     }
+    case ParamInfo::Kind::kString:
+      if (!r.is_scalar()) r.fail("expected a string");
+      *static_cast<std::string*>(p.target) = r.as_string();
+      return;
     case ParamInfo::Kind::kChoice: {
       if (!r.is_scalar()) r.fail("expected " + expected_text(p));
       const std::string s = r.as_string();
@@ -364,6 +370,7 @@ std::string markdown_table(const Schema& schema) {
       case ParamInfo::Kind::kChoice: range = expected_text(p).substr(7); break;
       case ParamInfo::Kind::kBool: range = "true, false"; break;
       case ParamInfo::Kind::kStringList: range = "files"; break;
+      case ParamInfo::Kind::kString: range = "text"; break;
     }
     std::string doc = p.doc;
     std::replace(doc.begin(), doc.end(), '|', '/');

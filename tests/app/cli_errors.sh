@@ -58,15 +58,20 @@ expect_error "train-rl: unknown algorithm" 2 "--algo: algo: expected one of ppo,
 printf 'ppo:\n  n_steps: 0\n' >"$tmp/rl_bad.yaml"
 expect_error "train-rl: bad --config" 2 "rl_bad.yaml:2: ppo.n_steps: expected an integer in [1, 1e+07], got 0" \
   "$bin" train-rl --config "$tmp/rl_bad.yaml" -o "$tmp/rl"
-expect_error "train-rl: heads that do not divide d_model" 1 "d_model 100 does not divide into 8 heads" \
-  "$bin" train-rl --set ppo.extractor.d_model=100 --budget 10 -o "$tmp/rl"
-expect_error "train-rl: resume without a checkpoint" 1 "no checkpoint to resume from" "$bin" train-rl --resume "$tmp/none"
 expect_error "train-rl: flags that do not apply to --resume" 1 "--algo: not with --resume" "$bin" train-rl --resume "$tmp/rl" --algo sac
 printf 'episodes,timesteps\n1,oops\n' >"$tmp/bad_log.csv"
 expect_error "train-rl: bad --budget-from" 1 "bad_log.csv:2: timesteps: expected a count" "$bin" train-rl --budget-from "$tmp/bad_log.csv" -o "$tmp/rl"
-printf 'PK\x03\x04 not really a zip' >"$tmp/policy.pt"
-expect_error "bench: corrupt policy" 1 "policy.pt: not a readable agent archive" "$bin" bench --policy "$tmp/policy.pt" --seeds 0
-expect_error "bench: missing policy" 1 "none.pt: cannot open the policy (no such file)" "$bin" bench --policy "$tmp/none.pt" --seeds 0
+# Cases that need the LibTorch side (absent from the sanitizer build, which runs this script too).
+if [ -e "$(dirname "$bin")/../lib/interplay/libinterplay_neural.so" ]; then
+  expect_error "train-rl: heads that do not divide d_model" 1 "d_model 100 does not divide into 8 heads" \
+    "$bin" train-rl --set ppo.extractor.d_model=100 --budget 10 -o "$tmp/rl"
+  expect_error "train-rl: resume without a checkpoint" 1 "no checkpoint to resume from" "$bin" train-rl --resume "$tmp/none"
+  printf 'PK\x03\x04 not really a zip' >"$tmp/policy.pt"
+  expect_error "bench: corrupt policy" 1 "policy.pt: not a readable agent archive" "$bin" bench --policy "$tmp/policy.pt" --seeds 0
+  expect_error "bench: missing policy" 1 "none.pt: cannot open the policy (no such file)" "$bin" bench --policy "$tmp/none.pt" --seeds 0
+else
+  echo "skip the train-rl and bench --policy cases that need libinterplay_neural.so (not built here)"
+fi
 # Several problems in one file: all of them, one line each.
 printf 'replan_every: 0
 world: {scheme: x}

@@ -29,6 +29,7 @@ void add_bench(CLI::App& cli, Commands& c);
 void add_bench_merge(CLI::App& cli, Commands& c);
 void add_train(CLI::App& cli, Commands& c);
 void add_train_rl(CLI::App& cli, Commands& c);
+void add_experiment(CLI::App& cli, Commands& c);
 void add_follow(CLI::App& cli, Commands& c);
 void add_check_parity(CLI::App& cli, Commands& c);
 void add_perf(CLI::App& cli, Commands& c);

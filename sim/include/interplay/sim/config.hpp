@@ -26,7 +26,7 @@ namespace interplay::sim {
 
 /// One key of a schema, pointing into the described instance.
 struct ParamInfo {
-  enum class Kind { kNumber, kInteger, kUnsigned, kBool, kDistribution, kNumberList, kIntegerList, kStringList, kChoice };
+  enum class Kind { kNumber, kInteger, kUnsigned, kBool, kDistribution, kNumberList, kIntegerList, kStringList, kChoice, kString };
   std::string path;  ///< "planner.cost.weights.speed"
   Kind kind = Kind::kNumber;
   double lo = 0.0, hi = 0.0;  ///< allowed range (numbers, integers, distributions, list elements)
@@ -90,6 +90,7 @@ struct SchemaBuilder {
   void list(const char* key, std::vector<int>& v, int lo, int hi, const char* unit, const char* doc) {
     add(key, ParamInfo::Kind::kIntegerList, &v, lo, hi, unit, doc);
   }
+  void field(const char* key, std::string& v, const char* doc) { add(key, ParamInfo::Kind::kString, &v, 0, 0, "", doc); }
   void list(const char* key, std::vector<std::string>& v, const char* doc) {
     add(key, ParamInfo::Kind::kStringList, &v, 0, 0, "", doc);
   }

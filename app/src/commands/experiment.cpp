@@ -1,0 +1,96 @@
+// `interplay experiment`: the paper's Tables 1 and 2 and Figure 5 from one configuration, on the
+// local cores or as Slurm job arrays.
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "commands.hpp"
+#include "experiment.hpp"
+#include "process.hpp"
+
+namespace interplay::app {
+
+void add_experiment(CLI::App& cli, Commands& c) {
+  struct Opts {
+    std::string config_file, out_dir = "runs/experiment", emit_slurm;
+    int jobs = 1;
+    bool slurm = false, report_only = false, dry_run = false;
+    ConfigOptions config;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = cli.add_subcommand("experiment", "the paper's experiments (Tables 1-2, Figure 5) from one configuration, locally or on Slurm");
+  cmd->add_option("experiment", o->config_file, "experiment configuration (configs/paper.yaml; interplay config experiment lists the keys)")->required();
+  cmd->add_option("-o,--out", o->out_dir, "experiment folder (train/, bench/, logs/, tables, figures)");
+  cmd->add_option("--jobs", o->jobs, "jobs run at once on this machine (each bench job uses every core)")->check(CLI::Range(1, 256));
+  cmd->add_option("--emit-slurm", o->emit_slurm, "write Slurm job-array scripts into this folder, run nothing");
+  cmd->add_flag("--slurm", o->slurm, "write the Slurm scripts into OUT/slurm and submit them with sbatch");
+  cmd->add_flag("--report-only", o->report_only, "only write the tables and figures from finished jobs");
+  cmd->add_flag("--dry-run", o->dry_run, "print the planned jobs, run nothing");
+  o->config.add_to(cmd);
+  c.add(cmd, [o, &out = c.out] {
+    ExperimentConfig cfg;
+    const sim::Schema schema = sim::describe(cfg);
+    sim::load_yaml_file(schema, o->config_file);
+    o->config.apply(schema);
+    const std::filesystem::path dir = o->out_dir;
+    const ExperimentPlan plan = plan_experiment(cfg, dir);
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe");
+    nlohmann::json jobs = nlohmann::json::array();
+    for (const auto& j : plan.jobs) jobs.push_back({{"id", j.id}, {"stage", j.stage}, {"args", j.args}, {"done", job_done(j)}});
+    if (o->dry_run) {
+      out.emit({{"jobs", jobs}}, [&] {
+        for (const auto& j : plan.jobs) {
+          std::printf("%s %-40s interplay", job_done(j) ? "done" : "todo", j.id.c_str());
+          for (const auto& a : j.args) std::printf(" %s", a.c_str());
+          std::printf("\n");
+        }
+      });
+      return 0;
+    }
+    if (!o->emit_slurm.empty() || o->slurm) {
+      const std::filesystem::path sdir = o->slurm ? dir / "slurm" : std::filesystem::path(o->emit_slurm);
+      const auto files = write_slurm(plan, self, std::filesystem::absolute(o->config_file), std::filesystem::absolute(dir), sdir);
+      int rc = 0;
+      if (o->slurm) {
+        if (find_on_path("sbatch").empty()) throw std::runtime_error("--slurm: sbatch is not on PATH (use --emit-slurm DIR to only write the scripts)");
+        rc = run_program({"/bin/bash", (sdir / "submit.sh").string()}, sdir / "submit.log");
+        if (rc != 0) throw std::runtime_error("--slurm: submitting failed: see " + (sdir / "submit.log").string());
+      }
+      out.emit({{"slurm_dir", sdir.string()}, {"submitted", o->slurm}}, [&] {
+        std::printf("%s %zu Slurm scripts in %s%s\n", o->slurm ? "submitted" : "wrote", files.size(), sdir.string().c_str(),
+                    o->slurm ? " (see submit.log)" : ": run submit.sh there");
+      });
+      return 0;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    if (!o->report_only) {
+      std::size_t todo = 0;
+      for (const auto& j : plan.jobs) todo += !job_done(j);
+      double work = 0.0;
+      std::size_t finished = 0;
+      run_jobs(plan, self, dir, o->jobs, [&](std::size_t done, std::size_t total, const ExperimentJob& j, double seconds) {
+        ++finished;
+        work += seconds;
+        const double eta = finished ? work / static_cast<double>(finished) * static_cast<double>(todo - finished) / o->jobs : 0.0;
+        if (!out.json)
+          std::fprintf(stderr, "[experiment] %zu/%zu %s (%.0f s), ETA %.0f min\n", done, total, j.id.c_str(), seconds, eta / 60.0);
+      });
+    }
+    const auto files = write_report(plan, cfg, dir);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    nlohmann::json written = nlohmann::json::array();
+    for (const auto& f : files) written.push_back(f.string());
+    out.emit({{"jobs", jobs}, {"files", written}, {"wall_s", wall}}, [&] {
+      for (const auto& f : files)
+        if (f.extension() == ".md") {
+          std::ifstream in(f);
+          std::printf("## %s\n\n%s\n", f.stem().string().c_str(), std::string(std::istreambuf_iterator<char>(in), {}).c_str());
+        }
+      std::printf("wrote %zu files in %s after %.1f s\n", files.size(), dir.string().c_str(), wall);
+    });
+    return 0;
+  });
+}
+
+}  // namespace interplay::app

@@ -1,0 +1,590 @@
+#include "experiment.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "bench.hpp"
+#include "output.hpp"
+#include "plot.hpp"
+#include "process.hpp"
+
+namespace interplay::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kDoneMarker = ".experiment-done";
+
+enum class Kind { kOurs, kNoInteraction, kNoExploration, kCvtr, kPpo, kSac, kTd3 };
+
+struct MethodInfo {
+  Kind kind;
+  const char* id;
+  const char* label;  ///< the paper's row name
+};
+constexpr MethodInfo kMethods[] = {{Kind::kOurs, "ours", "Ours"},
+                                   {Kind::kNoInteraction, "no_interaction", "w/o interaction"},
+                                   {Kind::kNoExploration, "no_exploration", "w/o exploration"},
+                                   {Kind::kCvtr, "cvtr", "w/ CVTR"},
+                                   {Kind::kPpo, "ppo", "PPO"},
+                                   {Kind::kSac, "sac", "SAC"},
+                                   {Kind::kTd3, "td3", "TD3"}};
+
+bool is_rl(Kind k) { return k == Kind::kPpo || k == Kind::kSac || k == Kind::kTd3; }
+
+const MethodSpec* spec_of(const ExperimentConfig& c, Kind k) {
+  switch (k) {
+    case Kind::kOurs: return &c.ours;
+    case Kind::kNoInteraction: return &c.no_interaction;
+    case Kind::kNoExploration: return &c.no_exploration;
+    case Kind::kPpo: return &c.ppo;
+    case Kind::kSac: return &c.sac;
+    case Kind::kTd3: return &c.td3;
+    case Kind::kCvtr: return nullptr;
+  }
+  return nullptr;
+}
+
+// A YAML flow list of strings (for --set scenarios=[...]).
+std::string yaml_strings(const std::vector<std::string>& v) {
+  std::string o = "[";
+  for (const auto& s : v) {
+    o += o.size() > 1 ? ", \"" : "\"";
+    for (char ch : s) o += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+    o += "\"";
+  }
+  return o + "]";
+}
+
+std::string shell_quote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") == std::string::npos) return s;
+  std::string o = "'";
+  for (char ch : s) o += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return o + "'";
+}
+
+std::string command_line(const fs::path& self, const std::vector<std::string>& args) {
+  std::string o = shell_quote(self.string());
+  for (const auto& a : args) o += " " + shell_quote(a);
+  return o;
+}
+
+}  // namespace
+
+std::pair<double, double> wilson_interval(int k, int n) {
+  if (n <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054, p = static_cast<double>(k) / n, z2 = z * z / n;
+  const double centre = (p + z2 / 2.0) / (1.0 + z2), half = z * std::sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / (1.0 + z2);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
+  (void)parse_seed_list(c.test_seeds);  // a bad list fails here
+  if (c.scenario_files.empty()) throw std::runtime_error("scenarios: the experiment needs at least one scenario");
+  ExperimentPlan plan;
+  std::vector<ExperimentJob> train, bench, merge;
+  for (const MethodInfo& m : kMethods) {
+    const MethodSpec* spec = spec_of(c, m.kind);
+    if (m.kind == Kind::kCvtr ? !c.cvtr : !spec->enabled) continue;
+    MethodRun run{m.id, m.label, {}, {}, {}};
+    std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
+    if (m.kind == Kind::kCvtr || !spec->fixed.empty()) {
+      run.seeds = {"fixed"};
+      run.training = {fs::path()};
+      if (m.kind == Kind::kCvtr) flags.push_back({"--predictor", "cvtr"});
+      else flags.push_back({is_rl(m.kind) ? "--policy" : "--model", spec->fixed});
+    } else {
+      if (c.training_seeds.empty()) throw std::runtime_error("training_seeds: needed to train " + std::string(m.id));
+      for (int seed : c.training_seeds) {
+        const std::string label = "seed" + std::to_string(seed);
+        const fs::path dir = out / "train" / (std::string(m.id) + "-" + label);
+        ExperimentJob j;
+        j.id = "train/" + std::string(m.id) + "-" + label;
+        j.stage = "train";
+        j.output = dir;
+        if (is_rl(m.kind)) {
+          j.args = {"train-rl", "--algo", m.kind == Kind::kPpo ? "ppo" : m.kind == Kind::kSac ? "sac" : "td3"};
+          if (!spec->config.empty()) j.args.insert(j.args.end(), {"--config", spec->config});
+          j.args.insert(j.args.end(), {"--set", "scenarios=" + yaml_strings(c.scenario_files), "--seed", std::to_string(seed)});
+          if (c.rl_budget_steps > 0) j.args.insert(j.args.end(), {"--budget", std::to_string(c.rl_budget_steps)});
+          j.args.insert(j.args.end(), {"-o", dir.string()});
+          j.resume_args = {"train-rl", "--resume", dir.string()};
+          flags.push_back({"--policy", (dir / "policy.pt").string()});
+        } else {
+          j.args = {"train"};
+          j.args.insert(j.args.end(), c.scenario_files.begin(), c.scenario_files.end());
+          if (!spec->config.empty()) j.args.insert(j.args.end(), {"--config", spec->config});
+          j.args.insert(j.args.end(), {"--seed", std::to_string(seed), "--episodes", std::to_string(c.train_episodes)});
+          if (m.kind == Kind::kNoInteraction) j.args.push_back("--no-interaction");
+          if (m.kind == Kind::kNoExploration) j.args.push_back("--no-exploration");
+          j.args.insert(j.args.end(), {"-o", dir.string()});
+          j.resume_args = {"train", "--resume", dir.string()};
+          flags.push_back({"--model", (dir / "model.ipred").string()});
+        }
+        train.push_back(j);
+        run.seeds.push_back(label);
+        run.training.push_back(dir);
+      }
+    }
+    for (std::size_t s = 0; s < run.seeds.size(); ++s) {
+      const fs::path merged = out / "bench" / (std::string(m.id) + "-" + run.seeds[s]);
+      ExperimentJob mj;
+      mj.id = "merge/" + std::string(m.id) + "-" + run.seeds[s];
+      mj.stage = "merge";
+      mj.output = merged;
+      mj.args = {"bench-merge"};
+      for (int i = 0; i < c.bench_shards; ++i) {
+        const fs::path shard = merged / ("shard" + std::to_string(i));
+        ExperimentJob bj;
+        bj.id = "bench/" + std::string(m.id) + "-" + run.seeds[s] + "/shard" + std::to_string(i);
+        bj.stage = "bench";
+        bj.output = shard;
+        bj.args = {"bench"};
+        bj.args.insert(bj.args.end(), c.scenario_files.begin(), c.scenario_files.end());
+        bj.args.insert(bj.args.end(), flags[s].begin(), flags[s].end());
+        bj.args.insert(bj.args.end(), {"--seeds", c.test_seeds, "--shard", std::to_string(i) + "/" + std::to_string(c.bench_shards)});
+        if (c.bench_workers > 0) bj.args.insert(bj.args.end(), {"--workers", std::to_string(c.bench_workers)});
+        bj.args.insert(bj.args.end(), {"-o", shard.string()});
+        bench.push_back(bj);
+        mj.args.push_back((shard / "bench.json").string());
+      }
+      mj.args.insert(mj.args.end(), {"-o", merged.string()});
+      merge.push_back(mj);
+      run.bench.push_back(merged);
+    }
+    plan.methods.push_back(run);
+  }
+  if (plan.methods.empty()) throw std::runtime_error("the experiment has no enabled method");
+  for (auto* stage : {&train, &bench, &merge}) plan.jobs.insert(plan.jobs.end(), stage->begin(), stage->end());
+  return plan;
+}
+
+bool job_done(const ExperimentJob& j) { return fs::exists(j.output / kDoneMarker); }
+
+void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& out, int parallel,
+              const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress) {
+  fs::create_directories(out / "logs");
+  std::size_t total = plan.jobs.size(), done = 0;
+  for (const auto& j : plan.jobs) done += job_done(j);
+  std::mutex mutex;
+  std::string failure;
+  for (const char* stage : {"train", "bench", "merge"}) {
+    std::vector<const ExperimentJob*> todo;
+    for (const auto& j : plan.jobs)
+      if (j.stage == stage && !job_done(j)) todo.push_back(&j);
+    std::atomic<std::size_t> next{0};
+    const auto worker = [&] {
+      for (std::size_t k = next++; k < todo.size(); k = next++) {
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!failure.empty()) return;
+        }
+        const ExperimentJob& j = *todo[k];
+        // An interrupted training run continues from its checkpoint.
+        const bool resume = !j.resume_args.empty() && fs::exists(j.output / "checkpoint" / "state.json");
+        std::vector<std::string> argv{self.string()};
+        const auto& args = resume ? j.resume_args : j.args;
+        argv.insert(argv.end(), args.begin(), args.end());
+        std::string log_name = j.id;
+        std::replace(log_name.begin(), log_name.end(), '/', '_');
+        const fs::path log = out / "logs" / (log_name + ".log");
+        const auto t0 = std::chrono::steady_clock::now();
+        const int rc = run_program(argv, log);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::lock_guard<std::mutex> lock(mutex);
+        if (rc != 0) {
+          if (failure.empty()) failure = j.id + " failed (exit " + std::to_string(rc) + "): see " + log.string();
+          return;
+        }
+        fs::create_directories(j.output);
+        std::ofstream(j.output / kDoneMarker) << command_line(self, args) << "\n";
+        ++done;
+        if (progress) progress(done, total, j, seconds);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < std::max(1, parallel); ++w) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    if (!failure.empty()) throw std::runtime_error(failure);
+  }
+}
+
+// ------------------------------------------------------------------------------------ report
+
+namespace {
+
+struct Cell {
+  double success = 0.0, lo = 0.0, hi = 0.0, collision = 0.0, time_s = 0.0;
+  bool has_time = false;
+};
+
+struct Row {
+  std::string id, label;
+  int seeds = 0;
+  std::vector<Cell> scenarios;
+  Cell overall;
+};
+
+// Mean and the 95 % t interval of a few values (two-sided, k - 1 degrees of freedom).
+std::pair<double, std::pair<double, double>> mean_interval(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  if (v.size() < 2) return {m, {m, m}};
+  double ss = 0.0;
+  for (double x : v) ss += (x - m) * (x - m);
+  const double sd = std::sqrt(ss / static_cast<double>(v.size() - 1));
+  static const double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262};
+  const double t = v.size() - 2 < std::size(kT) ? kT[v.size() - 2] : 1.96;
+  const double h = t * sd / std::sqrt(static_cast<double>(v.size()));
+  return {m, {std::max(0.0, m - h), std::min(1.0, m + h)}};
+}
+
+Row row_of(const MethodRun& run, const std::vector<std::string>& scenario_names) {
+  Row r{run.id, run.label, static_cast<int>(run.seeds.size()), {}, {}};
+  std::vector<BenchResult> results;
+  for (const fs::path& dir : run.bench) {
+    const fs::path f = dir / "bench.json";
+    std::ifstream in(f);
+    if (!in) throw std::runtime_error(f.string() + ": missing (has the bench of " + run.id + " run?)");
+    nlohmann::json j;
+    try {
+      in >> j;
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(f.string() + ": not valid JSON: " + e.what());
+    }
+    results.push_back(bench_from_json(j, f.string()));
+  }
+  std::vector<double> overall_per_seed(results.size(), 0.0);
+  for (const std::string& sc : scenario_names) {
+    Cell cell;
+    std::vector<double> success, collision, times;
+    int k = 0, n = 0;
+    for (std::size_t s = 0; s < results.size(); ++s) {
+      const OutcomeStats st = stats_of(results[s], results[s].config.methods.at(0), sc);
+      success.push_back(st.success_rate());
+      collision.push_back(st.collision_rate());
+      if (st.reached > 0) times.push_back(st.mean_time_to_goal_s());
+      overall_per_seed[s] += st.success_rate() / static_cast<double>(scenario_names.size());
+      k += st.reached;
+      n += st.episodes;
+    }
+    const auto [m, ci] = mean_interval(success);
+    cell.success = m;
+    std::tie(cell.lo, cell.hi) = results.size() > 1 ? ci : wilson_interval(k, n);
+    cell.collision = mean_interval(collision).first;
+    cell.has_time = !times.empty();
+    if (cell.has_time) {
+      for (double t : times) cell.time_s += t / static_cast<double>(times.size());
+    }
+    r.scenarios.push_back(cell);
+  }
+  const auto [m, ci] = mean_interval(overall_per_seed);
+  r.overall.success = m;
+  if (results.size() > 1) {
+    std::tie(r.overall.lo, r.overall.hi) = ci;
+  } else {
+    int k = 0, n = 0;
+    for (const std::string& sc : scenario_names) {
+      const OutcomeStats st = stats_of(results[0], results[0].config.methods.at(0), sc);
+      k += st.reached;
+      n += st.episodes;
+    }
+    std::tie(r.overall.lo, r.overall.hi) = wilson_interval(k, n);
+  }
+  return r;
+}
+
+std::string pct(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f %%", 100.0 * x);
+  return b;
+}
+std::string pct_ci(const Cell& c) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f %% [%.0f, %.0f]", 100.0 * c.success, 100.0 * c.lo, 100.0 * c.hi);
+  return b;
+}
+std::string secs(const Cell& c) {
+  if (!c.has_time) return "–";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f s", c.time_s);
+  return b;
+}
+
+// The paper's rows (Tables 1 and 2 of Huang et al. 2023), in its scenario order.
+struct PaperRow {
+  const char* label;
+  double success[3];
+  double second[3];  ///< Table 1: time (s, 0 = none); Table 2: collision rate
+  double overall;
+};
+constexpr PaperRow kPaperTable1[] = {{"TD3", {0.06, 0.0, 0.12}, {13.5, 0.0, 22.5}, 0.06},
+                                     {"SAC", {0.54, 0.0, 0.40}, {10.1, 0.0, 17.8}, 0.313},
+                                     {"PPO", {0.76, 0.0, 0.98}, {15.1, 0.0, 27.2}, 0.58},
+                                     {"Ours", {0.98, 1.0, 1.0}, {11.9, 14.3, 16.3}, 0.993}};
+constexpr PaperRow kPaperTable2[] = {{"w/ CVTR", {0.78, 0.90, 0.94}, {0.22, 0.08, 0.06}, 0.873},
+                                     {"w/o exploration", {0.94, 0.98, 0.98}, {0.04, 0.02, 0.02}, 0.967},
+                                     {"w/o interaction", {0.94, 0.94, 1.0}, {0.04, 0.04, 0.0}, 0.96},
+                                     {"Ours", {0.98, 1.0, 1.0}, {0.02, 0.0, 0.0}, 0.993}};
+
+struct TableSpec {
+  std::string name;
+  std::vector<std::string> ids;  ///< rows in the paper's order
+  bool time_column;              ///< Table 1: time; Table 2: collision
+  const PaperRow* paper;
+  std::size_t paper_rows;
+};
+
+std::vector<fs::path> write_table(const TableSpec& t, const std::vector<Row>& rows, const std::vector<std::string>& scenarios,
+                                  const std::string& interval_note, const fs::path& out) {
+  std::vector<const Row*> chosen;
+  for (const auto& id : t.ids)
+    for (const Row& r : rows)
+      if (r.id == id) chosen.push_back(&r);
+  if (chosen.empty()) return {};
+  std::ostringstream md, csv;
+  nlohmann::json j;
+  md << "| Method |";
+  for (const auto& sc : scenarios) md << " " << sc << " success | " << (t.time_column ? "time" : "collision") << " |";
+  md << " Overall success |\n|---|";
+  for (std::size_t k = 0; k < scenarios.size(); ++k) md << "---|---|";
+  md << "---|\n";
+  csv << "method,source,seeds";
+  for (const auto& sc : scenarios) csv << "," << sc << "_success," << sc << "_success_lo," << sc << "_success_hi," << sc << "_collision," << sc << "_time_s";
+  csv << ",overall_success,overall_lo,overall_hi\n";
+  for (const Row* r : chosen) {
+    md << "| " << r->label << " (interplay, " << r->seeds << (r->seeds == 1 ? " run" : " runs") << ") |";
+    csv << r->id << ",interplay," << r->seeds;
+    nlohmann::json jr{{"method", r->id}, {"label", r->label}, {"seeds", r->seeds}};
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      const Cell& c = r->scenarios[k];
+      md << " " << pct_ci(c) << " | " << (t.time_column ? secs(c) : pct(c.collision)) << " |";
+      csv << "," << c.success << "," << c.lo << "," << c.hi << "," << c.collision << "," << (c.has_time ? std::to_string(c.time_s) : "");
+      jr["scenarios"][scenarios[k]] = {{"success", c.success}, {"interval", {c.lo, c.hi}}, {"collision", c.collision},
+                                       {"time_to_goal_s", c.has_time ? nlohmann::json(c.time_s) : nlohmann::json()}};
+    }
+    md << " **" << pct_ci(r->overall) << "** |\n";
+    csv << "," << r->overall.success << "," << r->overall.lo << "," << r->overall.hi << "\n";
+    jr["overall"] = {{"success", r->overall.success}, {"interval", {r->overall.lo, r->overall.hi}}};
+    j["rows"].push_back(jr);
+  }
+  // The paper's rows beside ours (its scenario order: intersection, merge, overtake).
+  const bool paper_order = scenarios == std::vector<std::string>{"intersection", "merge", "overtake"};
+  if (paper_order)
+    for (std::size_t p = 0; p < t.paper_rows; ++p) {
+      const PaperRow& pr = t.paper[p];
+      md << "| " << pr.label << " (paper) |";
+      for (int k = 0; k < 3; ++k) {
+        char b[32];
+        if (t.time_column) std::snprintf(b, sizeof b, pr.second[k] > 0 ? "%.1f s" : "–", pr.second[k]);
+        else std::snprintf(b, sizeof b, "%.0f %%", 100.0 * pr.second[k]);
+        md << " " << pct(pr.success[k]) << " | " << b << " |";
+      }
+      md << " " << pct(pr.overall) << " |\n";
+      j["paper"].push_back({{"label", pr.label}, {"success", {pr.success[0], pr.success[1], pr.success[2]}},
+                            {t.time_column ? "time_s" : "collision", {pr.second[0], pr.second[1], pr.second[2]}}, {"overall", pr.overall}});
+    }
+  md << "\nSuccess with its 95 % interval in brackets: " << interval_note << " Overall = the mean of the scenarios' success rates.\n";
+  j["interval"] = interval_note;
+  const fs::path base = out / t.name;
+  write_file(base.string() + ".md", md.str());
+  write_file(base.string() + ".csv", csv.str());
+  write_file(base.string() + ".json", j.dump(2) + "\n");
+  return {base.string() + ".md", base.string() + ".csv", base.string() + ".json"};
+}
+
+// A CSV's columns by header name.
+std::map<std::string, std::vector<double>> read_columns(const fs::path& file) {
+  std::map<std::string, std::vector<double>> cols;
+  std::ifstream in(file);
+  if (!in) return cols;
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) names.push_back(h);
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string v;
+    for (std::size_t k = 0; std::getline(ls, v, ',') && k < names.size(); ++k) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (end != v.c_str()) cols[names[k]].push_back(x);
+    }
+  }
+  return cols;
+}
+
+// Mean over seeds of a per-episode curve (cut to the shortest run).
+Series mean_curve(const MethodRun& run, const std::string& file, const std::string& xcol, const std::string& ycol, bool cumulative_x,
+                  std::size_t colour) {
+  Series s{run.label, {}, {}, palette(colour)};
+  std::vector<std::vector<double>> xs, ys;
+  for (const fs::path& dir : run.training) {
+    if (dir.empty()) continue;
+    auto cols = read_columns(dir / file);
+    if (cols[xcol].empty() || cols[ycol].empty()) continue;
+    std::vector<double> x = cols[xcol];
+    if (cumulative_x)
+      for (std::size_t i = 1; i < x.size(); ++i) x[i] += x[i - 1];
+    xs.push_back(x);
+    ys.push_back(cols[ycol]);
+  }
+  if (xs.empty()) return s;
+  std::size_t n = xs[0].size();
+  for (const auto& v : xs) n = std::min(n, v.size());
+  for (const auto& v : ys) n = std::min(n, v.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    double x = 0.0, y = 0.0;
+    for (std::size_t k = 0; k < xs.size(); ++k) {
+      x += xs[k][i] / static_cast<double>(xs.size());
+      y += ys[k][i] / static_cast<double>(ys.size());
+    }
+    s.x.push_back(x);
+    s.y.push_back(y);
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const fs::path& out) {
+  std::vector<std::string> scenarios;
+  std::vector<Row> rows;
+  for (const MethodRun& run : plan.methods) {
+    if (scenarios.empty()) {
+      const fs::path f = run.bench.at(0) / "bench.json";
+      std::ifstream in(f);
+      if (!in) throw std::runtime_error(f.string() + ": missing (has the bench of " + run.id + " run?)");
+      nlohmann::json j;
+      try {
+        in >> j;
+      } catch (const nlohmann::json::exception& e) {
+        throw std::runtime_error(f.string() + ": not valid JSON: " + e.what());
+      }
+      scenarios = bench_from_json(j, f.string()).scenario_names;
+    }
+    rows.push_back(row_of(run, scenarios));
+  }
+  (void)config;
+  const bool several = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.seeds > 1; });
+  const std::string note = several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
+                                   : "Wilson over the test flows (one run per method).";
+  std::vector<fs::path> files;
+  for (const TableSpec& t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
+                             TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
+    const auto f = write_table(t, rows, scenarios, note, out);
+    files.insert(files.end(), f.begin(), f.end());
+  }
+  // Figure 5: (a) success over training, RL against ours; (b) the ablations; (c) ADE and FDE.
+  const auto run_of = [&](const std::string& id) -> const MethodRun* {
+    for (const MethodRun& r : plan.methods)
+      if (r.id == id) return &r;
+    return nullptr;
+  };
+  const auto figure = [&](const std::string& name, const std::vector<Series>& series, PlotOptions o) {
+    std::vector<Series> kept;
+    for (const Series& s : series)
+      if (!s.x.empty()) kept.push_back(s);
+    if (kept.empty()) return;
+    for (const char* ext : {".svg", ".png"}) {
+      plot_lines(kept, o, out / (name + ext));
+      files.push_back(out / (name + ext));
+    }
+  };
+  std::vector<Series> a_ep, a_steps, b_ep, c_ade;
+  std::size_t colour = 0;
+  for (const char* id : {"ours", "ppo", "sac", "td3"})
+    if (const MethodRun* r = run_of(id)) {
+      const bool rl = std::string(id) != "ours";
+      a_ep.push_back(mean_curve(*r, "planner_log.csv", "episodes", "success_rate", false, colour));
+      a_steps.push_back(rl ? mean_curve(*r, "planner_log.csv", "sim_steps", "success_rate", false, colour)
+                           : mean_curve(*r, "planner_log.csv", "timesteps", "success_rate", true, colour));
+      ++colour;
+    }
+  colour = 0;
+  for (const char* id : {"ours", "no_interaction", "no_exploration"})
+    if (const MethodRun* r = run_of(id)) b_ep.push_back(mean_curve(*r, "planner_log.csv", "episodes", "success_rate", false, colour++));
+  colour = 0;
+  for (const char* id : {"ours", "no_interaction"})
+    if (const MethodRun* r = run_of(id)) {
+      Series ade = mean_curve(*r, "predictor_log.csv", "steps", "ADE", false, colour), fde = mean_curve(*r, "predictor_log.csv", "steps", "FDE", false, colour + 1);
+      ade.label += " ADE";
+      fde.label += " FDE";
+      c_ade.push_back(ade);
+      c_ade.push_back(fde);
+      colour += 2;
+    }
+  figure("fig5a", a_ep, {"Success rate over training (last 60 episodes)", "episodes", "success rate", 0.0, 1.0, 640, 400});
+  figure("fig5a_steps", a_steps, {"Success rate over training (last 60 episodes)", "simulator steps", "success rate", 0.0, 1.0, 640, 400});
+  figure("fig5b", b_ep, {"Ablations: success rate over training", "episodes", "success rate", 0.0, 1.0, 640, 400});
+  figure("fig5c", c_ade, {"Prediction error over training", "gradient steps", "metres", 0.0, 0.0, 640, 400});
+  return files;
+}
+
+std::vector<fs::path> write_slurm(const ExperimentPlan& plan, const fs::path& self, const fs::path& config_file, const fs::path& out,
+                                  const fs::path& dir) {
+  fs::create_directories(dir);
+  fs::create_directories(out / "logs");
+  std::vector<fs::path> files;
+  std::vector<std::string> stages;
+  for (const char* stage : {"train", "bench", "merge"}) {
+    std::vector<const ExperimentJob*> jobs;
+    for (const auto& j : plan.jobs)
+      if (j.stage == stage) jobs.push_back(&j);
+    if (jobs.empty()) continue;
+    std::ostringstream o;
+    o << "#!/usr/bin/env bash\n# interplay experiment: the " << stage << " jobs as one Slurm job array; each task is one interplay command.\n"
+      << "#SBATCH --job-name=interplay-" << stage << "\n#SBATCH --array=0-" << jobs.size() - 1 << "\n#SBATCH --output="
+      << (out / "logs" / (std::string("slurm-") + stage + "-%a.log")).string() << "\nset -euo pipefail\n"
+      << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      const ExperimentJob& j = *jobs[k];
+      const std::string marker = shell_quote((j.output / kDoneMarker).string());
+      o << "  " << k << ")  # " << j.id << "\n    [ -e " << marker << " ] && exit 0\n";
+      if (!j.resume_args.empty())
+        o << "    if [ -e " << shell_quote((j.output / "checkpoint" / "state.json").string()) << " ]; then " << command_line(self, j.resume_args)
+          << "; else " << command_line(self, j.args) << "; fi\n";
+      else
+        o << "    " << command_line(self, j.args) << "\n";
+      o << "    mkdir -p " << shell_quote(j.output.string()) << " && echo done > " << marker << " ;;\n";
+    }
+    o << "esac\n";
+    const fs::path f = dir / (std::string(stage) + ".sbatch");
+    write_file(f.string(), o.str());
+    fs::permissions(f, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+    files.push_back(f);
+    stages.push_back(stage);
+  }
+  std::ostringstream r;
+  r << "#!/usr/bin/env bash\n# interplay experiment: the tables and figures once every job has finished.\n#SBATCH --job-name=interplay-report\n#SBATCH --output="
+    << (out / "logs" / "slurm-report.log").string() << "\nset -euo pipefail\n"
+    << command_line(self, {"experiment", config_file.string(), "-o", out.string(), "--report-only"}) << "\n";
+  write_file((dir / "report.sbatch").string(), r.str());
+  files.push_back(dir / "report.sbatch");
+  stages.push_back("report");
+  std::ostringstream s;
+  s << "#!/usr/bin/env bash\n# Submits the experiment's stages in order, each after the previous one succeeded.\nset -euo pipefail\ncd \"$(dirname \"$0\")\"\n"
+    << "dep=\"\"\n";
+  for (const auto& st : stages)
+    s << "id=$(sbatch --parsable ${dep:+--dependency=afterok:$dep} " << st << ".sbatch)\necho \"" << st << ": job $id\"\ndep=\"${id%%;*}\"\n";
+  write_file((dir / "submit.sh").string(), s.str());
+  fs::permissions(dir / "submit.sh", fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+  files.push_back(dir / "submit.sh");
+  return files;
+}
+
+}  // namespace interplay::app

@@ -1,0 +1,108 @@
+#pragma once
+// `interplay experiment`: the paper's evaluation from one configuration (issue 13). The methods
+// (ours, the two ablations, CVTR, PPO, SAC, TD3), each trained per training seed or given as a
+// fixed model, are planned as jobs that are ordinary `interplay` commands (train / train-rl,
+// bench shards, bench-merge), run on the local cores (resuming: finished jobs are not redone),
+// and summarised as the paper's Tables 1 and 2 and Figure 5.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace interplay::app {
+
+/// One method: trained by the experiment (per training seed), or a fixed model or policy file.
+struct MethodSpec {
+  bool enabled = true;
+  std::string config;  ///< training configuration file ("" = the defaults)
+  std::string fixed;   ///< a model (.ipred / .json) or policy (policy.pt) instead of training ("" = train)
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled, "include this method");
+    v.field("config", config, "training configuration file (empty: the defaults)");
+    v.field("fixed", fixed, "a trained model or policy file to use instead of training (empty: train)");
+  }
+};
+
+struct ExperimentConfig {
+  std::vector<std::string> scenario_files{"scenarios/intersection.yaml", "scenarios/merge.yaml", "scenarios/overtake.yaml"};
+  std::string test_seeds = "0-49";  ///< the bench's flows, as `bench --seeds` reads them
+  std::vector<int> training_seeds{1, 2, 3, 4, 5};
+  int train_episodes = 1000;        ///< ours and the ablations
+  int rl_budget_steps = 0;          ///< the RL baselines (0: train-rl's default)
+  int bench_shards = 1;             ///< bench jobs per method and seed
+  int bench_workers = 0;            ///< each bench job's workers (0: every core)
+  bool cvtr = true;                 ///< the CVTR row (nothing to train)
+  MethodSpec ours, no_interaction, no_exploration, ppo, sac, td3;
+
+  template <class V>
+  void visit(V& v) {
+    v.list("scenarios", scenario_files, "scenario files (training and testing)");
+    v.field("test_seeds", test_seeds, "the test flows, e.g. 0-49 (the paper: 50 per scenario)");
+    v.list("training_seeds", training_seeds, 0, 2000000000, "", "one training run per seed and method (the paper: five)");
+    v.field("train_episodes", train_episodes, 1, 10000000, "", "training episodes of ours and the ablations");
+    v.field("rl_budget_steps", rl_budget_steps, 0, 2000000000, "steps", "simulator steps of each RL run (0: train-rl's default)");
+    v.field("bench_shards", bench_shards, 1, 100000, "", "bench jobs per method and seed (for a cluster)");
+    v.field("bench_workers", bench_workers, 0, 256, "", "worker threads of each bench job (0: every core)");
+    v.field("cvtr", cvtr, "the CVTR row (w/ CVTR: the planner with the kinematic predictor)");
+    v.section("ours", ours, "the interaction-aware predictor (interplay train)");
+    v.section("no_interaction", no_interaction, "the w/o interaction ablation (train --no-interaction)");
+    v.section("no_exploration", no_exploration, "the w/o exploration ablation (train --no-exploration)");
+    v.section("ppo", ppo, "PPO (interplay train-rl --algo ppo)");
+    v.section("sac", sac, "SAC (interplay train-rl --algo sac)");
+    v.section("td3", td3, "TD3 (interplay train-rl --algo td3)");
+  }
+};
+
+/// One unit of work: an `interplay` command line (without the binary).
+struct ExperimentJob {
+  std::string id;      ///< e.g. train/ours-seed1, bench/ppo-seed1/shard0, merge/cvtr
+  std::string stage;   ///< train, bench, merge
+  std::vector<std::string> args;
+  std::vector<std::string> resume_args;  ///< train jobs: continue an interrupted run (empty: rerun)
+  std::filesystem::path output;          ///< the folder it writes
+};
+
+/// A method's row source: its label, its id and, per training seed, the merged bench folder and
+/// the training folder ("" when fixed).
+struct MethodRun {
+  std::string id, label;
+  std::vector<std::string> seeds;              ///< "seed1", ... or "fixed"
+  std::vector<std::filesystem::path> bench;    ///< merged bench folder per seed
+  std::vector<std::filesystem::path> training; ///< training folder per seed ("" when fixed)
+};
+
+struct ExperimentPlan {
+  std::vector<ExperimentJob> jobs;  ///< in stage order
+  std::vector<MethodRun> methods;
+};
+
+/// Plans the jobs into `out` (scenario and file paths as given). Throws std::runtime_error for an
+/// empty plan or a bad seed list.
+ExperimentPlan plan_experiment(const ExperimentConfig& config, const std::filesystem::path& out);
+
+/// Whether a job has finished (its marker, written after it exited 0).
+bool job_done(const ExperimentJob& job);
+/// Runs the unfinished jobs with `self` (the interplay binary), `parallel` at a time within a
+/// stage, each one's output in out/logs/; `progress(done, total, job, seconds)` after each. A failed
+/// job stops the run after the running ones finish (std::runtime_error naming it and its log).
+void run_jobs(const ExperimentPlan& plan, const std::filesystem::path& self, const std::filesystem::path& out, int parallel,
+              const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress);
+
+/// Tables 1 and 2 (.md, .json, .csv) and Figure 5 (a, b, c as .svg and .png) from the finished
+/// jobs; the files written.
+std::vector<std::filesystem::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const std::filesystem::path& out);
+
+/// Slurm job-array scripts (train.sbatch, bench.sbatch, merge.sbatch, report.sbatch, submit.sh)
+/// into `dir`; every array task is one of the plan's commands. `config_file` is the experiment's
+/// configuration (the report step reruns `interplay experiment ... --report-only`).
+std::vector<std::filesystem::path> write_slurm(const ExperimentPlan& plan, const std::filesystem::path& self,
+                                               const std::filesystem::path& config_file, const std::filesystem::path& out,
+                                               const std::filesystem::path& dir);
+
+/// Wilson score interval (95 %) of k successes in n trials.
+std::pair<double, double> wilson_interval(int k, int n);
+
+}  // namespace interplay::app

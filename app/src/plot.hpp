@@ -1,0 +1,30 @@
+#pragma once
+// Line plots (training curves) as SVG or PNG through cairo: axes with ticks, one line per series,
+// a legend. Enough for the paper's Figure 5, not a plotting library.
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace interplay::app {
+
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+  std::array<double, 3> rgb{0.2, 0.2, 0.2};
+};
+
+struct PlotOptions {
+  std::string title, x_label, y_label;
+  double y_min = 0.0, y_max = 1.0;  ///< y_min == y_max: from the data
+  int width_px = 640, height_px = 400;
+};
+
+/// Writes the plot to `out` (.svg or .png); throws std::runtime_error naming the file.
+void plot_lines(const std::vector<Series>& series, const PlotOptions& options, const std::filesystem::path& out);
+
+/// A distinct colour per index (a fixed palette).
+std::array<double, 3> palette(std::size_t index);
+
+}  // namespace interplay::app

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# interplay experiment end to end on a tiny configuration: the jobs run, the tables and figures
+# appear, a second run redoes nothing and gives the same tables, the Slurm scripts are written, a
+# bad configuration is one clear line.
+set -u
+bin="$1"
+cd "$(dirname "$0")/../.."
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+check() {  # name, condition...
+  local name="$1"
+  shift
+  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
+}
+"$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" >"$tmp/out" 2>"$tmp/err"
+rc=$?
+check "the experiment runs (exit $rc)" [ "$rc" -eq 0 ]
+[ "$rc" -eq 0 ] || { cat "$tmp/err"; tail -n 20 "$tmp"/e/logs/*.log 2>/dev/null; }
+for f in table1.md table1.json table1.csv table2.md table2.json table2.csv fig5a.svg fig5a.png fig5a_steps.png fig5b.png fig5c.svg fig5c.png; do
+  check "writes $f" [ -s "$tmp/e/$f" ]
+done
+check "table 1 has PPO and ours with their runs" grep -q "PPO (interplay, 2 runs)" "$tmp/e/table1.md"
+check "table 2 has CVTR" grep -q "w/ CVTR (interplay, 1 run)" "$tmp/e/table2.md"
+check "intervals across training runs are said to be" grep -q "t interval across the training runs" "$tmp/e/table1.md"
+cp "$tmp/e/table1.json" "$tmp/t1.json"
+"$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" >"$tmp/out2" 2>"$tmp/err2"
+check "a second run redoes no job" [ ! -s "$tmp/err2" ]
+check "and gives the same tables" cmp -s "$tmp/t1.json" "$tmp/e/table1.json"
+"$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/s" --emit-slurm "$tmp/slurm" >/dev/null 2>&1
+for f in train.sbatch bench.sbatch merge.sbatch report.sbatch submit.sh; do check "slurm: $f" [ -s "$tmp/slurm/$f" ]; done
+check "slurm: the train array has 4 tasks" grep -q "^#SBATCH --array=0-3$" "$tmp/slurm/train.sbatch"
+check "slurm: the bench array has 10 tasks" grep -q "^#SBATCH --array=0-9$" "$tmp/slurm/bench.sbatch"
+bash -n "$tmp/slurm/train.sbatch" && bash -n "$tmp/slurm/submit.sh"
+check "slurm: the scripts parse" [ $? -eq 0 ]
+printf 'training_seeds: [1]\nours: {enabeld: true}\n' >"$tmp/bad.yaml"
+"$bin" experiment "$tmp/bad.yaml" -o "$tmp/b" >/dev/null 2>"$tmp/err3"
+rc=$?
+check "a bad key: exit 2, one line naming it" [ "$rc" -eq 2 -a "$(wc -l <"$tmp/err3")" -eq 1 ]
+grep -q "bad.yaml:2: ours.enabeld: unknown key" "$tmp/err3" || { echo "FAIL the error names file, line and key"; cat "$tmp/err3"; fails=$((fails + 1)); }
+[ "$fails" -eq 0 ] && echo "experiment: all checks passed"
+exit $((fails > 0))
