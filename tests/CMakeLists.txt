@@ -42,6 +42,9 @@ if(INTERPLAY_NEURAL)
   # interplay experiment end to end on a tiny configuration (train, train-rl, bench shards, merge,
   # tables, figures, resume, Slurm scripts).
   add_test(NAME experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/experiment.sh $<TARGET_FILE:interplay>)
+  # The same through --slurm on a real one-node Slurm cluster (loopback, no systemd); equal tables.
+  add_test(NAME experiment_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/slurm.sh $<TARGET_FILE:interplay>)
+  set_tests_properties(experiment_slurm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   # The simulator, planner, parsers and commands again under AddressSanitizer + UBSan, without
   # LibTorch (its own build in build-sanitize/; several minutes).
   add_test(NAME sanitizers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize ${CMAKE_BINARY_DIR}/../build-sanitize)

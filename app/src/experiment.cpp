@@ -548,7 +548,8 @@ std::vector<fs::path> write_slurm(const ExperimentPlan& plan, const fs::path& se
     if (jobs.empty()) continue;
     std::ostringstream o;
     o << "#!/usr/bin/env bash\n# interplay experiment: the " << stage << " jobs as one Slurm job array; each task is one interplay command.\n"
-      << "#SBATCH --job-name=interplay-" << stage << "\n#SBATCH --array=0-" << jobs.size() - 1 << "\n#SBATCH --output="
+      << "#SBATCH --job-name=interplay-" << stage << "\n#SBATCH --chdir=" << fs::current_path().string() << "\n#SBATCH --array=0-"
+      << jobs.size() - 1 << "\n#SBATCH --output="
       << (out / "logs" / (std::string("slurm-") + stage + "-%a.log")).string() << "\nset -euo pipefail\n"
       << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
     for (std::size_t k = 0; k < jobs.size(); ++k) {
@@ -570,7 +571,8 @@ std::vector<fs::path> write_slurm(const ExperimentPlan& plan, const fs::path& se
     stages.push_back(stage);
   }
   std::ostringstream r;
-  r << "#!/usr/bin/env bash\n# interplay experiment: the tables and figures once every job has finished.\n#SBATCH --job-name=interplay-report\n#SBATCH --output="
+  r << "#!/usr/bin/env bash\n# interplay experiment: the tables and figures once every job has finished.\n#SBATCH --job-name=interplay-report\n#SBATCH --chdir="
+    << fs::current_path().string() << "\n#SBATCH --output="
     << (out / "logs" / "slurm-report.log").string() << "\nset -euo pipefail\n"
     << command_line(self, {"experiment", config_file.string(), "-o", out.string(), "--report-only"}) << "\n";
   write_file((dir / "report.sbatch").string(), r.str());

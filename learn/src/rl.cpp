@@ -34,7 +34,9 @@ MlpImpl::MlpImpl(int in, const std::vector<int>& hidden, int out, bool tanh_act)
   std::vector<int> sizes = hidden;
   sizes.push_back(out);
   for (std::size_t i = 0; i < sizes.size(); ++i) {
-    layers.push_back(register_module("l" + std::to_string(i), torch::nn::Linear(prev, sizes[i])));
+    std::string name = "l";  // appended, not "l" + s: GCC 12 warns falsely (-Wrestrict) on that
+    name += std::to_string(i);
+    layers.push_back(register_module(name, torch::nn::Linear(prev, sizes[i])));
     prev = sizes[i];
   }
 }
