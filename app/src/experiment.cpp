@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "bench.hpp"
+#include "fig6.hpp"
 #include "output.hpp"
 #include "plot.hpp"
 #include "process.hpp"
@@ -97,13 +98,14 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   for (const MethodInfo& m : kMethods) {
     const MethodSpec* spec = spec_of(c, m.kind);
     if (m.kind == Kind::kCvtr ? !c.cvtr : !spec->enabled) continue;
-    MethodRun run{m.id, m.label, {}, {}, {}};
+    MethodRun run{m.id, m.label, {}, {}, {}, {}};
     std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
     if (m.kind == Kind::kCvtr || !spec->fixed.empty()) {
       run.seeds = {"fixed"};
       run.training = {fs::path()};
       if (m.kind == Kind::kCvtr) flags.push_back({"--predictor", "cvtr"});
       else flags.push_back({is_rl(m.kind) ? "--policy" : "--model", spec->fixed});
+      run.products.push_back(m.kind == Kind::kCvtr ? std::string() : spec->fixed);
     } else {
       if (c.training_seeds.empty()) throw std::runtime_error("training_seeds: needed to train " + std::string(m.id));
       for (int seed : c.training_seeds) {
@@ -121,6 +123,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
           j.args.insert(j.args.end(), {"-o", dir.string()});
           j.resume_args = {"train-rl", "--resume", dir.string()};
           flags.push_back({"--policy", (dir / "policy.pt").string()});
+          run.products.push_back((dir / "policy.pt").string());
         } else {
           j.args = {"train"};
           j.args.insert(j.args.end(), c.scenario_files.begin(), c.scenario_files.end());
@@ -131,6 +134,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
           j.args.insert(j.args.end(), {"-o", dir.string()});
           j.resume_args = {"train", "--resume", dir.string()};
           flags.push_back({"--model", (dir / "model.ipred").string()});
+          run.products.push_back((dir / "model.ipred").string());
         }
         train.push_back(j);
         run.seeds.push_back(label);
@@ -479,7 +483,6 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
     }
     rows.push_back(row_of(run, scenarios));
   }
-  (void)config;
   const bool several = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.seeds > 1; });
   const std::string note = several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
                                    : "Wilson over the test flows (one run per method).";
@@ -532,6 +535,12 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
   figure("fig5a_steps", a_steps, {"Success rate over training (last 60 episodes)", "simulator steps", "success rate", 0.0, 1.0, 640, 400});
   figure("fig5b", b_ep, {"Ablations: success rate over training", "episodes", "success rate", 0.0, 1.0, 640, 400});
   figure("fig5c", c_ade, {"Prediction error over training", "gradient steps", "metres", 0.0, 0.0, 640, 400});
+  const MethodRun* ours = run_of("ours");
+  const MethodRun* plain = run_of("no_interaction");
+  if (ours && !ours->products.empty()) {
+    const auto f6 = write_fig6(config.scenario_files, ours->products.front(), plain && !plain->products.empty() ? plain->products.front() : "", out);
+    files.insert(files.end(), f6.begin(), f6.end());
+  }
   return files;
 }
 

@@ -72,6 +72,7 @@ struct MethodRun {
   std::vector<std::string> seeds;              ///< "seed1", ... or "fixed"
   std::vector<std::filesystem::path> bench;    ///< merged bench folder per seed
   std::vector<std::filesystem::path> training; ///< training folder per seed ("" when fixed)
+  std::vector<std::string> products;           ///< the model or policy file per seed ("" for CVTR)
 };
 
 struct ExperimentPlan {
@@ -91,8 +92,8 @@ bool job_done(const ExperimentJob& job);
 void run_jobs(const ExperimentPlan& plan, const std::filesystem::path& self, const std::filesystem::path& out, int parallel,
               const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress);
 
-/// Tables 1 and 2 (.md, .json, .csv) and Figure 5 (a, b, c as .svg and .png) from the finished
-/// jobs; the files written.
+/// Tables 1 and 2 (.md, .json, .csv), Figure 5 (a, b, c as .svg and .png) and Figure 6 (with the
+/// first model of ours and of w/o interaction) from the finished jobs; the files written.
 std::vector<std::filesystem::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const std::filesystem::path& out);
 
 /// Slurm job-array scripts (train.sbatch, bench.sbatch, merge.sbatch, report.sbatch, submit.sh)

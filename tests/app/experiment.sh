@@ -20,6 +20,7 @@ check "the experiment runs (exit $rc)" [ "$rc" -eq 0 ]
 for f in table1.md table1.json table1.csv table2.md table2.json table2.csv fig5a.svg fig5a.png fig5a_steps.png fig5b.png fig5c.svg fig5c.png; do
   check "writes $f" [ -s "$tmp/e/$f" ]
 done
+for f in fig6.md fig6_intersection_pass.png fig6_intersection_yield.png; do check "writes $f" [ -s "$tmp/e/$f" ]; done
 check "table 1 has PPO and ours with their runs" grep -q "PPO (interplay, 2 runs)" "$tmp/e/table1.md"
 check "table 2 has CVTR" grep -q "w/ CVTR (interplay, 1 run)" "$tmp/e/table2.md"
 check "intervals across training runs are said to be" grep -q "t interval across the training runs" "$tmp/e/table1.md"
