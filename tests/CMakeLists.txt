@@ -42,6 +42,10 @@ if(INTERPLAY_NEURAL)
   # interplay experiment end to end on a tiny configuration (train, train-rl, bench shards, merge,
   # tables, figures, resume, Slurm scripts).
   add_test(NAME experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/experiment.sh $<TARGET_FILE:interplay>)
+  # The HTML replay in headless Chromium (two predictors side by side: the neural one needs the
+  # plugin), and --video through ffmpeg; skipped without Chromium.
+  add_test(NAME replay_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/replay.sh $<TARGET_FILE:interplay>)
+  set_tests_properties(replay_browser PROPERTIES SKIP_RETURN_CODE 77)
   # The same through --slurm on a real one-node Slurm cluster (loopback, no systemd); equal tables.
   add_test(NAME experiment_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/slurm.sh $<TARGET_FILE:interplay>)
   set_tests_properties(experiment_slurm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -109,9 +109,9 @@ class Painter {
   const View& v_;
 };
 
-// Offset line of a lane between s0 and s1; `overlap_m` extends it past both ends so that
-// consecutive lanes' fills meet without an anti-aliased seam.
-std::vector<Vec2> edge(const sim::Lane& lane, double d, double s0, double s1, double overlap_m = 0.0) {
+}  // namespace
+
+std::vector<Vec2> lane_offset_line(const sim::Lane& lane, double d, double s0, double s1, double overlap_m) {
   std::vector<Vec2> pts;
   const auto& c = lane.centre;
   pts.push_back(c.position(s0 - overlap_m, d, true));
@@ -121,6 +121,12 @@ std::vector<Vec2> edge(const sim::Lane& lane, double d, double s0, double s1, do
   }
   pts.push_back(c.position(s1 + overlap_m, d, true));
   return pts;
+}
+
+namespace {
+
+std::vector<Vec2> edge(const sim::Lane& lane, double d, double s0, double s1, double overlap_m = 0.0) {
+  return lane_offset_line(lane, d, s0, s1, overlap_m);
 }
 
 std::vector<Vec2> strip(const sim::Lane& lane, double s0, double s1, double half, double overlap_m = 0.0) {

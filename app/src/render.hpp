@@ -37,6 +37,10 @@ struct RenderOptions {
   std::string title;             ///< empty: the scenario name
 };
 
+/// A lane's line at lateral offset `d` (left +) between s0 and s1, through the centre line's
+/// vertices; `overlap_m` extends it past both ends (fills of consecutive lanes meet without seams).
+std::vector<sim::Vec2> lane_offset_line(const sim::Lane& lane, double d, double s0, double s1, double overlap_m = 0.0);
+
 /// Writes an SVG or PNG (chosen by the extension of `out`). Throws std::runtime_error naming the
 /// file when it cannot be written or the extension is neither .svg nor .png.
 void render_scenario(const sim::Scenario& scenario, const RenderOptions& options, const std::filesystem::path& out);

@@ -40,6 +40,9 @@ PlanTrace trace_of(const PlanResult& r, const sim::Observation& obs) {
     t.candidates.push_back(line);
   }
   if (r.chosen >= 0) t.chosen = t.candidates[static_cast<std::size_t>(r.chosen)];
+  t.costs = r.costs;
+  t.explored = r.explored;
+  t.emergency = r.emergency;
   const double c = std::cos(obs.frame.heading_rad), s = std::sin(obs.frame.heading_rad);
   for (int a = 0; a < sim::Prediction::kAgents; ++a) {
     if (!r.prediction.valid[static_cast<std::size_t>(a)] || r.chosen < 0) continue;
@@ -48,6 +51,7 @@ PlanTrace trace_of(const PlanResult& r, const sim::Observation& obs) {
     for (int k = 0; k < sim::Prediction::kSteps; ++k)
       line.push_back({obs.frame.position.x + c * f[3 * k] - s * f[3 * k + 1], obs.frame.position.y + s * f[3 * k] + c * f[3 * k + 1]});
     t.predictions.push_back(line);
+    t.predicted_ids.push_back(obs.neighbor_ids[static_cast<std::size_t>(a)]);
   }
   return t;
 }

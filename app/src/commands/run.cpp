@@ -1,5 +1,7 @@
 // `interplay run`: seeded episodes of one scenario file, a summary, pictures of the first episode.
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -9,7 +11,9 @@
 #include "interplay/sim/fcd.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "paths.hpp"
+#include "process.hpp"
 #include "render.hpp"
+#include "replay.hpp"
 #include "settings.hpp"
 #include "stats.hpp"
 
@@ -22,7 +26,8 @@ struct RunOpts {
   std::uint64_t seed = 0;
   int episodes = 1;
   int workers = 0;
-  std::string render_out, frames_dir, out_dir, trajectories_out;
+  std::string render_out, frames_dir, out_dir, trajectories_out, replay_out, video_out;
+  std::vector<std::string> compare;
   int frame_every = 5;
   std::string driver = "planner", predictor = "neural", model, device = "cpu";
   long render_at = -1;
@@ -80,6 +85,10 @@ void add_run(CLI::App& cli, Commands& c) {
   cmd->add_option("--frame-every", r->frame_every, "steps between frames")->check(CLI::Range(1, 1000));
   cmd->add_option("--trajectories", r->trajectories_out,
                   "CSV of every vehicle's state at every step of the first episode (docs/traffic.md)");
+  cmd->add_option("--replay", r->replay_out, "a self-contained HTML replay of the first episode (open it in a browser)");
+  cmd->add_option("--compare", r->compare,
+                  "with --replay: the same flow with other predictors side by side (cvtr, neural, or a model file; repeatable)");
+  cmd->add_option("--video", r->video_out, "a video of the first episode (.mp4, .webm or .gif; needs ffmpeg), one frame per --frame-every steps");
   cmd->add_option("--driver", r->driver, "who drives the ego")->check(CLI::IsMember({"planner", "rule"}));
   cmd->add_option("--predictor", r->predictor, "the planner's predictor (default: neural with the shipped model)")
       ->check(CLI::IsMember({"cvtr", "neural"}));
@@ -108,6 +117,44 @@ void add_run(CLI::App& cli, Commands& c) {
     const auto results = run_episodes(sc, seeds, r->workers > 0 ? r->workers : default_workers(), settings.episode, driver,
                                       &first, 0, &traces);
     draw(*r, *sc, first, traces, driver.label());
+    if (!r->replay_out.empty()) {
+      std::vector<ReplayRun> runs{{driver.label(), first, traces}};
+      for (const std::string& m : r->compare) {
+        DriverSpec other = driver;
+        other.kind = DriverSpec::Kind::kPlanner;
+        other.predictor = m == "cvtr" ? "cvtr" : "neural:" + (m == "neural" ? data_file("models/interplay.ipred").string() : m);
+        ReplayRun rr{other.label(), {}, {}};
+        (void)run_episodes(sc, {r->seed}, 1, settings.episode, other, &rr.log, 0, &rr.traces);
+        runs.push_back(std::move(rr));
+      }
+      write_replay(*sc, runs, settings.driving.planner.cost.weights, r->replay_out);
+    }
+    if (!r->video_out.empty()) {
+      const std::string ext = std::filesystem::path(r->video_out).extension().string();
+      if (ext != ".mp4" && ext != ".webm" && ext != ".gif")
+        throw std::runtime_error("--video: " + r->video_out + ": expected a .mp4, .webm or .gif file");
+      const std::string ffmpeg = find_on_path("ffmpeg");
+      if (ffmpeg.empty())
+        throw std::runtime_error("--video: ffmpeg is not installed (Debian: apt-get install ffmpeg); --frames DIR writes the PNG frames instead");
+      // The frames as --frames writes them, into a temporary folder.
+      const std::string dir = (std::filesystem::temp_directory_path() / ("interplay-video-" + std::to_string(::getpid()))).string();
+      const std::string saved_render = r->render_out, saved_frames = r->frames_dir;
+      r->render_out.clear();
+      r->frames_dir = dir;
+      draw(*r, *sc, first, traces, driver.label());
+      r->render_out = saved_render;
+      r->frames_dir = saved_frames;
+      const std::string rate = std::to_string(10.0 / r->frame_every);
+      std::vector<std::string> argv{ffmpeg, "-y", "-loglevel", "error", "-framerate", rate, "-i", dir + "/frame_%05d.png"};
+      if (ext == ".gif") argv.insert(argv.end(), {"-vf", "scale=800:-1:flags=lanczos"});
+      else argv.insert(argv.end(), {"-vf", "scale=trunc(iw/2)*2:trunc(ih/2)*2", "-pix_fmt", "yuv420p"});
+      argv.push_back(r->video_out);
+      const std::filesystem::path log = dir + ".log";
+      const int rc = run_program(argv, log);
+      std::filesystem::remove_all(dir);
+      if (rc != 0) throw std::runtime_error("--video: ffmpeg failed (exit " + std::to_string(rc) + "): see " + log.string());
+      std::filesystem::remove(log);
+    }
     if (!r->trajectories_out.empty()) {
       std::string csv = sim::fcd_csv_header();
       sim::append_fcd_csv(first, *sc, csv);
@@ -132,6 +179,8 @@ void add_run(CLI::App& cli, Commands& c) {
     j["summary"]["traffic_collisions"] = traffic_collisions;
     if (!r->render_out.empty()) j["picture"] = r->render_out;
     if (!r->trajectories_out.empty()) j["trajectories"] = r->trajectories_out;
+    if (!r->replay_out.empty()) j["replay"] = r->replay_out;
+    if (!r->video_out.empty()) j["video"] = r->video_out;
     if (!r->out_dir.empty()) {
       std::filesystem::create_directories(r->out_dir);
       write_file((std::filesystem::path(r->out_dir) / "run.json").string(), j.dump(2) + "\n");
@@ -153,6 +202,8 @@ void add_run(CLI::App& cli, Commands& c) {
       std::printf(", traffic-vs-traffic collisions %ld\n", traffic_collisions);
       if (!r->render_out.empty()) std::printf("wrote %s\n", r->render_out.c_str());
       if (!r->trajectories_out.empty()) std::printf("wrote %s\n", r->trajectories_out.c_str());
+      if (!r->replay_out.empty()) std::printf("wrote %s (open it in a browser)\n", r->replay_out.c_str());
+      if (!r->video_out.empty()) std::printf("wrote %s\n", r->video_out.c_str());
       if (!r->out_dir.empty()) std::printf("wrote %s/run.json, config.yaml\n", r->out_dir.c_str());
     });
     return 0;

@@ -31,6 +31,9 @@ struct PlanTrace {
   std::vector<std::vector<sim::Vec2>> candidates;
   std::vector<sim::Vec2> chosen;
   std::vector<std::vector<sim::Vec2>> predictions;  ///< per valid neighbour (world frame)
+  std::vector<CostBreakdown> costs;                 ///< per candidate (the replay's cost panel)
+  std::vector<sim::AgentId> predicted_ids;          ///< the agent of each prediction
+  bool explored = false, emergency = false;
 };
 
 struct EpisodeSummary {
