@@ -207,7 +207,8 @@ if(location.hash==="#selftest"){const hash=()=>{const d=views[0].ctx.getImageDat
 const h0=hash();setFrame(Math.floor(maxFrame/2));const h1=hash();setFrame(Math.floor(maxFrame/2));const h2=hash();
 const run=D.runs[0],p=run.plans.length?run.plans[0]:null;let panel="",expected="";
 if(p){setFrame(p.f);document.getElementById("panel").innerHTML=costTable(run,p,p.chosen>=0?p.chosen:0);panel=document.getElementById("panel").textContent;expected=p.costs[p.chosen>=0?p.chosen:0][7].toFixed(4);}
-const out={errors,frames:maxFrame+1,runs:D.runs.length,plans:run.plans.length,changed:h0!==h1,stable:h1===h2,panel,expected_total:expected,panel_ok:!p||panel.indexOf(expected)>=0};
+const t0=performance.now();for(let k=0;k<50;k++)setFrame(Math.floor(k*maxFrame/49));const draw_ms=(performance.now()-t0)/50;
+const out={errors,draw_ms,frames:maxFrame+1,runs:D.runs.length,plans:run.plans.length,changed:h0!==h1,stable:h1===h2,panel,expected_total:expected,panel_ok:!p||panel.indexOf(expected)>=0};
 const el=document.getElementById("selftest");el.textContent=JSON.stringify(out);el.style.display="block";document.title="selftest done";}
 </script></body></html>
 )HTML";
