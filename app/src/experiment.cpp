@@ -241,6 +241,19 @@ struct Row {
   Cell overall;
 };
 
+// A merged bench result of method `id`.
+BenchResult load_bench(const fs::path& f, const std::string& id) {
+  std::ifstream in(f);
+  if (!in) throw std::runtime_error(f.string() + ": missing (has the bench of " + id + " run?)");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(f.string() + ": not valid JSON: " + e.what());
+  }
+  return bench_from_json(j, f.string());
+}
+
 // Mean and the 95 % t interval of a few values (two-sided, k - 1 degrees of freedom).
 std::pair<double, std::pair<double, double>> mean_interval(const std::vector<double>& v) {
   double m = 0.0;
@@ -259,18 +272,7 @@ std::pair<double, std::pair<double, double>> mean_interval(const std::vector<dou
 Row row_of(const MethodRun& run, const std::vector<std::string>& scenario_names) {
   Row r{run.id, run.label, static_cast<int>(run.seeds.size()), {}, {}};
   std::vector<BenchResult> results;
-  for (const fs::path& dir : run.bench) {
-    const fs::path f = dir / "bench.json";
-    std::ifstream in(f);
-    if (!in) throw std::runtime_error(f.string() + ": missing (has the bench of " + run.id + " run?)");
-    nlohmann::json j;
-    try {
-      in >> j;
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(f.string() + ": not valid JSON: " + e.what());
-    }
-    results.push_back(bench_from_json(j, f.string()));
-  }
+  for (const fs::path& dir : run.bench) results.push_back(load_bench(dir / "bench.json", run.id));
   std::vector<double> overall_per_seed(results.size(), 0.0);
   for (const std::string& sc : scenario_names) {
     Cell cell;
@@ -469,18 +471,7 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
   std::vector<std::string> scenarios;
   std::vector<Row> rows;
   for (const MethodRun& run : plan.methods) {
-    if (scenarios.empty()) {
-      const fs::path f = run.bench.at(0) / "bench.json";
-      std::ifstream in(f);
-      if (!in) throw std::runtime_error(f.string() + ": missing (has the bench of " + run.id + " run?)");
-      nlohmann::json j;
-      try {
-        in >> j;
-      } catch (const nlohmann::json::exception& e) {
-        throw std::runtime_error(f.string() + ": not valid JSON: " + e.what());
-      }
-      scenarios = bench_from_json(j, f.string()).scenario_names;
-    }
+    if (scenarios.empty()) scenarios = load_bench(run.bench.at(0) / "bench.json", run.id).scenario_names;
     rows.push_back(row_of(run, scenarios));
   }
   const bool several = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.seeds > 1; });

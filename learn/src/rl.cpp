@@ -407,6 +407,9 @@ class OffPolicy : public Saved {
   void load_memory(InputArchive& ar, bool memory) {
     if (memory) replay_.load(ar);
   }
+  /// The actor, the twin critics, then their extractors, in this order from the agent's stream
+  /// (the order fixes a seed's initial weights).
+  void init_actor_critic(Mlp& actor, detail::ExtractorImpl& actor_ext, struct Critics& critic);
 
   Space act_space_;
   int od_, ad_;
@@ -437,6 +440,14 @@ struct Critics {
   static torch::Tensor q(Mlp& net, const torch::Tensor& feat, const torch::Tensor& a) { return net->forward(torch::cat({feat, a}, 1)); }
 };
 
+void OffPolicy::init_actor_critic(Mlp& actor, detail::ExtractorImpl& actor_ext, Critics& critic) {
+  detail::init_default(actor, rng_);
+  detail::init_default(critic.q1, rng_);
+  detail::init_default(critic.q2, rng_);
+  detail::init_linear_default(actor_ext, rng_);
+  detail::init_linear_default(*critic.ext, rng_);
+}
+
 class Sac final : public OffPolicy {
  public:
   Sac(const Space& obs, const Space& act, const SacConfig& c, std::uint64_t seed)
@@ -446,11 +457,7 @@ class Sac final : public OffPolicy {
     critic_ = make_critics("critic");
     target_ = make_critics("critic_target");
     log_alpha_ = root_->register_parameter("log_alpha", torch::full({1}, std::log(c.init_entropy_coef), torch::kFloat32));
-    detail::init_default(actor_, rng_);
-    detail::init_default(critic_.q1, rng_);
-    detail::init_default(critic_.q2, rng_);
-    detail::init_linear_default(*actor_ext_, rng_);
-    detail::init_linear_default(*critic_.ext, rng_);
+    init_actor_critic(actor_, *actor_ext_, critic_);
     copy_targets(1.0);
     actor_opt_ = std::make_unique<torch::optim::Adam>(adam(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate));
     critic_opt_ = std::make_unique<torch::optim::Adam>(adam(critic_.parameters(), c.learning_rate));
@@ -558,11 +565,7 @@ class Td3 final : public OffPolicy {
     actor_t_ = reg("actor_target", Mlp(actor_ext_->out_dim, c.hidden, ad_, false));
     critic_ = make_critics("critic");
     target_ = make_critics("critic_target");
-    detail::init_default(actor_, rng_);
-    detail::init_default(critic_.q1, rng_);
-    detail::init_default(critic_.q2, rng_);
-    detail::init_linear_default(*actor_ext_, rng_);
-    detail::init_linear_default(*critic_.ext, rng_);
+    init_actor_critic(actor_, *actor_ext_, critic_);
     copy_targets(1.0);
     actor_opt_ = std::make_unique<torch::optim::Adam>(adam(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate));
     critic_opt_ = std::make_unique<torch::optim::Adam>(adam(critic_.parameters(), c.learning_rate));
