@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "interplay/sim/config_error.hpp"
 
@@ -24,22 +25,27 @@ struct RoadLanes {
   std::vector<LaneId> lanes;  // index 0 = rightmost
 };
 
+// Vertices a segment adds to its road's reference line (and to each of its lanes).
+double segment_steps(const SegmentSpec& seg, double max_offset_m, double spacing_m, double sagitta_m) {
+  if (seg.kind == SegmentSpec::Kind::kStraight) return std::max(1.0, std::ceil(seg.length_m / 5.0));
+  // The widest lane radius bounds the chord deviation; the smallest bounds the spacing.
+  const double r_max = seg.radius_m + max_offset_m;
+  const double dtheta_sag = 2.0 * std::acos(std::max(-1.0, 1.0 - sagitta_m / r_max));
+  const double dtheta = std::min(spacing_m / r_max, dtheta_sag);
+  return std::max(2.0, std::ceil(std::abs(seg.angle_rad) / dtheta));
+}
+
 // Reference-line poses of a road: exact samples of its straight/arc chain.
 std::vector<Pose2> sample_reference(const RoadSpec& road, double max_offset_m, double spacing_m,
                                     double sagitta_m) {
   std::vector<Pose2> poses{{road.start, road.heading_rad}};
   Pose2 cur = poses.front();
   for (const SegmentSpec& seg : road.segments) {
+    const int n = static_cast<int>(segment_steps(seg, max_offset_m, spacing_m, sagitta_m));
     if (seg.kind == SegmentSpec::Kind::kStraight) {
-      const int n = std::max(1, static_cast<int>(std::ceil(seg.length_m / 5.0)));
       const Vec2 dir = unit_from_heading(cur.heading_rad);
       for (int i = 1; i <= n; ++i) poses.push_back({cur.position + dir * (seg.length_m * i / n), cur.heading_rad});
     } else {
-      // The widest lane radius bounds the chord deviation; the smallest bounds the spacing.
-      const double r_max = seg.radius_m + max_offset_m;
-      const double dtheta_sag = 2.0 * std::acos(std::max(-1.0, 1.0 - sagitta_m / r_max));
-      const double dtheta = std::min(spacing_m / r_max, dtheta_sag);
-      const int n = std::max(2, static_cast<int>(std::ceil(std::abs(seg.angle_rad) / dtheta)));
       const double sign = seg.angle_rad > 0 ? 1.0 : -1.0;
       const Vec2 centre = cur.position + left_normal(unit_from_heading(cur.heading_rad)) * (sign * seg.radius_m);
       for (int i = 1; i <= n; ++i) {
@@ -153,7 +159,9 @@ class Builder {
     build_roads();
     link_roads();
     link_lane_pairs();
+    check_road_overlaps();
     build_junctions();
+    check_extent();
     return LaneGraph(std::move(lanes_), std::move(conflicts_));
   }
 
@@ -199,6 +207,18 @@ class Builder {
           m << "arc radius " << seg.radius_m << " m is too tight for the road's width: expected > " << inner + 0.5;
           throw ConfigError(seg.where, m.str());
         }
+      }
+      // The size limit is checked before anything is sampled: a file may ask for any length.
+      double steps = 1.0;
+      for (const SegmentSpec& seg : road.segments)
+        steps += segment_steps(seg, std::max(max_offset, -min_offset), spec_.sample_spacing_m, spec_.sagitta_tolerance_m);
+      vertices_ += steps * static_cast<double>(road.lane_widths_m.size());
+      if (vertices_ > kMaxVertices) {
+        std::ostringstream m;
+        m << "with road \"" << road.id << "\" the network's lanes need more than " << static_cast<long>(kMaxVertices)
+          << " centre-line vertices (interplay's network size limit): expected shorter roads, fewer lanes or a larger "
+             "network.sample_spacing_m";
+        throw ConfigError(road.where, m.str());
       }
       const auto poses = sample_reference(road, std::max(max_offset, -min_offset), spec_.sample_spacing_m,
                                           spec_.sagitta_tolerance_m);
@@ -394,6 +414,84 @@ class Builder {
       }
   }
 
+  // The lane graph's point queries use a uniform grid over the network's bounding box: its size
+  // is bounded here, with a message, rather than by an allocation failure.
+  void check_extent() const {
+    Aabb box;
+    for (const Lane& l : lanes_) box.expand(l.centre.bounds());
+    const double w = box.max.x - box.min.x, h = box.max.y - box.min.y;
+    if (w > kMaxExtent_m || h > kMaxExtent_m) {
+      std::ostringstream m;
+      m << "the roads span " << w << " m x " << h << " m: expected at most " << kMaxExtent_m
+        << " m per side (interplay's network size limit)";
+      throw ConfigError(spec_.where, m.str());
+    }
+  }
+
+  // Roads may meet only end to end (`next`), side by side (`lane_links`) or through a junction.
+  // Lanes that cross or lie on top of each other anywhere else would let cars drive through one
+  // another with no rule saying who goes first, so such a network is an error, not a scenario.
+  void check_road_overlaps() const {
+    constexpr double kCell_m = 10.0;
+    constexpr double kEnd_m = 2.0;  // contacts this close to an end of both lanes are joins
+    struct Seg {
+      LaneId lane;
+      std::size_t i;
+    };
+    std::map<std::pair<std::int64_t, std::int64_t>, std::vector<Seg>> grid;  // ordered: the same report every time
+    auto cell = [&](double v) { return static_cast<std::int64_t>(std::floor(v / kCell_m)); };
+    for (const Lane& l : lanes_)
+      for (std::size_t i = 0; i < l.centre.segment_count(); ++i) {
+        const Aabb b = l.centre.segment_bounds(i).inflated(0.5 * l.width_m);
+        for (auto y = cell(b.min.y); y <= cell(b.max.y); ++y)
+          for (auto x = cell(b.min.x); x <= cell(b.max.x); ++x)
+            grid[{y, x}].push_back({l.id, i});
+      }
+    auto near_end = [](const Lane& l, Vec2 p) {
+      return distance(p, l.centre.points().front()) < kEnd_m || distance(p, l.centre.points().back()) < kEnd_m;
+    };
+    auto fail = [&](const Lane& a, const Lane& b, Vec2 p, const char* how) {
+      std::ostringstream m;
+      m.precision(1);
+      m << std::fixed << "road \"" << a.road << "\" " << how;
+      if (a.road != b.road) m << " road \"" << b.road << "\"";
+      else m << (a.id == b.id ? " itself" : " itself (its lanes)");
+      m << " at (" << p.x << ", " << p.y << ") without a junction: expected roads to meet only end to end (next), side by "
+        << "side (lane_links) or through a junction";
+      throw ConfigError(roads_.at(a.road).spec->where, m.str());
+    };
+    for (const auto& entry : grid) {
+      const std::vector<Seg>& segs = entry.second;
+      for (std::size_t u = 0; u < segs.size(); ++u)
+        for (std::size_t v = u + 1; v < segs.size(); ++v) {
+          const Lane& a = lanes_[static_cast<std::size_t>(segs[u].lane)];
+          const Lane& b = lanes_[static_cast<std::size_t>(segs[v].lane)];
+          const std::size_t i = segs[u].i, j = segs[v].i;
+          if (a.id == b.id && (i == j || i + 1 == j || j + 1 == i)) continue;
+          const Vec2 a0 = a.centre.points()[i], a1 = a.centre.points()[i + 1];
+          const Vec2 b0 = b.centre.points()[j], b1 = b.centre.points()[j + 1];
+          if (segments_cross(a0, a1, b0, b1)) {
+            const double t = cross(b0 - a0, b1 - b0) / cross(a1 - a0, b1 - b0);
+            const Vec2 p = a0 + (a1 - a0) * t;
+            if (!(near_end(a, p) && near_end(b, p))) fail(a, b, p, "crosses");
+          }
+          // A lane's own vertices are near each other along its length; only distant parts count.
+          if (a.id == b.id && std::abs(a.centre.s_at_vertex(i) - a.centre.s_at_vertex(j)) < 3.0 * a.width_m + 10.0) continue;
+          // Overlap (or a crossing through a vertex): a vertex of one lane within half a lane
+          // width of the other's centre line.
+          const double close = 0.5 * std::min(a.width_m, b.width_m);
+          const bool parallel = std::abs(cross(normalized(a1 - a0), normalized(b1 - b0))) < 0.5;  // within 30 deg
+          for (const auto& [p, q0, q1] : {std::tuple{a0, b0, b1}, std::tuple{b0, a0, a1}})
+            if (point_segment_distance(p, q0, q1) < close && !(near_end(a, p) && near_end(b, p)))
+              fail(a, b, p, parallel ? "lies on top of" : "crosses");
+        }
+    }
+  }
+
+  static constexpr double kMaxVertices = 2'000'000;  // centre-line vertices of all road lanes
+  static constexpr double kMaxExtent_m = 20'000.0;   // per side of the network's bounding box
+
+  double vertices_ = 0.0;
   const NetworkSpec& spec_;
   std::vector<Lane> lanes_;
   std::vector<Conflict> conflicts_;

@@ -234,6 +234,21 @@ EgoSpec read_ego(const YamlReader& r, const LaneGraph& graph) {
   if (e.route.empty())
     r.fail("goal", "the goal lane \"" + graph.lane(e.goal_lane).name + "\" cannot be reached from the start lane \"" +
                        graph.lane(e.start_lane).name + "\"");
+  // Lanes are one-way: a goal behind the start along the route is never reached, and one within
+  // the goal radius of the start ends every episode at its first step.
+  const double along = graph.route_distance_m(e.route, graph.project_on_lane(e.start_lane, e.start.position),
+                                              graph.project_on_lane(e.goal_lane, e.goal));
+  if (along <= 0.0) {
+    std::ostringstream m;
+    m << "the goal " << describe(e.goal) << " lies " << -along << " m behind the start along the one-way lanes: expected a goal ahead of the start";
+    r.fail("goal", m.str());
+  }
+  if (distance(e.start.position, e.goal) <= e.goal_radius_m || along <= e.goal_radius_m) {
+    std::ostringstream m;
+    m << "the goal " << describe(e.goal) << " is within goal_radius_m = " << e.goal_radius_m
+      << " m of the start: expected a goal farther away than its radius";
+    r.fail("goal", m.str());
+  }
   return e;
 }
 

@@ -128,6 +128,36 @@ TEST_CASE("roads that do not meet, unreachable routes, bad distributions") {
               {21, "traffic.flows[0].driver.idm.max_accel_mps2", "unknown distribution \"poisson\""});
 }
 
+TEST_CASE("semantic checks: goals behind or at the start, roads crossing or on top of each other, size limits") {
+  // Lanes are one-way: a goal behind the start is never reached.
+  check_error(replace(kGood, "start: {x: 5.0, y: 0.0}\n  goal: {x: 120.0, y: 0.0}", "start: {x: 30.0, y: 0.0}\n  goal: {x: 10.0, y: 0.0}"),
+              {24, "ego.goal", "lies 20 m behind the start along the one-way lanes"});
+  check_error(replace(kGood, "goal: {x: 120.0, y: 0.0}", "goal: {x: 6.5, y: 0.0}"), {24, "ego.goal", "is within goal_radius_m = 2 m of the start"});
+  // A road straight across another, without a junction.
+  const std::string crossing = "    - {id: c, start: {x: 25.0, y: -30.0}, heading_deg: 90, lanes: 1, segments: [{straight: 60}]}\n  junctions:";
+  check_error(replace(kGood, "  junctions:", crossing), {4, "network.roads[0]", "road \"a\" crosses road \"c\" at (25.0, 0.0) without a junction"});
+  // A copy of road a, on top of it.
+  const std::string twin = "    - {id: c, start: {x: 0.0, y: 0.0}, heading_deg: 0, lanes: 1, segments: [{straight: 50}]}\n  junctions:";
+  check_error(replace(kGood, "  junctions:", twin), {4, "network.roads[0]", "road \"a\" lies on top of road \"c\""});
+  // A road that loops back across itself (here through one of its own vertices).
+  check_error(replace(kGood, "        - straight: 50\n", "        - straight: 50\n        - arc: {radius_m: 10, angle_deg: 270}\n        - straight: 30\n"),
+              {4, "network.roads[0]", "road \"a\" crosses itself"});
+  // Roads joined end to end, side by side and through junctions are fine: the paper's scenarios.
+  for (const char* name : {"intersection", "merge", "overtake"})
+    CHECK_NOTHROW(load_scenario(std::filesystem::path(INTERPLAY_SOURCE_DIR) / "scenarios" / (std::string(name) + ".yaml")));
+  // Size limits: the message names the limit instead of an allocation failure.
+  std::string many = "name: big\nnetwork:\n  roads:\n";
+  for (int i = 0; i < 30; ++i)
+    many += "    - {id: r" + std::to_string(i) + ", start: {x: 0, y: " + std::to_string(60 * i) +
+            "}, heading_deg: 0, lanes: 16, segments: [{straight: 99999}]}\n";
+  many += "ego: {start: {x: 10, y: 0}, goal: {x: 90, y: 0}}\n";
+  check_error(many, {10, "network.roads[6]", "centre-line vertices (interplay's network size limit)"});
+  check_error("name: far\nnetwork:\n  roads:\n    - {id: a, start: {x: 0, y: 0}, heading_deg: 0, lanes: 1, segments: [{straight: 100}]}\n"
+              "    - {id: b, start: {x: 0, y: 30000}, heading_deg: 0, lanes: 1, segments: [{straight: 100}]}\n"
+              "ego: {start: {x: 10, y: 0}, goal: {x: 90, y: 0}}\n",
+              {3, "network", "at most 20000 m per side (interplay's network size limit)"});
+}
+
 TEST_CASE("YAML syntax errors and empty files") {
   check_error(replace(kGood, "lanes: 2", "lanes: [2"), {8, "", "YAML syntax error"});
   try {
