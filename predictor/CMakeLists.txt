@@ -1,9 +1,10 @@
 # Predictors (paper Section III-B). interplay_predictor is CVTR and the interface (no LibTorch);
 # the LibTorch model, its kernels, parity and benchmarks are an object library that goes into
 # libinterplay_neural (learn/), the shared library the binary loads only when a command needs it.
-add_library(interplay_predictor STATIC src/cvtr.cpp)
+# weights_format (the checked layout of weight files) is here too, so the fuzzers read it without LibTorch.
+add_library(interplay_predictor STATIC src/cvtr.cpp src/weights_format.cpp)
 target_include_directories(interplay_predictor PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(interplay_predictor PUBLIC interplay_sim PRIVATE interplay_warnings)
+target_link_libraries(interplay_predictor PUBLIC interplay_sim PRIVATE nlohmann_json::nlohmann_json interplay_warnings)
 
 if(NOT INTERPLAY_NEURAL)
   return()

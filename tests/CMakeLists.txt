@@ -16,6 +16,9 @@ target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 set(INTERPLAY_TEST_LIBS interplay_planner interplay_predictor)
 interplay_test(test_planner planner/main.cpp planner/test_planner.cpp)
 target_include_directories(test_planner PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+# The weight-file readers (no LibTorch, so the sanitizer build runs them too).
+set(INTERPLAY_TEST_LIBS interplay_predictor nlohmann_json::nlohmann_json)
+interplay_test(test_formats predictor/main.cpp predictor/test_weights_format.cpp)
 if(INTERPLAY_NEURAL)
   set(INTERPLAY_TEST_LIBS interplay_neural)
   interplay_test(test_predictor predictor/main.cpp predictor/test_neural.cpp predictor/test_fused.cpp)
@@ -42,6 +45,9 @@ if(INTERPLAY_NEURAL)
   # interplay experiment end to end on a tiny configuration (train, train-rl, bench shards, merge,
   # tables, figures, resume, Slurm scripts).
   add_test(NAME experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/experiment.sh $<TARGET_FILE:interplay>)
+  # SIGKILL at pseudo-random moments and inside checkpoint writes: train and train-rl resume to the
+  # uninterrupted run's files; a killed bench leaves nothing partial.
+  add_test(NAME kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/kill_resume.sh $<TARGET_FILE:interplay>)
   # The HTML replay in headless Chromium (two predictors side by side: the neural one needs the
   # plugin), and --video through ffmpeg; skipped without Chromium.
   add_test(NAME replay_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/replay.sh $<TARGET_FILE:interplay>)

@@ -1,3 +1,4 @@
+#include "interplay/sim/config_error.hpp"
 #include "bench.hpp"
 
 #include <algorithm>
@@ -222,36 +223,64 @@ void validate_bench_episode(const BenchResult& r, const BenchEpisode& e, std::si
 }  // namespace
 
 BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) {
+  std::string where;  // the field being read, for messages
   try {
+    if (!j.is_object()) throw std::runtime_error("expected a JSON object (an interplay bench.json)");
     const std::string format = j.value("format", "");
     if (format != "interplay-bench-1" && format != "interplay-bench-2")
       throw std::runtime_error("not an interplay bench result (expected format interplay-bench-2)");
     BenchResult r;
+    where = "config";
     const auto& c = j.at("config");
+    where = "config.scenario_files";
     r.config.scenario_files = c.at("scenario_files").get<std::vector<std::string>>();
+    where = "config.methods";
     r.config.methods = c.at("methods").get<std::vector<std::string>>();
+    where = "config.seeds";
     r.config.seeds = c.at("seeds").get<std::vector<std::uint64_t>>();
+    where = "config.shard";
     r.config.shard_index = c.at("shard").at(0).get<int>();
     r.config.shard_count = c.at("shard").at(1).get<int>();
+    where = format == "interplay-bench-1" ? "config.replan_every" : "config.settings";
     if (format == "interplay-bench-1") r.config.settings.driving.replan_every = c.at("replan_every").get<int>();  // the rest was the defaults
     else sim::from_json_text(sim::describe(r.config.settings), c.at("settings").dump(), source + " (settings)");
+    where = "scenarios";
     r.scenario_names = j.at("scenarios").get<std::vector<std::string>>();
+    where.clear();
     validate_bench_config(r);
+    where = "episodes";
     const auto& eps = j.at("episodes");
-    if (!eps.is_array()) throw std::runtime_error("episodes: expected a list");
+    if (!eps.is_array()) throw std::runtime_error("expected a list");
     std::size_t k = 0;
     for (const auto& e : eps) {
-      r.episodes.push_back({e.at("scenario").get<std::string>(), e.at("method").get<std::string>(),
-                            e.at("seed").get<std::uint64_t>(), e.at("outcome").get<std::string>(),
-                            e.at("time_s").get<double>(), e.at("steps").get<long>(), e.at("reason").get<std::string>(),
-                            e.at("log_hash").get<std::uint64_t>()});
+      where = "episodes[" + std::to_string(k) + "]";
+      BenchEpisode x;
+      auto field = [&](const char* key) -> const nlohmann::json& {
+        where = "episodes[" + std::to_string(k) + "]." + key;
+        return e.at(key);
+      };
+      x.scenario = field("scenario").get<std::string>();
+      x.method = field("method").get<std::string>();
+      x.seed = field("seed").get<std::uint64_t>();
+      x.outcome = field("outcome").get<std::string>();
+      x.time_s = field("time_s").get<double>();
+      x.steps = field("steps").get<long>();
+      x.reason = field("reason").get<std::string>();
+      x.log_hash = field("log_hash").get<std::uint64_t>();
+      where.clear();
+      r.episodes.push_back(std::move(x));
       validate_bench_episode(r, r.episodes.back(), k++);
     }
     return r;
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(source + ": " + e.what());
+    // "[json.exception.type_error.302] type must be string, but is number": the text after the tag.
+    std::string what = e.what();
+    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+    throw std::runtime_error(source + ": " + (where.empty() ? "" : where + ": ") + what);
+  } catch (const sim::ConfigError&) {
+    throw;  // already names the file and key
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error(source + ": " + e.what());
+    throw std::runtime_error(source + ": " + (where.empty() ? "" : where + ": ") + e.what());
   }
 }
 

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "bench.hpp"
+#include "interplay/predictor/json_read.hpp"
 #include "fig6.hpp"
 #include "output.hpp"
 #include "plot.hpp"
@@ -196,7 +197,9 @@ void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
         }
         const ExperimentJob& j = *todo[k];
         // An interrupted training run continues from its checkpoint.
-        const bool resume = !j.resume_args.empty() && fs::exists(j.output / "checkpoint" / "state.json");
+        // (checkpoint.old/ is the complete one when a kill fell between the checkpoint's renames.)
+        const bool resume = !j.resume_args.empty() && (fs::exists(j.output / "checkpoint" / "state.json") ||
+                                                       fs::exists(j.output / "checkpoint.old" / "state.json"));
         std::vector<std::string> argv{self.string()};
         const auto& args = resume ? j.resume_args : j.args;
         argv.insert(argv.end(), args.begin(), args.end());
@@ -243,15 +246,8 @@ struct Row {
 
 // A merged bench result of method `id`.
 BenchResult load_bench(const fs::path& f, const std::string& id) {
-  std::ifstream in(f);
-  if (!in) throw std::runtime_error(f.string() + ": missing (has the bench of " + id + " run?)");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(f.string() + ": not valid JSON: " + e.what());
-  }
-  return bench_from_json(j, f.string());
+  if (!fs::exists(f)) throw std::runtime_error(f.string() + ": missing (has the bench of " + id + " run?)");
+  return bench_from_json(predictor::read_json_file(f), f.string());
 }
 
 // Mean and the 95 % t interval of a few values (two-sided, k - 1 degrees of freedom).
@@ -557,7 +553,8 @@ std::vector<fs::path> write_slurm(const ExperimentPlan& plan, const fs::path& se
       const std::string marker = shell_quote((j.output / kDoneMarker).string());
       o << "  " << k << ")  # " << j.id << "\n    [ -e " << marker << " ] && exit 0\n";
       if (!j.resume_args.empty())
-        o << "    if [ -e " << shell_quote((j.output / "checkpoint" / "state.json").string()) << " ]; then " << command_line(self, j.resume_args)
+        o << "    if [ -e " << shell_quote((j.output / "checkpoint" / "state.json").string()) << " ] || [ -e "
+          << shell_quote((j.output / "checkpoint.old" / "state.json").string()) << " ]; then " << command_line(self, j.resume_args)
           << "; else " << command_line(self, j.args) << "; fi\n";
       else
         o << "    " << command_line(self, j.args) << "\n";

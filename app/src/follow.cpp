@@ -61,9 +61,21 @@ std::vector<LeaderSample> read_leader_csv(const std::string& file) {
     LeaderSample s{parse_double(cols[0], where + ": t"), parse_double(cols[1], where + ": position"),
                    parse_double(cols[2], where + ": speed")};
     if (s.speed_mps < 0) throw std::runtime_error(where + ": speed: expected >= 0");
+    if (rows.size() >= 10'000'000) throw std::runtime_error(where + ": more than 10000000 samples (the limit)");
     if (!rows.empty()) {
       const double dt = s.t_s - rows.back().t_s;
       if (!(dt > 0)) throw std::runtime_error(where + ": t: expected increasing times");
+      if (dt > 10.0) throw std::runtime_error(where + ": t: a step of " + std::to_string(dt) + " s: expected at most 10 s between samples");
+      // Positions must agree with the speeds (trapezoidal rule), within what recorded data's noise
+      // explains: a leader that jumps or runs backwards is a broken file, not a trajectory.
+      const double moved = s.position_m - rows.back().position_m;
+      const double mean_v = 0.5 * (s.speed_mps + rows.back().speed_mps);
+      if (std::abs(moved / dt - mean_v) > 2.0 + 0.2 * std::max(s.speed_mps, rows.back().speed_mps)) {
+        std::ostringstream m;
+        m << where << ": position: moves " << moved << " m in " << dt << " s while the speeds say " << mean_v
+          << " m/s: expected positions consistent with the speeds";
+        throw std::runtime_error(m.str());
+      }
       if (rows.size() >= 2) {
         const double dt0 = rows[1].t_s - rows[0].t_s;
         if (std::abs(dt - dt0) > 1e-6 * std::max(1.0, dt0))
@@ -115,6 +127,13 @@ std::vector<FollowerRow> follow_leader(const std::vector<LeaderSample>& leader, 
   } else {
     const double v = leader[0].speed_mps;
     f = {leader[0].position_m - leader_length_m - (idm.s0_m + v * idm.T_s), v};
+  }
+  const double gap0 = leader[0].position_m - leader_length_m - f.position_m;
+  if (gap0 < 0.0) {
+    std::ostringstream m;
+    m << "--follower-start: the follower's front bumper is " << -gap0 << " m inside its leader at t0 (leader rear at "
+      << leader[0].position_m - leader_length_m << " m): expected a position behind it";
+    throw std::runtime_error(m.str());
   }
   std::vector<FollowerRow> rows;
   rows.reserve(leader.size());

@@ -1,3 +1,4 @@
+#include "interplay/sim/atomic_file.hpp"
 #include "output.hpp"
 
 #include <unistd.h>
@@ -55,22 +56,12 @@ void ConfigOptions::apply(const sim::Schema& schema) const {
 }
 
 void write_file(const std::string& file, const std::string& text) {
-  const std::string tmp = file + ".tmp";
   if (const auto parent = std::filesystem::path(file).parent_path(); !parent.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(parent, ec);
     if (ec) throw std::runtime_error(parent.string() + ": cannot create the folder: " + ec.message());
   }
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(file + ": cannot write");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(file + ": write failed (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) throw std::runtime_error(file + ": cannot write: " + ec.message());
+  sim::write_file_atomic(file, text);
 }
 
 std::optional<std::uint64_t> parse_exact_uint(const std::string& text, std::uint64_t max) {

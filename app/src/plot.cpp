@@ -1,3 +1,5 @@
+#include "cairo_out.hpp"
+#include "output.hpp"
 #include "plot.hpp"
 
 #include <cairo-svg.h>
@@ -72,8 +74,9 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
   const auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * (W - left - right); };
   const auto py = [&](double y) { return H - bottom - (y - y0) / (y1 - y0) * (H - top - bottom); };
   const std::string ext = out.extension().string();
+  std::string bytes;  // outlives the surface, which streams into it
   std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface;
-  if (ext == ".svg") surface.reset(cairo_svg_surface_create(out.string().c_str(), W, H));
+  if (ext == ".svg") surface.reset(cairo_svg_surface_create_for_stream(append_to_string, &bytes, W, H));
   else if (ext == ".png") surface.reset(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, o.width_px, o.height_px));
   else throw std::runtime_error(out.string() + ": unknown picture format \"" + ext + "\": expected .svg or .png");
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) throw std::runtime_error(out.string() + ": cannot create the picture");
@@ -146,10 +149,11 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
     ly += 15;
   }
   cairo_surface_flush(surface.get());
-  if (ext == ".png" && cairo_surface_write_to_png(surface.get(), out.string().c_str()) != CAIRO_STATUS_SUCCESS)
-    throw std::runtime_error(out.string() + ": cannot write the picture");
+  if (ext == ".png" && cairo_surface_write_to_png_stream(surface.get(), append_to_string, &bytes) != CAIRO_STATUS_SUCCESS)
+    throw std::runtime_error(out.string() + ": cannot encode the picture");
   cairo_surface_finish(surface.get());
-  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) throw std::runtime_error(out.string() + ": cannot write the picture");
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) throw std::runtime_error(out.string() + ": cannot draw the picture");
+  write_file(out.string(), bytes);
 }
 
 }  // namespace interplay::app

@@ -1,3 +1,5 @@
+#include "cairo_out.hpp"
+#include "output.hpp"
 #include "render.hpp"
 
 #include <cairo-svg.h>
@@ -268,15 +270,10 @@ void render_scenario(const sim::Scenario& sc, const RenderOptions& o, const std:
   v.k = o.pixels_per_m > 0 ? o.pixels_per_m : std::clamp(1400.0 / span, 3.0, 20.0);
 
   const std::string ext = out.extension().string();
+  std::string bytes;  // outlives the surface, which streams into it
   std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface;
-  // The picture's folder is made as the -o folders are (`run -o out --render out/a.png` works).
-  if (out.has_parent_path()) {
-    std::error_code ec;
-    std::filesystem::create_directories(out.parent_path(), ec);
-    if (ec) throw std::runtime_error(out.parent_path().string() + ": cannot create the folder: " + ec.message());
-  }
   if (ext == ".svg") {
-    surface.reset(cairo_svg_surface_create(out.string().c_str(), v.width(), v.height()));
+    surface.reset(cairo_svg_surface_create_for_stream(append_to_string, &bytes, v.width(), v.height()));
   } else if (ext == ".png") {
     surface.reset(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(std::ceil(v.width())),
                                              static_cast<int>(std::ceil(v.height()))));
@@ -293,14 +290,16 @@ void render_scenario(const sim::Scenario& sc, const RenderOptions& o, const std:
   }
   cairo_surface_flush(surface.get());
   if (ext == ".png") {
-    const cairo_status_t st = cairo_surface_write_to_png(surface.get(), out.string().c_str());
+    const cairo_status_t st = cairo_surface_write_to_png_stream(surface.get(), append_to_string, &bytes);
     if (st != CAIRO_STATUS_SUCCESS)
-      throw std::runtime_error(out.string() + ": cannot write the PNG: " + cairo_status_to_string(st));
+      throw std::runtime_error(out.string() + ": cannot encode the PNG: " + cairo_status_to_string(st));
   }
   cairo_surface_finish(surface.get());
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
-    throw std::runtime_error(out.string() + ": cannot write the picture: " +
+    throw std::runtime_error(out.string() + ": cannot draw the picture: " +
                              cairo_status_to_string(cairo_surface_status(surface.get())));
+  // The picture's folder is made as the -o folders are (`run -o out --render out/a.png` works).
+  write_file(out.string(), bytes);
 }
 
 }  // namespace interplay::app

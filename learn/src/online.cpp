@@ -1,7 +1,12 @@
+#include "checkpoint_dir.hpp"
+#include "interplay/predictor/json_read.hpp"
+#include "interplay/sim/atomic_file.hpp"
+#include "interplay/sim/config_error.hpp"
 #include "interplay/learn/online.hpp"
 
 #include <chrono>
 #include <deque>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -30,9 +35,8 @@ TrainConfig config_from_json(const nlohmann::json& j, const fs::path& file) {
 }
 
 void write_config_yaml(TrainConfig c, const fs::path& file) {
-  std::ofstream o(file);
-  o << "# merged training configuration of this run (interplay config --dump train lists every key)\n"
-    << sim::dump_yaml(sim::describe(c), true);
+  sim::write_file_atomic(file, "# merged training configuration of this run (interplay config --dump train lists every key)\n" +
+                                   sim::dump_yaml(sim::describe(c), true));
 }
 
 // Everything a run carries from episode to episode.
@@ -47,12 +51,12 @@ struct Run {
   std::deque<int> recent;
   int next_episode = 0;
 
-  fs::path ckpt() const { return dir / "checkpoint"; }
-
+  // A whole folder per checkpoint, swapped in when complete (checkpoint_dir.hpp): a kill at any
+  // moment leaves one complete checkpoint whose files agree with each other.
   void checkpoint() {
-    fs::create_directories(ckpt());
-    model->save(ckpt() / "model.ipred");
-    trainer->save_state(ckpt() / "trainer.pt");
+    const fs::path next = begin_checkpoint(dir);
+    model->save(next / "model.ipred");
+    trainer->save_state(next / "trainer.pt");
     nlohmann::json s;
     s["format"] = kStateFormat;
     s["config"] = config_json(config);
@@ -62,9 +66,8 @@ struct Run {
     s["recent"] = std::vector<int>(recent.begin(), recent.end());
     s["buffer_records"] = buffer.episodes();
     for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) s["bytes"][f] = fs::file_size(dir / f);
-    const fs::path tmp = ckpt() / "state.json.tmp";
-    std::ofstream(tmp) << s.dump(2) << "\n";
-    fs::rename(tmp, ckpt() / "state.json");  // the checkpoint becomes valid only now
+    sim::write_file_atomic(next / "state.json", s.dump(2) + "\n");  // written last: the folder is complete
+    commit_checkpoint(dir);
     model->save(dir / "model.ipred");
   }
 };
@@ -156,7 +159,7 @@ TrainConfig resolved(TrainConfig c) {
 void run_training(const TrainConfig& config, const fs::path& dir, const std::function<void(const EpisodeReport&)>& progress,
                   const std::atomic<bool>* stop) {
   const TrainConfig c = resolved(config);
-  if (fs::exists(dir / "checkpoint" / "state.json"))
+  if (!complete_checkpoint(dir).empty())
     throw std::runtime_error(dir.string() + ": already holds a training run: resume it (--resume) or choose another folder");
   fs::create_directories(dir);
   Run run;
@@ -175,33 +178,64 @@ void run_training(const TrainConfig& config, const fs::path& dir, const std::fun
 
 void resume_training(const fs::path& dir, int episodes_override, int threads_override,
                      const std::function<void(const EpisodeReport&)>& progress, const std::atomic<bool>* stop) {
-  const fs::path state_file = dir / "checkpoint" / "state.json";
-  std::ifstream in(state_file);
-  if (!in) throw std::runtime_error(state_file.string() + ": cannot open: no checkpoint to resume from");
-  nlohmann::json s;
+  const fs::path ckpt = complete_checkpoint(dir);
+  if (ckpt.empty()) throw std::runtime_error((dir / "checkpoint" / "state.json").string() + ": cannot open: no checkpoint to resume from");
+  const fs::path state_file = ckpt / "state.json";
+  const nlohmann::json s = predictor::read_json_file(state_file);
   Run run;
+  std::string key;  // the field being read, for messages
   try {
-    in >> s;
+    key = "format";
     if (s.at("format") != kStateFormat) throw std::runtime_error("unknown checkpoint format");
+    key = "config";
     run.config = config_from_json(s.at("config"), state_file);
-    run.next_episode = s.at("next_episode");
+    key = "next_episode";
+    run.next_episode = s.at("next_episode").get<int>();
+    if (run.next_episode < 0 || run.next_episode > run.config.episodes)
+      throw std::runtime_error("expected an episode count in [0, " + std::to_string(run.config.episodes) + "], got " +
+                               std::to_string(run.next_episode));
+    key = "sample_rng";
     const auto rng = s.at("sample_rng").get<std::vector<std::uint64_t>>();
-    if (rng.size() != 4) throw std::runtime_error("bad random state");
+    if (rng.size() != 4 || (rng[0] | rng[1] | rng[2] | rng[3]) == 0) throw std::runtime_error("expected four state words, not all zero");
     const std::uint64_t st[4] = {rng[0], rng[1], rng[2], rng[3]};
     run.sample_rng.set_state(st);
-    for (int x : s.at("recent").get<std::vector<int>>()) run.recent.push_back(x);
+    key = "recent";
+    const auto recent = s.at("recent").get<std::vector<int>>();
+    if (recent.size() > 60 || static_cast<int>(recent.size()) > run.next_episode)
+      throw std::runtime_error("expected at most 60 and at most next_episode outcomes");
+    for (int x : recent) {
+      if (x != 0 && x != 1) throw std::runtime_error("expected outcomes 0 or 1, got " + std::to_string(x));
+      run.recent.push_back(x);
+    }
+    key = "buffer_records";
+    const auto records = s.at("buffer_records").get<std::size_t>();
+    if (records > static_cast<std::size_t>(run.next_episode))
+      throw std::runtime_error("expected at most next_episode = " + std::to_string(run.next_episode) + " records, got " + std::to_string(records));
+    std::map<std::string, std::uintmax_t> bytes;
+    for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) {
+      key = std::string("bytes.") + f;
+      bytes[f] = s.at("bytes").at(f).get<std::uintmax_t>();
+    }
     run.dir = dir;
+    key.clear();
     run.scenarios = load_scenarios(run.config);
-    for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) truncate_to(dir / f, s.at("bytes").at(f).get<std::uintmax_t>());
-    read_episode_records(dir / "buffer.bin", s.at("buffer_records").get<std::size_t>(), run.scenarios, run.buffer);
+    for (const auto& [f, n] : bytes) truncate_to(dir / f, n);
+    read_episode_records(dir / "buffer.bin", records, run.scenarios, run.buffer);
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(state_file.string() + ": corrupt checkpoint state: " + e.what());
+    std::string what = e.what();
+    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+    throw std::runtime_error(state_file.string() + ": " + (key.empty() ? "" : key + ": ") + what);
+  } catch (const sim::ConfigError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    if (key.empty()) throw;
+    throw std::runtime_error(state_file.string() + ": " + key + ": " + e.what());
   }
   if (episodes_override > 0) run.config.episodes = episodes_override;
-  run.model = predictor::NeuralPredictor::load(dir / "checkpoint" / "model.ipred");
+  run.model = predictor::NeuralPredictor::load(ckpt / "model.ipred");
   if (threads_override > 0) run.config.threads = threads_override;
   run.trainer = std::make_unique<Trainer>(*run.model, run.config.optim, run.config.threads);
-  run.trainer->load_state(dir / "checkpoint" / "trainer.pt");
+  run.trainer->load_state(ckpt / "trainer.pt");
   write_config_yaml(run.config, dir / "config.yaml");
   loop(run, progress, stop);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -62,13 +63,23 @@ struct Writer {
 struct Reader {
   const char* p;
   const char* end;
+  std::size_t left() const { return static_cast<std::size_t>(end - p); }
   template <class T>
   T get() {
-    if (static_cast<std::size_t>(end - p) < sizeof(T)) throw std::runtime_error("record ends early");
-    T v;
-    std::memcpy(&v, p, sizeof v);
-    p += sizeof v;
-    return v;
+    if constexpr (std::is_same_v<T, bool>) {
+      // A bool is read as a byte: any other value than 0 or 1 would be undefined behaviour.
+      const auto b = get<std::uint8_t>();
+      if (b > 1) throw std::runtime_error("a flag byte holds " + std::to_string(b) + ", expected 0 or 1");
+      return b != 0;
+    } else {
+      if (left() < sizeof(T)) throw std::runtime_error("record ends early");
+      T v;
+      std::memcpy(&v, p, sizeof v);
+      p += sizeof v;
+      if constexpr (std::is_floating_point_v<T>)
+        if (!std::isfinite(v)) throw std::runtime_error("a value is not finite (NaN or infinite)");
+      return v;
+    }
   }
 };
 constexpr std::uint32_t kRecordMagic = 0x49504550;  // "PEPI"
@@ -94,6 +105,16 @@ void agent_fields(sim::AgentState& a, F&& f) {
 }
 
 std::uint64_t fnv(const std::string& s) { return sim::fnv1a64(s.data(), s.size()); }
+
+// Bytes of one recorded agent, and the least a frame takes: counts read from a record are bounded
+// by these before anything is allocated.
+std::size_t agent_bytes() {
+  sim::AgentState a;
+  std::size_t n = 0;
+  agent_fields(a, [&](auto& field) { n += sizeof field; });
+  return n;
+}
+constexpr std::size_t kFrameBytes = sizeof(std::int64_t) + sizeof(double) + sizeof(std::uint8_t) + sizeof(std::uint32_t);
 
 }  // namespace
 
@@ -124,13 +145,21 @@ void read_episode_records(const std::filesystem::path& file, std::size_t count,
                           const std::vector<std::shared_ptr<const sim::Scenario>>& scenarios, ReplayBuffer& buffer) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error(file.string() + ": cannot open the replay buffer");
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(file, ec);
+  if (ec) throw std::runtime_error(file.string() + ": cannot read the replay buffer: " + ec.message());
   for (std::size_t k = 0; k < count; ++k) {
-    const std::string where = file.string() + ": episode record " + std::to_string(k + 1);
+    const auto at = static_cast<std::uintmax_t>(in.tellg());
+    const std::string where = file.string() + ": episode record " + std::to_string(k + 1) + " (byte " + std::to_string(at) + ")";
     std::uint32_t magic = 0;
     std::uint64_t size = 0;
     if (!in.read(reinterpret_cast<char*>(&magic), sizeof magic) || magic != kRecordMagic ||
-        !in.read(reinterpret_cast<char*>(&size), sizeof size) || size > (1ull << 32))
+        !in.read(reinterpret_cast<char*>(&size), sizeof size))
       throw std::runtime_error(where + ": missing or corrupt (expected " + std::to_string(count) + " records)");
+    const std::uintmax_t body_at = at + sizeof magic + sizeof size;
+    if (size > file_size - std::min(file_size, body_at))
+      throw std::runtime_error(where + ": claims " + std::to_string(size) + " bytes, the file has " +
+                               std::to_string(file_size - std::min(file_size, body_at)) + " left (truncated or corrupt)");
     std::string body(size, '\0');
     std::uint64_t sum = 0;
     if (!in.read(body.data(), static_cast<std::streamsize>(size)) || !in.read(reinterpret_cast<char*>(&sum), sizeof sum))
@@ -144,19 +173,38 @@ void read_episode_records(const std::filesystem::path& file, std::size_t count,
       log.seed = r.get<std::uint64_t>();
       log.scenario = scenarios[static_cast<std::size_t>(si)]->name;
       log.ego_first_frame = r.get<std::int64_t>();
-      log.outcome = static_cast<sim::EpisodeEvent>(r.get<std::int32_t>());
+      const auto outcome = r.get<std::int32_t>();
+      if (outcome < 0 || outcome > static_cast<std::int32_t>(sim::EpisodeEvent::kTimeout))
+        throw std::runtime_error("unknown outcome " + std::to_string(outcome));
+      log.outcome = static_cast<sim::EpisodeEvent>(outcome);
       log.ego_steps = r.get<std::int64_t>();
       log.traffic_collisions = r.get<std::int64_t>();
+      if (log.ego_steps < 0 || log.traffic_collisions < 0) throw std::runtime_error("negative counts");
       const auto frames = r.get<std::uint64_t>();
+      if (frames > r.left() / kFrameBytes) throw std::runtime_error(std::to_string(frames) + " frames do not fit in the record");
+      if (log.ego_first_frame < -1 || log.ego_first_frame > static_cast<std::int64_t>(frames))
+        throw std::runtime_error("the ego's first frame " + std::to_string(log.ego_first_frame) + " is outside the " +
+                                 std::to_string(frames) + " frames");
       log.frames.resize(frames);
+      const std::size_t per_agent = agent_bytes();
+      const std::size_t lanes = scenarios[static_cast<std::size_t>(si)]->graph.lanes().size();
       for (sim::EpisodeFrame& f : log.frames) {
         f.step = r.get<std::int64_t>();
         f.time_s = r.get<double>();
         f.ego_present = r.get<std::uint8_t>() != 0;
-        f.agents.resize(r.get<std::uint32_t>());
-        for (sim::AgentState& a : f.agents)
+        const auto agents = r.get<std::uint32_t>();
+        if (agents > r.left() / per_agent) throw std::runtime_error(std::to_string(agents) + " agents do not fit in the record");
+        f.agents.resize(agents);
+        for (std::size_t i = 0; i < f.agents.size(); ++i) {
+          sim::AgentState& a = f.agents[i];
           agent_fields(a, [&](auto& field) { field = r.get<std::remove_reference_t<decltype(field)>>(); });
+          // Frames are searched by id (lower_bound): the writer stores them sorted.
+          if (i > 0 && !(f.agents[i - 1].id < a.id)) throw std::runtime_error("agents not sorted by id");
+          if (a.lane < sim::kNoLane || a.lane >= static_cast<sim::LaneId>(lanes))
+            throw std::runtime_error("lane " + std::to_string(a.lane) + " is not one of the scenario's " + std::to_string(lanes));
+        }
       }
+      if (r.left() != 0) throw std::runtime_error(std::to_string(r.left()) + " bytes after the last frame");
       buffer.add(scenarios[static_cast<std::size_t>(si)], std::move(log), si);
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(where + ": " + e.what());

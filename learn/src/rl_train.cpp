@@ -1,6 +1,10 @@
 // `interplay train-rl` (rl_train.hpp): the RL baselines' training loop with logs, checkpoints and
 // resume, and trained policies for the bench.
 
+#include "checkpoint_dir.hpp"
+#include "interplay/predictor/json_read.hpp"
+#include "interplay/sim/atomic_file.hpp"
+#include "interplay/sim/config_error.hpp"
 #include "interplay/learn/rl_train.hpp"
 
 #include <torch/torch.h>
@@ -9,6 +13,7 @@
 #include <chrono>
 #include <deque>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -73,11 +78,10 @@ struct RlRun {
   long sim_steps = 0;
   std::deque<int> recent;
 
-  fs::path ckpt() const { return dir / "checkpoint"; }
-
+  // A whole folder per checkpoint, swapped in when complete (checkpoint_dir.hpp).
   void checkpoint() {
-    fs::create_directories(ckpt());
-    agent->save((ckpt() / "agent.pt").string(), true, policy_meta(config));
+    const fs::path next = begin_checkpoint(dir);
+    agent->save((next / "agent.pt").string(), true, policy_meta(config));
     nlohmann::json s;
     s["format"] = kStateFormat;
     s["config"] = nlohmann::json::parse(config_json(config));
@@ -85,9 +89,8 @@ struct RlRun {
     s["sim_steps"] = sim_steps;
     s["recent"] = std::vector<int>(recent.begin(), recent.end());
     for (const char* f : {"planner_log.csv", "rl_log.csv"}) s["bytes"][f] = fs::file_size(dir / f);
-    const fs::path tmp = ckpt() / "state.json.tmp";
-    std::ofstream(tmp) << s.dump(2) << "\n";
-    fs::rename(tmp, ckpt() / "state.json");  // the checkpoint becomes valid only now
+    sim::write_file_atomic(next / "state.json", s.dump(2) + "\n");  // written last: the folder is complete
+    commit_checkpoint(dir);
     agent->save((dir / "policy.pt").string(), false, policy_meta(config));
   }
 };
@@ -149,9 +152,8 @@ void truncate_to(const fs::path& file, std::uintmax_t bytes) {
 }
 
 void write_config_yaml(RlTrainConfig c, const fs::path& file) {
-  std::ofstream o(file);
-  o << "# merged configuration of this RL training run (interplay config train-rl lists every key)\n"
-    << sim::dump_yaml(sim::describe(c), true);
+  sim::write_file_atomic(file, "# merged configuration of this RL training run (interplay config train-rl lists every key)\n" +
+                                   sim::dump_yaml(sim::describe(c), true));
 }
 
 class LoadedPolicy final : public DrivingPolicy {
@@ -183,7 +185,7 @@ rl::Space act_space() {
 
 void run_rl_training(const RlTrainConfig& c, const fs::path& dir, const std::function<void(const RlEpisodeReport&)>& progress,
                      const std::atomic<bool>* stop) {
-  if (fs::exists(dir / "checkpoint" / "state.json"))
+  if (!complete_checkpoint(dir).empty())
     throw std::runtime_error(dir.string() + ": already holds a training run: resume it (--resume) or choose another folder");
   RlRun run;
   run.config = c;
@@ -199,27 +201,53 @@ void run_rl_training(const RlTrainConfig& c, const fs::path& dir, const std::fun
 
 void resume_rl_training(const fs::path& dir, long budget_override, const std::function<void(const RlEpisodeReport&)>& progress,
                         const std::atomic<bool>* stop) {
-  const fs::path state_file = dir / "checkpoint" / "state.json";
-  std::ifstream in(state_file);
-  if (!in) throw std::runtime_error(state_file.string() + ": cannot open: no checkpoint to resume from");
+  const fs::path ckpt = complete_checkpoint(dir);
+  if (ckpt.empty()) throw std::runtime_error((dir / "checkpoint" / "state.json").string() + ": cannot open: no checkpoint to resume from");
+  const fs::path state_file = ckpt / "state.json";
+  const nlohmann::json s = predictor::read_json_file(state_file);
   RlRun run;
   run.dir = dir;
+  std::string key;  // the field being read, for messages
   try {
-    nlohmann::json s;
-    in >> s;
-    if (s.at("format") != kStateFormat) throw std::runtime_error(state_file.string() + ": not a train-rl checkpoint");
+    key = "format";
+    if (s.at("format") != kStateFormat) throw std::runtime_error("not a train-rl checkpoint");
+    key = "config";
     run.config = config_from_json(s.at("config").dump(), state_file.string() + " (config)");
-    run.next_episode = s.at("next_episode");
-    run.sim_steps = s.at("sim_steps");
-    for (int x : s.at("recent").get<std::vector<int>>()) run.recent.push_back(x);
-    for (const char* f : {"planner_log.csv", "rl_log.csv"}) truncate_to(dir / f, s.at("bytes").at(f).get<std::uintmax_t>());
+    key = "next_episode";
+    run.next_episode = s.at("next_episode").get<int>();
+    if (run.next_episode < 0) throw std::runtime_error("expected an episode count >= 0, got " + std::to_string(run.next_episode));
+    key = "sim_steps";
+    run.sim_steps = s.at("sim_steps").get<long>();
+    if (run.sim_steps < 0) throw std::runtime_error("expected a step count >= 0, got " + std::to_string(run.sim_steps));
+    key = "recent";
+    const auto recent = s.at("recent").get<std::vector<int>>();
+    if (recent.size() > 60 || static_cast<int>(recent.size()) > run.next_episode)
+      throw std::runtime_error("expected at most 60 and at most next_episode outcomes");
+    for (int x : recent) {
+      if (x != 0 && x != 1) throw std::runtime_error("expected outcomes 0 or 1, got " + std::to_string(x));
+      run.recent.push_back(x);
+    }
+    std::map<std::string, std::uintmax_t> bytes;
+    for (const char* f : {"planner_log.csv", "rl_log.csv"}) {
+      key = std::string("bytes.") + f;
+      bytes[f] = s.at("bytes").at(f).get<std::uintmax_t>();
+    }
+    key.clear();
+    for (const auto& [f, n] : bytes) truncate_to(dir / f, n);
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(state_file.string() + ": corrupt checkpoint state: " + e.what());
+    std::string what = e.what();
+    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+    throw std::runtime_error(state_file.string() + ": " + (key.empty() ? "" : key + ": ") + what);
+  } catch (const sim::ConfigError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    if (key.empty()) throw;
+    throw std::runtime_error(state_file.string() + ": " + key + ": " + e.what());
   }
   if (budget_override > 0) run.config.budget_steps = static_cast<int>(budget_override);
   run.env = std::make_unique<DrivingEnv>(load_scenarios(run.config), run.config.env);
   run.agent = make_agent(run.config, run.env->observation_space(), run.env->action_space());
-  run.agent->load((dir / "checkpoint" / "agent.pt").string());
+  run.agent->load((ckpt / "agent.pt").string());
   write_config_yaml(run.config, dir / "config.yaml");
   loop(run, progress, stop);
 }

@@ -8,11 +8,16 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
+#include <string_view>
 #include <sstream>
 #include <stdexcept>
 
 #include "fused_decoder.hpp"
 #include "kernels.hpp"
+#include "interplay/predictor/json_read.hpp"
+#include "interplay/predictor/weights_format.hpp"
+#include "interplay/sim/atomic_file.hpp"
 #include "interplay/sim/hash.hpp"
 #include "torch_model.hpp"
 
@@ -23,29 +28,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[8] = {'I', 'P', 'L', 'Y', 'P', 'R', 'E', 'D'};
-constexpr std::uint32_t kFormatVersion = 1;
 constexpr double kParityTolerance = 1e-4;  // the reference README's bound on the prediction
 
 [[noreturn]] void fail(const fs::path& file, const std::string& what) { throw std::runtime_error(file.string() + ": " + what); }
 
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) fail(file, "cannot open");
-  try {
-    nlohmann::json j;
-    in >> j;
-    return j;
-  } catch (const nlohmann::json::exception& e) {
-    fail(file, std::string("not valid JSON: ") + e.what());
-  }
-}
-
-std::vector<char> read_bytes(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file, "cannot open");
-  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
-}
+nlohmann::json read_json(const fs::path& file) { return read_json_file(file); }
 
 std::vector<int64_t> shape_of(const nlohmann::json& j) { return j.get<std::vector<int64_t>>(); }
 
@@ -55,7 +42,6 @@ std::string shape_text(c10::IntArrayRef s) {
   return o.str();
 }
 
-std::uint64_t fnv64(const char* p, std::size_t n) { return sim::fnv1a64(p, n); }
 
 // Every parameter and buffer of the model by its state_dict name.
 std::map<std::string, Tensor> state_of(PredictorNet& net) {
@@ -68,69 +54,54 @@ std::map<std::string, Tensor> state_of(PredictorNet& net) {
   return out;
 }
 
-// Copies named float32 tensors from a buffer into the model; every model tensor must be given,
-// with its exact shape, and nothing else.
-void assign(PredictorNet& net, const std::vector<std::pair<std::string, std::pair<std::vector<int64_t>, const float*>>>& tensors,
-            const fs::path& file) {
+// Copies the named float32 tensors of a checked layout into the model; every model tensor must
+// be given, with its exact shape, and nothing else.
+void assign(PredictorNet& net, const WeightsLayout& layout, std::string_view data, const fs::path& file) {
   auto state = state_of(net);
   torch::NoGradGuard no_grad;
-  std::size_t used = 0;
-  for (const auto& [name, shape_data] : tensors) {
-    const auto it = state.find(name);
-    if (it == state.end()) fail(file, "tensor \"" + name + "\" is not part of this model (wrong variant or not a predictor checkpoint)");
-    const auto& [shape, data] = shape_data;
-    if (it->second.sizes() != c10::IntArrayRef(shape))
-      fail(file, "tensor \"" + name + "\" has shape " + shape_text(shape) + ", the model expects " + shape_text(it->second.sizes()));
-    it->second.copy_(torch::from_blob(const_cast<float*>(data), shape, torch::kFloat));
-    ++used;
+  std::set<std::string> given;
+  for (const TensorSpan& t : layout.tensors) {
+    const auto it = state.find(t.name);
+    if (it == state.end()) fail(file, "tensor \"" + t.name + "\" is not part of this model (wrong variant or not a predictor checkpoint)");
+    if (it->second.sizes() != c10::IntArrayRef(t.shape))
+      fail(file, "tensor \"" + t.name + "\" has shape " + shape_text(t.shape) + ", the model expects " + shape_text(it->second.sizes()));
+    std::vector<float> values = tensor_values(data, t, file.string());
+    it->second.copy_(torch::from_blob(values.data(), t.shape, torch::kFloat));
+    given.insert(t.name);
   }
-  if (used != state.size()) {
-    for (const auto& [name, t] : state) {
-      bool found = false;
-      for (const auto& x : tensors) found |= x.first == name;
-      if (!found) fail(file, "tensor \"" + name + "\" is missing");
-    }
-  }
+  for (const auto& [name, t] : state)
+    if (!given.count(name)) fail(file, "tensor \"" + name + "\" is missing");
+}
+
+ModelConfig model_config(const WeightsConfig& w) {
+  ModelConfig c;
+  c.use_interaction = w.use_interaction;
+  c.dim = w.dim;
+  c.heads = w.heads;
+  c.ffn_dim = w.ffn_dim;
+  c.hidden = w.hidden;
+  c.history = w.history;
+  c.waypoints = w.waypoints;
+  c.future = w.future;
+  return c;
 }
 
 struct ReferenceWeights {
   ModelConfig config;
-  std::vector<char> data;
-  std::vector<std::pair<std::string, std::pair<std::vector<int64_t>, const float*>>> tensors;
+  std::string data;
+  WeightsLayout layout;
 };
 
 ReferenceWeights read_reference(const fs::path& json_file) {
-  const nlohmann::json j = read_json(json_file);
+  const std::string index = read_file_bytes(json_file);
+  // The data file's name is the one value needed before the layout can be checked.
+  const nlohmann::json j = parse_json_strict(index, json_file.string());
+  if (!j.is_object() || !j.contains("file") || !j["file"].is_string()) fail(json_file, "file: expected the weights file's name");
+  const fs::path bin = json_file.parent_path() / j["file"].get<std::string>();
   ReferenceWeights w;
-  try {
-    if (j.at("dtype") != "float32" || j.at("byte_order") != "little") fail(json_file, "expected little-endian float32 weights");
-    const fs::path bin = json_file.parent_path() / j.at("file").get<std::string>();
-    w.data = read_bytes(bin);
-    const auto total = j.at("total_bytes").get<std::size_t>();
-    if (w.data.size() != total)
-      fail(bin, "holds " + std::to_string(w.data.size()) + " bytes, the index says " + std::to_string(total) + " (truncated?)");
-    bool has_plan_input = false;
-    for (const auto& t : j.at("tensors")) {
-      const std::string name = t.at("name");
-      const auto shape = shape_of(t.at("shape"));
-      const auto offset = t.at("offset").get<std::size_t>(), nbytes = t.at("nbytes").get<std::size_t>();
-      std::size_t count = 1;
-      for (auto d : shape) count *= static_cast<std::size_t>(d);
-      if (nbytes != 4 * count || offset + nbytes > w.data.size()) fail(json_file, "tensor \"" + name + "\" lies outside the weights file");
-      const auto* p = reinterpret_cast<const float*>(w.data.data() + offset);
-      // The index's float64 sum is a cheap check that the bytes are the ones exported.
-      double sum = 0.0;
-      for (std::size_t i = 0; i < count; ++i) sum += p[i];
-      const double expected = t.at("sum").get<double>();
-      if (std::abs(sum - expected) > 1e-6 * std::max(1.0, std::abs(expected)) + 1e-5)
-        fail(bin, "tensor \"" + name + "\" does not match its checksum (corrupt file?)");
-      has_plan_input |= name == "decoder.plan_input.weight";
-      w.tensors.push_back({name, {shape, p}});
-    }
-    w.config.use_interaction = has_plan_input;
-  } catch (const nlohmann::json::exception& e) {
-    fail(json_file, std::string("unexpected index format: ") + e.what());
-  }
+  w.data = read_file_bytes(bin);
+  w.layout = parse_reference_index(index, json_file.string(), w.data, bin.string());
+  w.config.use_interaction = w.layout.config.use_interaction;
   return w;
 }
 
@@ -191,7 +162,7 @@ std::unique_ptr<NeuralPredictor> NeuralPredictor::from_reference(const fs::path&
   const ReferenceWeights w = read_reference(weights_json);
   auto impl = std::make_unique<Impl>();
   impl->init(w.config, options);
-  assign(impl->net, w.tensors, weights_json);
+  assign(impl->net, w.layout, w.data, weights_json);
   return std::unique_ptr<NeuralPredictor>(new NeuralPredictor(std::move(impl)));
 }
 
@@ -238,86 +209,32 @@ sim::Prediction NeuralPredictor::predict(const sim::Observation& obs, const sim:
 }
 
 void NeuralPredictor::save(const fs::path& file) const {
-  nlohmann::json header;
   const ModelConfig& c = impl_->config;
-  header["config"] = {{"use_interaction", c.use_interaction}, {"dim", c.dim}, {"heads", c.heads}, {"ffn_dim", c.ffn_dim},
-                      {"hidden", c.hidden}, {"history", c.history}, {"waypoints", c.waypoints}, {"future", c.future}};
+  WeightsConfig wc;
+  wc.use_interaction = c.use_interaction;
+  wc.dim = c.dim;
+  wc.heads = c.heads;
+  wc.ffn_dim = c.ffn_dim;
+  wc.hidden = c.hidden;
+  wc.history = c.history;
+  wc.waypoints = c.waypoints;
+  wc.future = c.future;
   std::string data;
-  nlohmann::json index = nlohmann::json::array();
-  for (const auto& [name, t] : state_of(impl_->net)) {
+  std::vector<TensorSpan> index;
+  for (const auto& [name, t] : state_of(impl_->net)) {  // sorted by name, as the format wants
     const Tensor ct = t.detach().to(torch::kCPU).contiguous();
-    index.push_back({{"name", name}, {"shape", ct.sizes().vec()}, {"offset", data.size()}});
+    index.push_back({name, ct.sizes().vec(), data.size(), static_cast<std::size_t>(ct.numel())});
     data.append(reinterpret_cast<const char*>(ct.data_ptr<float>()), static_cast<std::size_t>(ct.numel()) * sizeof(float));
   }
-  header["tensors"] = index;
-  header["data_bytes"] = data.size();
-  header["data_fnv64"] = fnv64(data.data(), data.size());
-  const std::string h = header.dump();
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(tmp, "cannot write");
-    const std::uint64_t hlen = h.size();
-    out.write(kMagic, sizeof kMagic);
-    out.write(reinterpret_cast<const char*>(&kFormatVersion), sizeof kFormatVersion);
-    out.write(reinterpret_cast<const char*>(&hlen), sizeof hlen);
-    out.write(h.data(), static_cast<std::streamsize>(h.size()));
-    out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    if (!out) fail(tmp, "write failed (disk full?)");
-  }
-  fs::rename(tmp, file);
+  sim::write_file_atomic(file, encode_ipred(wc, index, data));
 }
 
 std::unique_ptr<NeuralPredictor> NeuralPredictor::load(const fs::path& file, NeuralOptions options) {
-  const std::vector<char> bytes = read_bytes(file);
-  const std::size_t fixed = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
-  if (bytes.size() < fixed || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-    fail(file, "not an interplay predictor checkpoint (bad magic)");
-  std::uint32_t version = 0;
-  std::uint64_t hlen = 0;
-  std::memcpy(&version, bytes.data() + sizeof kMagic, sizeof version);
-  std::memcpy(&hlen, bytes.data() + sizeof kMagic + sizeof version, sizeof hlen);
-  if (version != kFormatVersion)
-    fail(file, "checkpoint format version " + std::to_string(version) + ", this build reads version " + std::to_string(kFormatVersion));
-  if (hlen > bytes.size() - fixed) fail(file, "truncated header");
-  nlohmann::json header;
-  try {
-    header = nlohmann::json::parse(std::string(bytes.data() + fixed, hlen));
-  } catch (const nlohmann::json::exception& e) {
-    fail(file, std::string("corrupt header: ") + e.what());
-  }
-  const char* data = bytes.data() + fixed + hlen;
-  const std::size_t data_size = bytes.size() - fixed - hlen;
+  const std::string bytes = read_file_bytes(file);
+  const WeightsLayout layout = parse_ipred(bytes, file.string());
   auto impl = std::make_unique<Impl>();
-  try {
-    if (header.at("data_bytes").get<std::size_t>() != data_size)
-      fail(file, "holds " + std::to_string(data_size) + " data bytes, the header says " +
-                     std::to_string(header.at("data_bytes").get<std::size_t>()) + " (truncated?)");
-    if (header.at("data_fnv64").get<std::uint64_t>() != fnv64(data, data_size)) fail(file, "checksum mismatch (corrupt file)");
-    ModelConfig c;
-    const auto& jc = header.at("config");
-    c.use_interaction = jc.at("use_interaction");
-    c.dim = jc.at("dim");
-    c.heads = jc.at("heads");
-    c.ffn_dim = jc.at("ffn_dim");
-    c.hidden = jc.at("hidden");
-    c.history = jc.at("history");
-    c.waypoints = jc.at("waypoints");
-    c.future = jc.at("future");
-    impl->init(c, options);
-    std::vector<std::pair<std::string, std::pair<std::vector<int64_t>, const float*>>> tensors;
-    for (const auto& t : header.at("tensors")) {
-      const auto shape = shape_of(t.at("shape"));
-      std::size_t count = 1;
-      for (auto d : shape) count *= static_cast<std::size_t>(d);
-      const auto offset = t.at("offset").get<std::size_t>();
-      if (offset + 4 * count > data_size) fail(file, "tensor \"" + t.at("name").get<std::string>() + "\" lies outside the file");
-      tensors.push_back({t.at("name"), {shape, reinterpret_cast<const float*>(data + offset)}});
-    }
-    assign(impl->net, tensors, file);
-  } catch (const nlohmann::json::exception& e) {
-    fail(file, std::string("corrupt header: ") + e.what());
-  }
+  impl->init(model_config(layout.config), options);
+  assign(impl->net, layout, std::string_view(bytes).substr(layout.data_begin), file);
   return std::unique_ptr<NeuralPredictor>(new NeuralPredictor(std::move(impl)));
 }
 
@@ -332,19 +249,33 @@ ParityReport check_parity(const fs::path& weights_json, const fs::path& case_dir
   try {
     for (const auto& e : j.at("tensors")) {
       const fs::path f = case_dir / e.at("file").get<std::string>();
-      const std::vector<char> bytes = read_bytes(f);
+      const std::string bytes = read_file_bytes(f);
+      std::int64_t count = 1;
       const auto shape = shape_of(e.at("shape"));
-      std::size_t count = 1;
-      for (auto d : shape) count *= static_cast<std::size_t>(d);
-      if (bytes.size() != 4 * count)
+      for (auto d : shape) {
+        if (d < 1 || d > static_cast<std::int64_t>(bytes.size()) || count > static_cast<std::int64_t>(bytes.size()) / d)
+          fail(f, "shape " + shape_text(shape) + " from the manifest does not fit the file's " + std::to_string(bytes.size()) + " bytes");
+        count *= d;
+      }
+      if (bytes.size() != 4 * static_cast<std::size_t>(count))
         fail(f, "holds " + std::to_string(bytes.size()) + " bytes, expected " + std::to_string(4 * count) + " for shape " + shape_text(shape));
-      t[e.at("name")] = from_floats(reinterpret_cast<const float*>(bytes.data()), shape);
+      const std::vector<float> values = tensor_values(bytes, {e.at("name"), shape, 0, static_cast<std::size_t>(count)}, f.string());
+      t[e.at("name")] = from_floats(values.data(), shape);
     }
   } catch (const nlohmann::json::exception& e) {
     fail(manifest, std::string("unexpected manifest format: ") + e.what());
   }
   for (const char* need : {"ego_state", "neighbors_state", "ego_map", "neighbors_map", "plan", "prediction"})
     if (!t.count(need)) fail(manifest, std::string("the case has no tensor \"") + need + "\"");
+  // The inputs' shapes are checked here, not by LibTorch deep inside the model.
+  const int64_t B = t["plan"].dim() == 3 ? t["plan"].size(0) : -1;
+  const std::map<std::string, std::vector<int64_t>> expected = {
+      {"ego_state", {B, 11, 5}}, {"neighbors_state", {B, 5, 11, 5}}, {"ego_map", {B, 3, 51, 4}},
+      {"neighbors_map", {B, 5, 3, 51, 4}}, {"plan", {B, 30, 5}}, {"prediction", {B, 5, 30, 3}}};
+  for (const auto& [name, shape] : expected)
+    if (B < 1 || t[name].sizes() != c10::IntArrayRef(shape))
+      fail(manifest, "tensor \"" + name + "\" has shape " + shape_text(t[name].sizes()) + ", expected " + shape_text(shape) +
+                         " (batch from \"plan\")");
   ParityReport r;
   r.case_dir = case_dir.string();
   r.batch = static_cast<int>(t["plan"].size(0));

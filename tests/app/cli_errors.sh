@@ -87,6 +87,13 @@ printf 't,position,speed\n0,30,10\n0.1,31,10\n0.2,32,10\n' >"$tmp/leader.csv"
 printf 't,position,speed\n0,30,10\n0.1,oops,10\n' >"$tmp/bad_leader.csv"
 expect_error "follow: bad CSV" 1 "bad_leader.csv:3: position: expected a number" "$bin" follow "$tmp/bad_leader.csv"
 expect_error "follow: bad --idm" 1 "unknown key \"vmax\"" "$bin" follow "$tmp/leader.csv" --idm vmax=3
+printf 't,position,speed\n0,30,10\n0.1,nan,10\n' >"$tmp/nan_leader.csv"
+expect_error "follow: NaN in the CSV" 1 "nan_leader.csv:3: position: expected a number, got \"nan\"" "$bin" follow "$tmp/nan_leader.csv"
+printf 't,position,speed\n0,30,10\n0.1,31,10\n0.2,90,10\n' >"$tmp/jump_leader.csv"
+expect_error "follow: positions that contradict the speeds" 1 "jump_leader.csv:4: position: moves 59 m in 0.1 s while the speeds say 10 m/s" \
+  "$bin" follow "$tmp/jump_leader.csv"
+expect_error "follow: a follower starting inside its leader" 1 "--follower-start: the follower's front bumper is 2 m inside its leader" \
+  "$bin" follow "$tmp/leader.csv" --follower-start 27,10
 # Exact integers: no sign, exponent or wrap-around; shards i/n and nothing else.
 expect_error "run: negative --seed" 2 'expected a seed: an integer in [0, 9000000000000000], got "-1"' \
   "$bin" run "$scenario" --predictor cvtr --seed -1

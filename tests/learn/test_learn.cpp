@@ -3,12 +3,15 @@
 #include <cmath>
 #include <filesystem>
 #include <atomic>
+#include <cstring>
 #include <fstream>
+#include <sstream>
 
 #include "interplay/learn/online.hpp"
 #include "interplay/learn/replay_buffer.hpp"
 #include "interplay/learn/trainer.hpp"
 #include "interplay/sim/ego_driver.hpp"
+#include "interplay/sim/hash.hpp"
 
 namespace fs = std::filesystem;
 using namespace interplay;
@@ -159,8 +162,33 @@ TEST_CASE("resume equals an uninterrupted run; a corrupt checkpoint is a clear e
   buf[buf.size() / 2] ^= 0x20;
   std::ofstream(part / "buffer.bin", std::ios::binary) << buf;
   CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("buffer.bin: episode record"));
+  std::ofstream(part / "buffer.bin", std::ios::binary) << read(full / "buffer.bin");
+  // Hostile state values: each refused with the file and the field, before anything divides by it.
+  const std::string state = read(part / "checkpoint" / "state.json");
+  auto edit = [&](const std::string& from, const std::string& to) {
+    std::string t = state;
+    const auto at = t.find(from);
+    REQUIRE_MESSAGE(at != std::string::npos, from);
+    std::ofstream(part / "checkpoint" / "state.json") << t.replace(at, from.size(), to);
+  };
+  edit("\"decay_every_steps\": 5000", "\"decay_every_steps\": 0");
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("optim.decay_every_steps: expected an integer in [1,"));
+  edit("\"replan_every\": 15", "\"replan_every\": 0");
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("replan_every: expected an integer in [1,"));
+  edit("\"next_episode\": 5", "\"next_episode\": -2");
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: next_episode: expected an episode count in [0, 5], got -2"));
+  edit("\"format\"", "\"next_episode\": 1, \"format\"");
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: duplicate key \"next_episode\""));
   std::ofstream(part / "checkpoint" / "state.json") << "{\"format\": ";
-  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: corrupt checkpoint state"));
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: not valid JSON"));
+  // A kill between the checkpoint's two renames leaves only checkpoint.old/: resuming takes it.
+  std::ofstream(part / "checkpoint" / "state.json") << state;
+  fs::rename(part / "checkpoint", part / "checkpoint.old");
+  CHECK_THROWS_WITH(learn::run_training(c, part, {}), doctest::Contains("already holds a training run"));
+  CHECK_NOTHROW(learn::resume_training(part, 0, 0, {}));  // finished: it only checkpoints again
+  CHECK(fs::exists(part / "checkpoint" / "state.json"));
+  CHECK_FALSE(fs::exists(part / "checkpoint.old"));
+  CHECK(read(full / "model.ipred") == read(part / "model.ipred"));
   CHECK_THROWS_WITH(learn::resume_training(fs::temp_directory_path() / "interplay_no_run", 0, 0, {}), doctest::Contains("no checkpoint"));
 }
 
@@ -202,4 +230,53 @@ TEST_CASE("gradient steps: bit-identical for a fixed thread count, and across 1 
   CHECK(one == run(1));
   CHECK(two == run(2));
   CHECK(one == two);
+}
+
+TEST_CASE("replay buffer records: counts, flags, outcomes and lanes are checked before use, even under a valid checksum") {
+  const auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "merge.yaml"));
+  sim::EpisodeLog log;
+  log.seed = 4;
+  log.outcome = sim::EpisodeEvent::kTimeout;
+  log.frames.resize(1);
+  sim::AgentState a;
+  a.id = 3;
+  a.lane = 0;
+  log.frames[0].agents = {a};
+  std::ostringstream good;
+  learn::write_episode_record(good, log, 0);
+  const std::string record = good.str();
+  const fs::path file = fs::temp_directory_path() / "interplay_records.bin";
+  // Rewrites body bytes [at, at + n) and the record's checksum, as a crafted (not corrupt) file would.
+  auto crafted = [&](std::size_t at, const void* value, std::size_t n) {
+    std::string r = record;
+    std::memcpy(r.data() + 12 + at, value, n);
+    const std::uint64_t sum = sim::fnv1a64(r.data() + 12, r.size() - 20);
+    std::memcpy(r.data() + r.size() - 8, &sum, 8);
+    std::ofstream(file, std::ios::binary) << r;
+  };
+  std::vector<std::shared_ptr<const sim::Scenario>> scenarios{sc};
+  auto read = [&] {
+    learn::ReplayBuffer b;
+    learn::read_episode_records(file, 1, scenarios, b);
+    return b.episodes();
+  };
+  crafted(0, "\0\0\0\0", 4);
+  CHECK(read() == 1);  // the unchanged record reads back
+  const std::uint64_t frames = 1ull << 40;
+  crafted(40, &frames, 8);  // body: scenario 4, seed 8, first frame 8, outcome 4, steps 8, collisions 8, frames 8
+  CHECK_THROWS_WITH(read(), doctest::Contains("episode record 1 (byte 0): 1099511627776 frames do not fit in the record"));
+  const std::int32_t outcome = 9;
+  crafted(20, &outcome, 4);
+  CHECK_THROWS_WITH(read(), doctest::Contains("unknown outcome 9"));
+  const std::int32_t lane = 999;
+  crafted(48 + 21 + 4 + 1 + 8 * 9, &lane, 4);  // frame header 21, then id 4, is_ego 1, nine doubles, lane
+  CHECK_THROWS_WITH(read(), doctest::Contains("lane 999 is not one of the scenario's"));
+  const std::uint8_t flag = 7;
+  crafted(48 + 21 + 4, &flag, 1);
+  CHECK_THROWS_WITH(read(), doctest::Contains("a flag byte holds 7"));
+  std::string big = record;
+  const std::uint64_t size = 1ull << 50;
+  std::memcpy(big.data() + 4, &size, 8);
+  std::ofstream(file, std::ios::binary) << big;
+  CHECK_THROWS_WITH(read(), doctest::Contains("claims 1125899906842624 bytes, the file has"));
 }

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "bench.hpp"
+#include "interplay/predictor/json_read.hpp"
 #include "commands.hpp"
 #include "neural_plugin.hpp"
 #include "paths.hpp"
@@ -104,17 +105,7 @@ void add_bench_merge(CLI::App& cli, Commands& c) {
   cmd->add_option("-o,--out", o->out_dir, "folder for the combined bench.md, episodes.csv, bench.json");
   c.add(cmd, [o, &out = c.out] {
     std::vector<BenchResult> parts;
-    for (const std::string& f : o->files) {
-      std::ifstream in(f);
-      if (!in) throw std::runtime_error(f + ": cannot open the bench result");
-      nlohmann::json j;
-      try {
-        in >> j;
-      } catch (const nlohmann::json::exception& e) {
-        throw std::runtime_error(f + ": not valid JSON: " + e.what());
-      }
-      parts.push_back(bench_from_json(j, f));
-    }
+    for (const std::string& f : o->files) parts.push_back(bench_from_json(predictor::read_json_file(f), f));
     return write_bench(merge_bench(parts), o->out_dir, out);
   });
 }

@@ -1,0 +1,58 @@
+#pragma once
+// Reading JSON that came from a file: duplicate keys are errors (nlohmann keeps the last one
+// silently), and every error is one line that starts with the file's name.
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace interplay::predictor {
+
+/// Parses `text`; throws std::runtime_error("label: ...") on a syntax error or a key that appears
+/// twice in one object.
+inline nlohmann::json parse_json_strict(const std::string& text, const std::string& label) {
+  std::vector<std::set<std::string>> keys;  // one set per open object
+  std::string duplicate;
+  const auto callback = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (event == E::object_start) keys.emplace_back();
+    if (event == E::object_end && !keys.empty()) keys.pop_back();
+    if (event == E::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text, callback);
+  } catch (const nlohmann::json::exception& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 2: ...".
+    std::string what = e.what();
+    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+    throw std::runtime_error(label + ": not valid JSON: " + what);
+  }
+  if (!duplicate.empty()) throw std::runtime_error(label + ": duplicate key \"" + duplicate + "\": expected each key once per object");
+  return j;
+}
+
+/// The bytes of a file; a missing file or a folder is an error naming it.
+inline std::string read_file_bytes(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw std::runtime_error(file.string() + ": is a folder: expected a file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open (no such file or no permission)");
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  if (in.bad()) throw std::runtime_error(file.string() + ": read error");
+  return bytes;
+}
+
+inline nlohmann::json read_json_file(const std::filesystem::path& file) {
+  return parse_json_strict(read_file_bytes(file), file.string());
+}
+
+}  // namespace interplay::predictor

@@ -1,0 +1,46 @@
+#include "interplay/sim/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace interplay::sim {
+
+void write_file_atomic(const std::filesystem::path& file, std::string_view bytes) {
+  const auto fail = [&](const std::string& what, int err) {
+    throw std::runtime_error(file.string() + ": cannot write: " + what + " (" + std::strerror(err) + ")");
+  };
+  // One temporary per process: two writers of the same file do not share a temporary.
+  const std::filesystem::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("cannot create " + tmp.filename().string(), errno);
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      fail("write failed", err);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  const int synced = ::fsync(fd), sync_err = errno;
+  if (::close(fd) != 0 || synced != 0) {
+    const int err = synced != 0 ? sync_err : errno;
+    ::unlink(tmp.c_str());
+    fail("flush failed", err);
+  }
+  if (::rename(tmp.c_str(), file.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail("rename failed", err);
+  }
+}
+
+}  // namespace interplay::sim
