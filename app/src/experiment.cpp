@@ -215,7 +215,7 @@ void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
           return;
         }
         fs::create_directories(j.output);
-        std::ofstream(j.output / kDoneMarker) << command_line(self, args) << "\n";
+        write_file((j.output / kDoneMarker).string(), command_line(self, args) + "\n");
         ++done;
         if (progress) progress(done, total, j, seconds);
       }

@@ -148,11 +148,22 @@ void add_run(CLI::App& cli, Commands& c) {
       std::vector<std::string> argv{ffmpeg, "-y", "-loglevel", "error", "-framerate", rate, "-i", dir + "/frame_%05d.png"};
       if (ext == ".gif") argv.insert(argv.end(), {"-vf", "scale=800:-1:flags=lanczos"});
       else argv.insert(argv.end(), {"-vf", "scale=trunc(iw/2)*2:trunc(ih/2)*2", "-pix_fmt", "yuv420p"});
-      argv.push_back(r->video_out);
+      // ffmpeg writes a temporary beside the target (same extension: it picks the format from
+      // it), renamed when complete: a killed or failed encode leaves no partial video.
+      const std::filesystem::path video(r->video_out);
+      const std::filesystem::path partial =
+          video.parent_path() / (video.stem().string() + ".tmp" + std::to_string(::getpid()) + video.extension().string());
+      argv.push_back(partial.string());
       const std::filesystem::path log = dir + ".log";
       const int rc = run_program(argv, log);
       std::filesystem::remove_all(dir);
-      if (rc != 0) throw std::runtime_error("--video: ffmpeg failed (exit " + std::to_string(rc) + "): see " + log.string());
+      std::error_code ec;
+      if (rc != 0) {
+        std::filesystem::remove(partial, ec);
+        throw std::runtime_error("--video: ffmpeg failed (exit " + std::to_string(rc) + "): see " + log.string());
+      }
+      std::filesystem::rename(partial, video, ec);
+      if (ec) throw std::runtime_error(r->video_out + ": cannot write: " + ec.message());
       std::filesystem::remove(log);
     }
     if (!r->trajectories_out.empty()) {
