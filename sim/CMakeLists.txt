@@ -1,6 +1,6 @@
 find_package(box2d REQUIRED)
 add_library(interplay_sim
-  src/atomic_file.cpp
+  src/files.cpp
   src/benchmark.cpp
   src/collision.cpp
   src/config.cpp

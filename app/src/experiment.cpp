@@ -1,3 +1,4 @@
+#include "interplay/sim/files.hpp"
 #include "experiment.hpp"
 
 #include <algorithm>
@@ -411,8 +412,8 @@ std::vector<fs::path> write_table(const TableSpec& t, const std::vector<Row>& ro
 // A CSV's columns by header name.
 std::map<std::string, std::vector<double>> read_columns(const fs::path& file) {
   std::map<std::string, std::vector<double>> cols;
-  std::ifstream in(file);
-  if (!in) return cols;
+  if (!fs::is_regular_file(file)) return cols;
+  std::istringstream in(sim::read_file(file));
   std::string line;
   std::getline(in, line);
   std::vector<std::string> names;

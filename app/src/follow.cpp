@@ -1,3 +1,4 @@
+#include "interplay/sim/files.hpp"
 #include "follow.hpp"
 
 #include <cmath>
@@ -39,8 +40,7 @@ std::vector<std::string> split(const std::string& line, char sep) {
 }  // namespace
 
 std::vector<LeaderSample> read_leader_csv(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot open the leader trajectory");
+  std::istringstream in(sim::read_file(file));
   std::vector<LeaderSample> rows;
   std::string line;
   int n = 0;

@@ -1,4 +1,4 @@
-#include "interplay/sim/atomic_file.hpp"
+#include "interplay/sim/files.hpp"
 #include "output.hpp"
 
 #include <unistd.h>

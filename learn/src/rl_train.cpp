@@ -3,7 +3,7 @@
 
 #include "checkpoint_dir.hpp"
 #include "interplay/predictor/json_read.hpp"
-#include "interplay/sim/atomic_file.hpp"
+#include "interplay/sim/files.hpp"
 #include "interplay/sim/config_error.hpp"
 #include "interplay/learn/rl_train.hpp"
 

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "interplay/sim/files.hpp"
 #include "interplay/learn/rl_train.hpp"
 #include "interplay/sim/config.hpp"
 
@@ -24,8 +25,7 @@ RlTrainConfig load_rl_train_config(const std::filesystem::path& file, RlTrainCon
 }
 
 long budget_from_planner_log(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open the planner log");
+  std::istringstream in(sim::read_file(file));
   std::string line;
   if (!std::getline(in, line) || line.rfind("episodes,timesteps", 0) != 0)
     throw std::runtime_error(file.string() + ":1: expected the header \"episodes,timesteps,...\" of a planner_log.csv");

@@ -17,7 +17,7 @@
 #include "kernels.hpp"
 #include "interplay/predictor/json_read.hpp"
 #include "interplay/predictor/weights_format.hpp"
-#include "interplay/sim/atomic_file.hpp"
+#include "interplay/sim/files.hpp"
 #include "interplay/sim/hash.hpp"
 #include "torch_model.hpp"
 

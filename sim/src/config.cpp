@@ -1,3 +1,4 @@
+#include "interplay/sim/files.hpp"
 #include "interplay/sim/config.hpp"
 
 #include <algorithm>
@@ -240,9 +241,13 @@ void load_yaml_text(const Schema& schema, const std::string& text, const std::st
 }
 
 void load_yaml_file(const Schema& schema, const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError({file.string(), 0, ""}, "cannot open the configuration file");
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::string text;
+  try {
+    text = read_file(file);
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    throw ConfigError({file.string(), 0, ""}, what.substr(std::min(what.size(), file.string().size() + 2)) + " (the configuration file)");
+  }
   load_yaml_text(schema, text, file.string());
 }
 

@@ -2,6 +2,7 @@
 #include <set>
 #include <sstream>
 
+#include "interplay/sim/files.hpp"
 #include "lane_graph_builder.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "yaml_reader.hpp"
@@ -271,11 +272,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file_la
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError({file.string(), 0, ""}, "cannot open the file: expected a readable scenario YAML file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), file.string());
+  std::string text;
+  try {
+    text = read_file(file);
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    throw ConfigError({file.string(), 0, ""}, what.substr(std::min(what.size(), file.string().size() + 2)) + " (the scenario file)");
+  }
+  return parse_scenario(text, file.string());
 }
 
 std::string dump_parameters(const Scenario& scenario) {

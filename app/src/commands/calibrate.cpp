@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "interplay/sim/files.hpp"
 #include "calibrate.hpp"
 #include "commands.hpp"
 #include "process.hpp"
@@ -34,8 +35,7 @@ std::string attribute(const std::string& line, const char* key) {
 // SUMO's fcd-output as samples: "road_1" is interplay's "road/1"; internal lanes of a junction
 // node (":centre_3_0") are connectors; other internal lanes (joins of continued roads) are left out.
 std::vector<TrafficSample> read_fcd(const fs::path& file, const sim::Scenario& sc) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot read SUMO's fcd-output");
+  std::istringstream in(sim::read_file(file));  // SUMO's fcd-output
   std::set<std::string> junctions;
   for (const auto& j : sc.network.junctions) junctions.insert(j.id);
   std::vector<TrafficSample> out;
@@ -175,8 +175,9 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         }
       } else if (!o->against.empty()) {
         const fs::path p = fs::path(o->against) / ("sumo-" + sc->name + ".json");
-        std::ifstream in(p);
-        if (!in) throw std::runtime_error(p.string() + ": no stored SUMO run for " + sc->name + " (write one with calibrate --sumo -o DIR)");
+        if (!fs::is_regular_file(p))
+          throw std::runtime_error(p.string() + ": no stored SUMO run for " + sc->name + " (write one with calibrate --sumo -o DIR)");
+        std::istringstream in(sim::read_file(p));
         nlohmann::json stored;
         try {
           stored = nlohmann::json::parse(in);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "interplay/sim/files.hpp"
 #include "commands.hpp"
 #include "experiment.hpp"
 #include "process.hpp"
@@ -84,8 +85,7 @@ void add_experiment(CLI::App& cli, Commands& c) {
     out.emit({{"jobs", jobs}, {"files", written}, {"wall_s", wall}}, [&] {
       for (const auto& f : files)
         if (f.extension() == ".md") {
-          std::ifstream in(f);
-          std::printf("## %s\n\n%s\n", f.stem().string().c_str(), std::string(std::istreambuf_iterator<char>(in), {}).c_str());
+          std::printf("## %s\n\n%s\n", f.stem().string().c_str(), sim::read_file(f).c_str());
         }
       std::printf("wrote %zu files in %s after %.1f s\n", files.size(), dir.string().c_str(), wall);
     });

@@ -4,9 +4,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "interplay/sim/files.hpp"
+
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -41,15 +41,7 @@ inline nlohmann::json parse_json_strict(const std::string& text, const std::stri
 }
 
 /// The bytes of a file; a missing file or a folder is an error naming it.
-inline std::string read_file_bytes(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) throw std::runtime_error(file.string() + ": is a folder: expected a file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open (no such file or no permission)");
-  std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  if (in.bad()) throw std::runtime_error(file.string() + ": read error");
-  return bytes;
-}
+inline std::string read_file_bytes(const std::filesystem::path& file) { return sim::read_file(file); }
 
 inline nlohmann::json read_json_file(const std::filesystem::path& file) {
   return parse_json_strict(read_file_bytes(file), file.string());

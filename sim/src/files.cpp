@@ -1,14 +1,31 @@
-#include "interplay/sim/atomic_file.hpp"
+#include "interplay/sim/files.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
 namespace interplay::sim {
+
+std::string read_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw std::runtime_error(file.string() + ": is a folder: expected a file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open (no such file or no permission)");
+  std::string bytes;
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  } catch (const std::exception&) {
+    throw std::runtime_error(file.string() + ": read error");
+  }
+  if (in.bad()) throw std::runtime_error(file.string() + ": read error");
+  return bytes;
+}
 
 void write_file_atomic(const std::filesystem::path& file, std::string_view bytes) {
   const auto fail = [&](const std::string& what, int err) {
