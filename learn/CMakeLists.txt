@@ -1,9 +1,9 @@
 # Online learning (paper Section III-C, Algorithm 1). interplay_learn holds what needs no LibTorch
 # (replay buffer, configuration); libinterplay_neural.so holds the trainer, the training loop,
 # the benchmarks and the predictor's LibTorch part, behind one table (neural_api.hpp).
-add_library(interplay_learn STATIC src/driving_env.cpp src/replay_buffer.cpp src/rl_train_config.cpp src/train_config.cpp)
+add_library(interplay_learn STATIC src/driving_env.cpp src/replay_buffer.cpp src/rl_train_config.cpp src/run_state.cpp src/train_config.cpp)
 target_include_directories(interplay_learn PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(interplay_learn PUBLIC interplay_planner interplay_predictor PRIVATE interplay_warnings)
+target_link_libraries(interplay_learn PUBLIC interplay_planner interplay_predictor PRIVATE nlohmann_json::nlohmann_json interplay_warnings)
 
 if(NOT INTERPLAY_NEURAL)
   return()

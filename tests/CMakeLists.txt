@@ -16,9 +16,9 @@ target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 set(INTERPLAY_TEST_LIBS interplay_planner interplay_predictor)
 interplay_test(test_planner planner/main.cpp planner/test_planner.cpp)
 target_include_directories(test_planner PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
-# The weight-file readers (no LibTorch, so the sanitizer build runs them too).
-set(INTERPLAY_TEST_LIBS interplay_predictor nlohmann_json::nlohmann_json)
-interplay_test(test_formats predictor/main.cpp predictor/test_weights_format.cpp)
+# The weight-file and checkpoint-state readers (no LibTorch, so the sanitizer build runs them too).
+set(INTERPLAY_TEST_LIBS interplay_learn nlohmann_json::nlohmann_json)
+interplay_test(test_formats predictor/main.cpp predictor/test_weights_format.cpp learn/test_run_state.cpp)
 if(INTERPLAY_NEURAL)
   set(INTERPLAY_TEST_LIBS interplay_neural)
   interplay_test(test_predictor predictor/main.cpp predictor/test_neural.cpp predictor/test_fused.cpp)

@@ -1,3 +1,4 @@
+#include "interplay/predictor/json_read.hpp"
 #include "interplay/sim/config_error.hpp"
 #include "bench.hpp"
 
@@ -237,12 +238,12 @@ BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) 
     where = "config.methods";
     r.config.methods = c.at("methods").get<std::vector<std::string>>();
     where = "config.seeds";
-    r.config.seeds = c.at("seeds").get<std::vector<std::uint64_t>>();
+    r.config.seeds = predictor::json_integers<std::uint64_t>(c.at("seeds"));
     where = "config.shard";
-    r.config.shard_index = c.at("shard").at(0).get<int>();
-    r.config.shard_count = c.at("shard").at(1).get<int>();
+    r.config.shard_index = predictor::json_integer<int>(c.at("shard").at(0));
+    r.config.shard_count = predictor::json_integer<int>(c.at("shard").at(1));
     where = format == "interplay-bench-1" ? "config.replan_every" : "config.settings";
-    if (format == "interplay-bench-1") r.config.settings.driving.replan_every = c.at("replan_every").get<int>();  // the rest was the defaults
+    if (format == "interplay-bench-1") r.config.settings.driving.replan_every = predictor::json_integer<int>(c.at("replan_every"));  // the rest was the defaults
     else sim::from_json_text(sim::describe(r.config.settings), c.at("settings").dump(), source + " (settings)");
     where = "scenarios";
     r.scenario_names = j.at("scenarios").get<std::vector<std::string>>();
@@ -261,12 +262,12 @@ BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) 
       };
       x.scenario = field("scenario").get<std::string>();
       x.method = field("method").get<std::string>();
-      x.seed = field("seed").get<std::uint64_t>();
+      x.seed = predictor::json_integer<std::uint64_t>(field("seed"));
       x.outcome = field("outcome").get<std::string>();
       x.time_s = field("time_s").get<double>();
-      x.steps = field("steps").get<long>();
+      x.steps = predictor::json_integer<long>(field("steps"));
       x.reason = field("reason").get<std::string>();
-      x.log_hash = field("log_hash").get<std::uint64_t>();
+      x.log_hash = predictor::json_integer<std::uint64_t>(field("log_hash"));
       where.clear();
       r.episodes.push_back(std::move(x));
       validate_bench_episode(r, r.episodes.back(), k++);

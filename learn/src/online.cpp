@@ -1,7 +1,3 @@
-#include "checkpoint_dir.hpp"
-#include "interplay/predictor/json_read.hpp"
-#include "interplay/sim/files.hpp"
-#include "interplay/sim/config_error.hpp"
 #include "interplay/learn/online.hpp"
 
 #include <chrono>
@@ -12,7 +8,10 @@
 #include <stdexcept>
 #include <thread>
 
+#include "checkpoint_dir.hpp"
+#include "interplay/learn/run_state.hpp"
 #include "interplay/planner/closed_loop.hpp"
+#include "interplay/sim/files.hpp"
 #include "interplay/sim/config_error.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "interplay/sim/config.hpp"
@@ -22,17 +21,6 @@ namespace interplay::learn {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr const char* kStateFormat = "interplay-train-1";
-
-nlohmann::json config_json(TrainConfig c) { return nlohmann::json::parse(sim::to_json_text(sim::describe(c))); }
-
-TrainConfig config_from_json(const nlohmann::json& j, const fs::path& file) {
-  TrainConfig c;
-  c.threads = 1;  // runs from before the key trained on one thread
-  sim::from_json_text(sim::describe(c), j.dump(), file.string() + " (config)");
-  return c;
-}
 
 void write_config_yaml(TrainConfig c, const fs::path& file) {
   sim::write_file_atomic(file, "# merged training configuration of this run (interplay config --dump train lists every key)\n" +
@@ -57,16 +45,14 @@ struct Run {
     const fs::path next = begin_checkpoint(dir);
     model->save(next / "model.ipred");
     trainer->save_state(next / "trainer.pt");
-    nlohmann::json s;
-    s["format"] = kStateFormat;
-    s["config"] = config_json(config);
-    s["next_episode"] = next_episode;
-    const std::uint64_t* st = sample_rng.state();
-    s["sample_rng"] = {st[0], st[1], st[2], st[3]};
-    s["recent"] = std::vector<int>(recent.begin(), recent.end());
-    s["buffer_records"] = buffer.episodes();
-    for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) s["bytes"][f] = fs::file_size(dir / f);
-    sim::write_file_atomic(next / "state.json", s.dump(2) + "\n");  // written last: the folder is complete
+    TrainState s;
+    s.config = config;
+    s.next_episode = next_episode;
+    std::copy(sample_rng.state(), sample_rng.state() + 4, s.sample_rng.begin());
+    s.recent.assign(recent.begin(), recent.end());
+    s.buffer_records = buffer.episodes();
+    for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) s.bytes[f] = fs::file_size(dir / f);
+    sim::write_file_atomic(next / "state.json", train_state_text(s));  // written last: the folder is complete
     commit_checkpoint(dir);
     model->save(dir / "model.ipred");
   }
@@ -181,56 +167,17 @@ void resume_training(const fs::path& dir, int episodes_override, int threads_ove
   const fs::path ckpt = complete_checkpoint(dir);
   if (ckpt.empty()) throw std::runtime_error((dir / "checkpoint" / "state.json").string() + ": cannot open: no checkpoint to resume from");
   const fs::path state_file = ckpt / "state.json";
-  const nlohmann::json s = predictor::read_json_file(state_file);
+  const TrainState s = parse_train_state(sim::read_file(state_file), state_file.string());
   Run run;
-  std::string key;  // the field being read, for messages
-  try {
-    key = "format";
-    if (s.at("format") != kStateFormat) throw std::runtime_error("unknown checkpoint format");
-    key = "config";
-    run.config = config_from_json(s.at("config"), state_file);
-    key = "next_episode";
-    run.next_episode = s.at("next_episode").get<int>();
-    if (run.next_episode < 0 || run.next_episode > run.config.episodes)
-      throw std::runtime_error("expected an episode count in [0, " + std::to_string(run.config.episodes) + "], got " +
-                               std::to_string(run.next_episode));
-    key = "sample_rng";
-    const auto rng = s.at("sample_rng").get<std::vector<std::uint64_t>>();
-    if (rng.size() != 4 || (rng[0] | rng[1] | rng[2] | rng[3]) == 0) throw std::runtime_error("expected four state words, not all zero");
-    const std::uint64_t st[4] = {rng[0], rng[1], rng[2], rng[3]};
-    run.sample_rng.set_state(st);
-    key = "recent";
-    const auto recent = s.at("recent").get<std::vector<int>>();
-    if (recent.size() > 60 || static_cast<int>(recent.size()) > run.next_episode)
-      throw std::runtime_error("expected at most 60 and at most next_episode outcomes");
-    for (int x : recent) {
-      if (x != 0 && x != 1) throw std::runtime_error("expected outcomes 0 or 1, got " + std::to_string(x));
-      run.recent.push_back(x);
-    }
-    key = "buffer_records";
-    const auto records = s.at("buffer_records").get<std::size_t>();
-    if (records > static_cast<std::size_t>(run.next_episode))
-      throw std::runtime_error("expected at most next_episode = " + std::to_string(run.next_episode) + " records, got " + std::to_string(records));
-    std::map<std::string, std::uintmax_t> bytes;
-    for (const char* f : {"predictor_log.csv", "planner_log.csv", "buffer.bin"}) {
-      key = std::string("bytes.") + f;
-      bytes[f] = s.at("bytes").at(f).get<std::uintmax_t>();
-    }
-    run.dir = dir;
-    key.clear();
-    run.scenarios = load_scenarios(run.config);
-    for (const auto& [f, n] : bytes) truncate_to(dir / f, n);
-    read_episode_records(dir / "buffer.bin", records, run.scenarios, run.buffer);
-  } catch (const nlohmann::json::exception& e) {
-    std::string what = e.what();
-    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
-    throw std::runtime_error(state_file.string() + ": " + (key.empty() ? "" : key + ": ") + what);
-  } catch (const sim::ConfigError&) {
-    throw;
-  } catch (const std::runtime_error& e) {
-    if (key.empty()) throw;
-    throw std::runtime_error(state_file.string() + ": " + key + ": " + e.what());
-  }
+  run.config = s.config;
+  run.next_episode = s.next_episode;
+  const std::uint64_t rng[4] = {s.sample_rng[0], s.sample_rng[1], s.sample_rng[2], s.sample_rng[3]};
+  run.sample_rng.set_state(rng);
+  run.recent.assign(s.recent.begin(), s.recent.end());
+  run.dir = dir;
+  run.scenarios = load_scenarios(run.config);
+  for (const auto& [f, n] : s.bytes) truncate_to(dir / f, n);
+  read_episode_records(dir / "buffer.bin", s.buffer_records, run.scenarios, run.buffer);
   if (episodes_override > 0) run.config.episodes = episodes_override;
   run.model = predictor::NeuralPredictor::load(ckpt / "model.ipred");
   if (threads_override > 0) run.config.threads = threads_override;

@@ -1,10 +1,6 @@
 // `interplay train-rl` (rl_train.hpp): the RL baselines' training loop with logs, checkpoints and
 // resume, and trained policies for the bench.
 
-#include "checkpoint_dir.hpp"
-#include "interplay/predictor/json_read.hpp"
-#include "interplay/sim/files.hpp"
-#include "interplay/sim/config_error.hpp"
 #include "interplay/learn/rl_train.hpp"
 
 #include <torch/torch.h>
@@ -17,7 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "checkpoint_dir.hpp"
+#include "interplay/learn/run_state.hpp"
 #include "interplay/sim/config.hpp"
+#include "interplay/sim/files.hpp"
 #include "interplay/sim/scenario.hpp"
 
 namespace interplay::learn {
@@ -26,7 +25,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kStateFormat = "interplay-train-rl-1";
 constexpr const char* kPolicyFormat = "interplay-rl-policy-1";
 constexpr int kSuccessWindow = 60;
 
@@ -82,14 +80,13 @@ struct RlRun {
   void checkpoint() {
     const fs::path next = begin_checkpoint(dir);
     agent->save((next / "agent.pt").string(), true, policy_meta(config));
-    nlohmann::json s;
-    s["format"] = kStateFormat;
-    s["config"] = nlohmann::json::parse(config_json(config));
-    s["next_episode"] = next_episode;
-    s["sim_steps"] = sim_steps;
-    s["recent"] = std::vector<int>(recent.begin(), recent.end());
-    for (const char* f : {"planner_log.csv", "rl_log.csv"}) s["bytes"][f] = fs::file_size(dir / f);
-    sim::write_file_atomic(next / "state.json", s.dump(2) + "\n");  // written last: the folder is complete
+    RlTrainState s;
+    s.config = config;
+    s.next_episode = next_episode;
+    s.sim_steps = sim_steps;
+    s.recent.assign(recent.begin(), recent.end());
+    for (const char* f : {"planner_log.csv", "rl_log.csv"}) s.bytes[f] = fs::file_size(dir / f);
+    sim::write_file_atomic(next / "state.json", rl_train_state_text(s));  // written last: the folder is complete
     commit_checkpoint(dir);
     agent->save((dir / "policy.pt").string(), false, policy_meta(config));
   }
@@ -204,46 +201,14 @@ void resume_rl_training(const fs::path& dir, long budget_override, const std::fu
   const fs::path ckpt = complete_checkpoint(dir);
   if (ckpt.empty()) throw std::runtime_error((dir / "checkpoint" / "state.json").string() + ": cannot open: no checkpoint to resume from");
   const fs::path state_file = ckpt / "state.json";
-  const nlohmann::json s = predictor::read_json_file(state_file);
+  const RlTrainState s = parse_rl_train_state(sim::read_file(state_file), state_file.string());
   RlRun run;
   run.dir = dir;
-  std::string key;  // the field being read, for messages
-  try {
-    key = "format";
-    if (s.at("format") != kStateFormat) throw std::runtime_error("not a train-rl checkpoint");
-    key = "config";
-    run.config = config_from_json(s.at("config").dump(), state_file.string() + " (config)");
-    key = "next_episode";
-    run.next_episode = s.at("next_episode").get<int>();
-    if (run.next_episode < 0) throw std::runtime_error("expected an episode count >= 0, got " + std::to_string(run.next_episode));
-    key = "sim_steps";
-    run.sim_steps = s.at("sim_steps").get<long>();
-    if (run.sim_steps < 0) throw std::runtime_error("expected a step count >= 0, got " + std::to_string(run.sim_steps));
-    key = "recent";
-    const auto recent = s.at("recent").get<std::vector<int>>();
-    if (recent.size() > 60 || static_cast<int>(recent.size()) > run.next_episode)
-      throw std::runtime_error("expected at most 60 and at most next_episode outcomes");
-    for (int x : recent) {
-      if (x != 0 && x != 1) throw std::runtime_error("expected outcomes 0 or 1, got " + std::to_string(x));
-      run.recent.push_back(x);
-    }
-    std::map<std::string, std::uintmax_t> bytes;
-    for (const char* f : {"planner_log.csv", "rl_log.csv"}) {
-      key = std::string("bytes.") + f;
-      bytes[f] = s.at("bytes").at(f).get<std::uintmax_t>();
-    }
-    key.clear();
-    for (const auto& [f, n] : bytes) truncate_to(dir / f, n);
-  } catch (const nlohmann::json::exception& e) {
-    std::string what = e.what();
-    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
-    throw std::runtime_error(state_file.string() + ": " + (key.empty() ? "" : key + ": ") + what);
-  } catch (const sim::ConfigError&) {
-    throw;
-  } catch (const std::runtime_error& e) {
-    if (key.empty()) throw;
-    throw std::runtime_error(state_file.string() + ": " + key + ": " + e.what());
-  }
+  run.config = s.config;
+  run.next_episode = s.next_episode;
+  run.sim_steps = s.sim_steps;
+  run.recent.assign(s.recent.begin(), s.recent.end());
+  for (const auto& [f, n] : s.bytes) truncate_to(dir / f, n);
   if (budget_override > 0) run.config.budget_steps = static_cast<int>(budget_override);
   run.env = std::make_unique<DrivingEnv>(load_scenarios(run.config), run.config.env);
   run.agent = make_agent(run.config, run.env->observation_space(), run.env->action_space());

@@ -34,7 +34,7 @@ constexpr double kParityTolerance = 1e-4;  // the reference README's bound on th
 
 nlohmann::json read_json(const fs::path& file) { return read_json_file(file); }
 
-std::vector<int64_t> shape_of(const nlohmann::json& j) { return j.get<std::vector<int64_t>>(); }
+std::vector<int64_t> shape_of(const nlohmann::json& j) { return json_integers<int64_t>(j); }
 
 std::string shape_text(c10::IntArrayRef s) {
   std::ostringstream o;

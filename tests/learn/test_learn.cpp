@@ -176,7 +176,7 @@ TEST_CASE("resume equals an uninterrupted run; a corrupt checkpoint is a clear e
   edit("\"replan_every\": 15", "\"replan_every\": 0");
   CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("replan_every: expected an integer in [1,"));
   edit("\"next_episode\": 5", "\"next_episode\": -2");
-  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: next_episode: expected an episode count in [0, 5], got -2"));
+  CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: next_episode: expected an integer in [0, 5], got -2"));
   edit("\"format\"", "\"next_episode\": 1, \"format\"");
   CHECK_THROWS_WITH(learn::resume_training(part, 0, 0, {}), doctest::Contains("state.json: duplicate key \"next_episode\""));
   std::ofstream(part / "checkpoint" / "state.json") << "{\"format\": ";

@@ -6,10 +6,13 @@
 
 #include "interplay/sim/files.hpp"
 
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace interplay::predictor {
@@ -38,6 +41,28 @@ inline nlohmann::json parse_json_strict(const std::string& text, const std::stri
   }
   if (!duplicate.empty()) throw std::runtime_error(label + ": duplicate key \"" + duplicate + "\": expected each key once per object");
   return j;
+}
+
+/// An integer field as T, range-checked: nlohmann's get<T>() converts a float such as 1e20 with
+/// undefined behaviour and wraps out-of-range integers silently. Throws std::runtime_error.
+template <class T>
+T json_integer(const nlohmann::json& j) {
+  static_assert(std::is_integral_v<T>);
+  const bool ok = j.is_number_unsigned()
+                      ? j.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+                      : j.is_number_integer() && j.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+                            (std::is_unsigned_v<T> || j.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max()));
+  if (!ok) throw std::runtime_error("expected an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                                    std::to_string(std::numeric_limits<T>::max()) + "], got " + j.dump());
+  return j.is_number_unsigned() ? static_cast<T>(j.get<std::uint64_t>()) : static_cast<T>(j.get<std::int64_t>());
+}
+
+template <class T>
+std::vector<T> json_integers(const nlohmann::json& j) {
+  if (!j.is_array()) throw std::runtime_error("expected a list of integers, got " + j.dump().substr(0, 40));
+  std::vector<T> out;
+  for (const auto& x : j) out.push_back(json_integer<T>(x));
+  return out;
 }
 
 /// The bytes of a file; a missing file or a folder is an error naming it.
