@@ -18,6 +18,9 @@
 
 namespace interplay::app {
 
+// More seeds than this would take days to run and gigabytes to list: an error, not an allocation.
+constexpr std::uint64_t kMaxSeeds = 10'000'000;
+
 std::vector<std::uint64_t> parse_seed_list(const std::string& text) {
   std::vector<std::uint64_t> out;
   std::stringstream ss(text);
@@ -35,9 +38,14 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text) {
       out.push_back(number(item));
     } else {
       const std::uint64_t a = number(item.substr(0, dash)), b = number(item.substr(dash + 1));
-      if (b < a || b - a > 10000000) throw std::runtime_error("--seeds: bad range \"" + item + "\"");
+      if (b < a) throw std::runtime_error("--seeds: bad range \"" + item + "\": expected LO-HI with LO <= HI");
+      if (b - a >= kMaxSeeds || out.size() + (b - a + 1) > kMaxSeeds)
+        throw std::runtime_error("--seeds: \"" + text + "\" lists more than " + std::to_string(kMaxSeeds) +
+                                 " seeds (the limit of one benchmark; shard it with --shard or split it)");
       for (std::uint64_t s = a; s <= b; ++s) out.push_back(s);
     }
+    if (out.size() > kMaxSeeds)
+      throw std::runtime_error("--seeds: \"" + text + "\" lists more than " + std::to_string(kMaxSeeds) + " seeds (the limit of one benchmark)");
   }
   if (out.empty()) throw std::runtime_error("--seeds: no seeds in \"" + text + "\"");
   std::set<std::uint64_t> unique(out.begin(), out.end());

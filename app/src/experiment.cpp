@@ -180,7 +180,7 @@ bool job_done(const ExperimentJob& j) { return fs::exists(j.output / kDoneMarker
 
 void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& out, int parallel,
               const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress) {
-  fs::create_directories(out / "logs");
+  sim::make_folder(out / "logs");
   std::size_t total = plan.jobs.size(), done = 0;
   for (const auto& j : plan.jobs) done += job_done(j);
   std::mutex mutex;
@@ -215,7 +215,7 @@ void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
           if (failure.empty()) failure = j.id + " failed (exit " + std::to_string(rc) + "): see " + log.string();
           return;
         }
-        fs::create_directories(j.output);
+        sim::make_folder(j.output);
         write_file((j.output / kDoneMarker).string(), command_line(self, args) + "\n");
         ++done;
         if (progress) progress(done, total, j, seconds);
@@ -534,8 +534,8 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
 
 std::vector<fs::path> write_slurm(const ExperimentPlan& plan, const fs::path& self, const fs::path& config_file, const fs::path& out,
                                   const fs::path& dir) {
-  fs::create_directories(dir);
-  fs::create_directories(out / "logs");
+  sim::make_folder(dir);
+  sim::make_folder(out / "logs");
   std::vector<fs::path> files;
   std::vector<std::string> stages;
   for (const char* stage : {"train", "bench", "merge"}) {

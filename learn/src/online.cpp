@@ -147,7 +147,7 @@ void run_training(const TrainConfig& config, const fs::path& dir, const std::fun
   const TrainConfig c = resolved(config);
   if (!complete_checkpoint(dir).empty())
     throw std::runtime_error(dir.string() + ": already holds a training run: resume it (--resume) or choose another folder");
-  fs::create_directories(dir);
+  sim::make_folder(dir);
   Run run;
   run.config = c;
   run.dir = dir;

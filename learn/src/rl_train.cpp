@@ -189,7 +189,7 @@ void run_rl_training(const RlTrainConfig& c, const fs::path& dir, const std::fun
   run.dir = dir;
   run.env = std::make_unique<DrivingEnv>(load_scenarios(c), c.env);
   run.agent = make_agent(c, run.env->observation_space(), run.env->action_space());
-  fs::create_directories(dir);
+  sim::make_folder(dir);
   write_config_yaml(c, dir / "config.yaml");
   std::ofstream(dir / "planner_log.csv") << "episodes,timesteps,collision,success,success_rate,sim_steps,return,scenario,outcome,updates,seconds\n";
   std::ofstream(dir / "rl_log.csv") << "episodes,sim_steps,updates,metric,value\n";

@@ -27,6 +27,12 @@ std::string read_file(const std::filesystem::path& file) {
   return bytes;
 }
 
+void make_folder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create the folder: " + ec.message());
+}
+
 void write_file_atomic(const std::filesystem::path& file, std::string_view bytes) {
   const auto fail = [&](const std::string& what, int err) {
     throw std::runtime_error(file.string() + ": cannot write: " + what + " (" + std::strerror(err) + ")");

@@ -105,6 +105,9 @@ expect_error "run: negative --seed" 2 'expected a seed: an integer in [0, 900000
 expect_error "run: overflowing --seed" 2 'got "99999999999999999999"' "$bin" run "$scenario" --predictor cvtr --seed 99999999999999999999
 expect_error "export-sumo: --seed 1e3" 2 'got "1e3"' "$bin" export-sumo "$scenario" --seed 1e3 -o "$tmp/x"
 expect_error "bench: --seeds above the limit" 1 "above the largest seed, 9000000000000000" "$bin" bench --predictor cvtr --seeds 99999999999999999999
+expect_error "bench: a --seeds range spanning 9e15 seeds" 1 "lists more than 10000000 seeds (the limit of one benchmark" \
+  "$bin" bench --predictor cvtr --seeds 0-9000000000000000
+expect_error "bench: a --seeds range backwards" 1 'bad range "5-3": expected LO-HI with LO <= HI' "$bin" bench --predictor cvtr --seeds 5-3
 expect_error "bench: --shard 1/2x" 1 'expected i/n with 0 <= i < n <= 100000, got "1/2x"' "$bin" bench --predictor cvtr --shard 1/2x
 expect_error "bench: --shard 0/1/5" 1 'got "0/1/5"' "$bin" bench --predictor cvtr --shard 0/1/5
 expect_error "bench: --shard 2/2" 1 'got "2/2"' "$bin" bench --predictor cvtr --shard 2/2

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "bench.hpp"
+#include "interplay/sim/files.hpp"
 #include "interplay/predictor/json_read.hpp"
 #include "commands.hpp"
 #include "neural_plugin.hpp"
@@ -18,7 +19,7 @@ namespace {
 
 int write_bench(const BenchResult& result, const std::string& out_dir, const Output& out) {
   if (!out_dir.empty()) {
-    std::filesystem::create_directories(out_dir);
+    sim::make_folder(out_dir);
     const std::filesystem::path d(out_dir);
     write_file((d / "bench.md").string(), table_markdown(result));
     write_file((d / "episodes.csv").string(), episodes_csv(result));

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "interplay/predictor/json_read.hpp"
 #include "interplay/sim/files.hpp"
 #include "calibrate.hpp"
 #include "commands.hpp"
@@ -124,7 +125,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration), sc->simulation.step_s, o->sample_every_s);
       nlohmann::json entry{{"scenario", sc->name}, {"duration_s", duration}, {"interplay", ours.summary()}};
       if (!o->samples_dir.empty()) {
-        fs::create_directories(o->samples_dir);
+        sim::make_folder(o->samples_dir);
         const nlohmann::json mine{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"summary", entry["interplay"]},
                                   {"gaps_m", thin(ours.gaps_m, 2000)}, {"headways_s", thin(ours.headways_s, 2000)},
                                   {"speeds_mps", thin(ours.speeds_mps, 2000)}};
@@ -136,7 +137,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         // SUMO's working files (network, routes, fcd-output) live in a temporary folder; -o keeps
         // only the summaries a later --against reads.
         const fs::path dir = fs::temp_directory_path() / ("interplay-calibrate-" + std::to_string(getpid()) + "-" + sc->name);
-        fs::create_directories(dir);
+        sim::make_folder(dir);
         struct Cleanup {
           fs::path p;
           ~Cleanup() {
@@ -177,16 +178,16 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         const fs::path p = fs::path(o->against) / ("sumo-" + sc->name + ".json");
         if (!fs::is_regular_file(p))
           throw std::runtime_error(p.string() + ": no stored SUMO run for " + sc->name + " (write one with calibrate --sumo -o DIR)");
-        std::istringstream in(sim::read_file(p));
-        nlohmann::json stored;
+        const nlohmann::json stored = predictor::read_json_file(p);
         try {
-          stored = nlohmann::json::parse(in);
           sumo_summary = stored.at("summary");
           sumo.gaps_m = stored.at("gaps_m").get<std::vector<double>>();
           sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();
           sumo.speeds_mps = stored.at("speeds_mps").get<std::vector<double>>();
         } catch (const nlohmann::json::exception& e) {
-          throw std::runtime_error(p.string() + ": not a stored SUMO run: " + e.what());
+          std::string what = e.what();  // without nlohmann's "[json.exception...] " tag
+          if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
+          throw std::runtime_error(p.string() + ": not a stored SUMO run: " + what);
         }
         have_sumo = true;
       }

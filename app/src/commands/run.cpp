@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "episodes.hpp"
+#include "interplay/sim/files.hpp"
 #include "interplay/sim/fcd.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "paths.hpp"
@@ -57,7 +58,7 @@ void draw(const RunOpts& r, const sim::Scenario& sc, const sim::EpisodeLog& firs
     render_scenario(sc, o, r.render_out);
   }
   if (!r.frames_dir.empty()) {
-    std::filesystem::create_directories(r.frames_dir);
+    sim::make_folder(r.frames_dir);
     int n = 0;
     for (std::size_t k = static_cast<std::size_t>(std::max(0L, first.ego_first_frame)); k < first.frames.size();
          k += static_cast<std::size_t>(r.frame_every)) {
@@ -193,7 +194,7 @@ void add_run(CLI::App& cli, Commands& c) {
     if (!r->replay_out.empty()) j["replay"] = r->replay_out;
     if (!r->video_out.empty()) j["video"] = r->video_out;
     if (!r->out_dir.empty()) {
-      std::filesystem::create_directories(r->out_dir);
+      sim::make_folder(r->out_dir);
       write_file((std::filesystem::path(r->out_dir) / "run.json").string(), j.dump(2) + "\n");
       write_file((std::filesystem::path(r->out_dir) / "config.yaml").string(),
                  "# merged configuration of this run\n" + sim::dump_yaml(sim::describe(settings), true));

@@ -15,6 +15,9 @@ namespace interplay::sim {
 /// open ..." / "read error ...").
 std::string read_file(const std::filesystem::path& file);
 
+/// Creates a folder and its parents; throws std::runtime_error("dir: cannot create the folder: reason").
+void make_folder(const std::filesystem::path& dir);
+
 /// Writes `bytes` to `file` atomically; throws std::runtime_error("file: cannot write: reason").
 void write_file_atomic(const std::filesystem::path& file, std::string_view bytes);
 
