@@ -282,10 +282,7 @@ BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) 
     }
     return r;
   } catch (const nlohmann::json::exception& e) {
-    // "[json.exception.type_error.302] type must be string, but is number": the text after the tag.
-    std::string what = e.what();
-    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
-    throw std::runtime_error(source + ": " + (where.empty() ? "" : where + ": ") + what);
+    throw std::runtime_error(source + ": " + (where.empty() ? "" : where + ": ") + predictor::json_error_text(e));
   } catch (const sim::ConfigError&) {
     throw;  // already names the file and key
   } catch (const std::runtime_error& e) {

@@ -25,9 +25,7 @@ void read_fields(const std::string& text, const std::string& file, F&& body) {
     if (!s.is_object()) throw std::runtime_error("expected a JSON object");
     body(s, key);
   } catch (const nlohmann::json::exception& e) {
-    std::string what = e.what();
-    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
-    throw std::runtime_error(file + ": " + (key.empty() ? "" : key + ": ") + what);
+    throw std::runtime_error(file + ": " + (key.empty() ? "" : key + ": ") + predictor::json_error_text(e));
   } catch (const sim::ConfigError&) {
     throw;  // the configuration names its own keys
   } catch (const std::runtime_error& e) {

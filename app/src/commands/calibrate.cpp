@@ -185,9 +185,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();
           sumo.speeds_mps = stored.at("speeds_mps").get<std::vector<double>>();
         } catch (const nlohmann::json::exception& e) {
-          std::string what = e.what();  // without nlohmann's "[json.exception...] " tag
-          if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
-          throw std::runtime_error(p.string() + ": not a stored SUMO run: " + what);
+          throw std::runtime_error(p.string() + ": not a stored SUMO run: " + predictor::json_error_text(e));
         }
         have_sumo = true;
       }

@@ -17,6 +17,13 @@
 
 namespace interplay::predictor {
 
+/// An nlohmann exception's message without its "[json.exception.type_error.302] " tag.
+inline std::string json_error_text(const nlohmann::json::exception& e) {
+  const std::string what = e.what();
+  const auto p = what.find("] ");
+  return p == std::string::npos ? what : what.substr(p + 2);
+}
+
 /// Parses `text`; throws std::runtime_error("label: ...") on a syntax error or a key that appears
 /// twice in one object.
 inline nlohmann::json parse_json_strict(const std::string& text, const std::string& label) {
@@ -34,10 +41,7 @@ inline nlohmann::json parse_json_strict(const std::string& text, const std::stri
   try {
     j = nlohmann::json::parse(text, callback);
   } catch (const nlohmann::json::exception& e) {
-    // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 2: ...".
-    std::string what = e.what();
-    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
-    throw std::runtime_error(label + ": not valid JSON: " + what);
+    throw std::runtime_error(label + ": not valid JSON: " + json_error_text(e));
   }
   if (!duplicate.empty()) throw std::runtime_error(label + ": duplicate key \"" + duplicate + "\": expected each key once per object");
   return j;
