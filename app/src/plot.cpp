@@ -1,6 +1,7 @@
+#include "plot.hpp"
+
 #include "cairo_out.hpp"
 #include "output.hpp"
-#include "plot.hpp"
 
 #include <cairo-svg.h>
 #include <cairo.h>

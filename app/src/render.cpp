@@ -1,6 +1,8 @@
-#include "cairo_out.hpp"
-#include "output.hpp"
 #include "render.hpp"
+
+#include "cairo_out.hpp"
+#include "interplay/sim/files.hpp"
+#include "output.hpp"
 
 #include <cairo-svg.h>
 #include <cairo.h>
@@ -270,6 +272,9 @@ void render_scenario(const sim::Scenario& sc, const RenderOptions& o, const std:
   v.k = o.pixels_per_m > 0 ? o.pixels_per_m : std::clamp(1400.0 / span, 3.0, 20.0);
 
   const std::string ext = out.extension().string();
+  // The picture's folder is made first, as the -o folders are (`run -o out --render out/a.png`
+  // works), so that a path that cannot be written fails before anything is drawn.
+  if (out.has_parent_path()) sim::make_folder(out.parent_path());
   std::string bytes;  // outlives the surface, which streams into it
   std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface;
   if (ext == ".svg") {
@@ -298,7 +303,6 @@ void render_scenario(const sim::Scenario& sc, const RenderOptions& o, const std:
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
     throw std::runtime_error(out.string() + ": cannot draw the picture: " +
                              cairo_status_to_string(cairo_surface_status(surface.get())));
-  // The picture's folder is made as the -o folders are (`run -o out --render out/a.png` works).
   write_file(out.string(), bytes);
 }
 
