@@ -73,17 +73,19 @@ void assign(PredictorNet& net, const WeightsLayout& layout, std::string_view dat
     if (!given.count(name)) fail(file, "tensor \"" + name + "\" is missing");
 }
 
-ModelConfig model_config(const WeightsConfig& w) {
-  ModelConfig c;
-  c.use_interaction = w.use_interaction;
-  c.dim = w.dim;
-  c.heads = w.heads;
-  c.ffn_dim = w.ffn_dim;
-  c.hidden = w.hidden;
-  c.history = w.history;
-  c.waypoints = w.waypoints;
-  c.future = w.future;
-  return c;
+// The model's sizes as the LibTorch side (ModelConfig) and a weights file (WeightsConfig) hold them.
+template <class To, class From>
+To sizes_as(const From& f) {
+  To t;
+  t.use_interaction = f.use_interaction;
+  t.dim = f.dim;
+  t.heads = f.heads;
+  t.ffn_dim = f.ffn_dim;
+  t.hidden = f.hidden;
+  t.history = f.history;
+  t.waypoints = f.waypoints;
+  t.future = f.future;
+  return t;
 }
 
 struct ReferenceWeights {
@@ -209,16 +211,6 @@ sim::Prediction NeuralPredictor::predict(const sim::Observation& obs, const sim:
 }
 
 void NeuralPredictor::save(const fs::path& file) const {
-  const ModelConfig& c = impl_->config;
-  WeightsConfig wc;
-  wc.use_interaction = c.use_interaction;
-  wc.dim = c.dim;
-  wc.heads = c.heads;
-  wc.ffn_dim = c.ffn_dim;
-  wc.hidden = c.hidden;
-  wc.history = c.history;
-  wc.waypoints = c.waypoints;
-  wc.future = c.future;
   std::string data;
   std::vector<TensorSpan> index;
   for (const auto& [name, t] : state_of(impl_->net)) {  // sorted by name, as the format wants
@@ -226,14 +218,14 @@ void NeuralPredictor::save(const fs::path& file) const {
     index.push_back({name, ct.sizes().vec(), data.size(), static_cast<std::size_t>(ct.numel())});
     data.append(reinterpret_cast<const char*>(ct.data_ptr<float>()), static_cast<std::size_t>(ct.numel()) * sizeof(float));
   }
-  sim::write_file_atomic(file, encode_ipred(wc, index, data));
+  sim::write_file_atomic(file, encode_ipred(sizes_as<WeightsConfig>(impl_->config), index, data));
 }
 
 std::unique_ptr<NeuralPredictor> NeuralPredictor::load(const fs::path& file, NeuralOptions options) {
   const std::string bytes = read_file_bytes(file);
   const WeightsLayout layout = parse_ipred(bytes, file.string());
   auto impl = std::make_unique<Impl>();
-  impl->init(model_config(layout.config), options);
+  impl->init(sizes_as<ModelConfig>(layout.config), options);
   assign(impl->net, layout, std::string_view(bytes).substr(layout.data_begin), file);
   return std::unique_ptr<NeuralPredictor>(new NeuralPredictor(std::move(impl)));
 }
