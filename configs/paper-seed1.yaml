@@ -1,0 +1,20 @@
+# The paper's protocol (configs/paper.yaml) with one training seed: what models/ ships (issue 14).
+#   interplay experiment configs/paper-seed1.yaml -o runs/paper-seed1 --jobs 2
+# Ours and the two ablations: 1000 episodes each, 50 gradient steps per episode, batch 32,
+# epsilon 1 -> 0.05 (configs/train.yaml's defaults), one torch thread each (configs/train-1thread.yaml).
+# PPO: train-rl's defaults. SAC and TD3: the d = 64 extractor (configs/rl-{sac,td3}-d64.yaml).
+# Every RL run: train-rl's default budget, the simulator steps of 1000 training episodes.
+# On the 2-core machine: about 3 h per neural training with two side by side, 2.5-3 h per SAC or
+# TD3 run, 7 min for PPO; running it again continues where it stopped.
+scenarios: [scenarios/intersection.yaml, scenarios/merge.yaml, scenarios/overtake.yaml]
+test_seeds: "0-49"
+training_seeds: [1]
+train_episodes: 1000
+rl_budget_steps: 0
+cvtr: true
+ours: {enabled: true, config: configs/train-1thread.yaml}
+no_interaction: {enabled: true, config: configs/train-1thread.yaml}
+no_exploration: {enabled: true, config: configs/train-1thread.yaml}
+ppo: {enabled: true}
+sac: {enabled: true, config: configs/rl-sac-d64.yaml}
+td3: {enabled: true, config: configs/rl-td3-d64.yaml}
