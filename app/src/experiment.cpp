@@ -15,6 +15,8 @@
 #include <thread>
 
 #include "bench.hpp"
+#include "interplay/learn/online.hpp"
+#include "interplay/learn/rl_train.hpp"
 #include "interplay/predictor/json_read.hpp"
 #include "fig6.hpp"
 #include "output.hpp"
@@ -83,6 +85,29 @@ std::string command_line(const fs::path& self, const std::vector<std::string>& a
   return o;
 }
 
+// Each method's training configuration and fixed file, checked when the experiment is planned: a
+// bad key in the SAC configuration would otherwise fail hours in, when that job starts.
+void check_method_inputs(const ExperimentConfig& c) {
+  for (const MethodInfo& m : kMethods) {
+    const MethodSpec* spec = spec_of(c, m.kind);
+    if (!spec || !spec->enabled) continue;
+    const std::string key = std::string(m.id) + (spec->fixed.empty() ? ".config" : ".fixed");
+    const std::string& file = spec->fixed.empty() ? spec->config : spec->fixed;
+    if (file.empty()) continue;
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw std::runtime_error(key + ": " + file + (fs::exists(file, ec) ? ": not a file" : ": no such file"));
+    if (!spec->fixed.empty()) continue;  // bench checks the model or policy itself
+    if (is_rl(m.kind)) {
+      learn::RlTrainConfig t;
+      sim::load_yaml_file(sim::describe(t), file);
+    } else {
+      learn::TrainConfig t;
+      sim::load_yaml_file(sim::describe(t), file);
+    }
+  }
+}
+
 }  // namespace
 
 std::pair<double, double> wilson_interval(int k, int n) {
@@ -95,6 +120,7 @@ std::pair<double, double> wilson_interval(int k, int n) {
 ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   (void)parse_seed_list(c.test_seeds);  // a bad list fails here
   if (c.scenario_files.empty()) throw std::runtime_error("scenarios: the experiment needs at least one scenario");
+  check_method_inputs(c);
   ExperimentPlan plan;
   std::vector<ExperimentJob> train, bench, merge;
   for (const MethodInfo& m : kMethods) {

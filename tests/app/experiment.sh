@@ -39,5 +39,18 @@ printf 'training_seeds: [1]\nours: {enabeld: true}\n' >"$tmp/bad.yaml"
 rc=$?
 check "a bad key: exit 2, one line naming it" [ "$rc" -eq 2 -a "$(wc -l <"$tmp/err3")" -eq 1 ]
 grep -q "bad.yaml:2: ours.enabeld: unknown key" "$tmp/err3" || { echo "FAIL the error names file, line and key"; cat "$tmp/err3"; fails=$((fails + 1)); }
+printf 'threads: many\n' >"$tmp/badtrain.yaml"
+printf 'training_seeds: [1]\nsac: {config: %s}\n' "$tmp/badtrain.yaml" >"$tmp/badcfg.yaml"
+"$bin" experiment "$tmp/badcfg.yaml" -o "$tmp/c" --dry-run >/dev/null 2>"$tmp/err4"
+rc=$?
+check "a bad training configuration fails when planned (exit $rc)" [ "$rc" -ne 0 -a "$(wc -l <"$tmp/err4")" -eq 1 ]
+grep -q "badtrain.yaml:1: threads" "$tmp/err4" || { echo "FAIL the error names the training file, line and key"; cat "$tmp/err4"; fails=$((fails + 1)); }
+printf 'ppo: {fixed: %s}\n' "$tmp/none.pt" >"$tmp/badfixed.yaml"
+"$bin" experiment "$tmp/badfixed.yaml" -o "$tmp/d" --dry-run >/dev/null 2>"$tmp/err5"
+check "a missing fixed policy fails when planned" grep -q "ppo.fixed: $tmp/none.pt: no such file" "$tmp/err5"
+for f in configs/paper.yaml configs/paper-seed1.yaml configs/experiment-shipped.yaml; do
+  "$bin" experiment "$f" -o "$tmp/p" --dry-run >/dev/null 2>"$tmp/err6"
+  check "the shipped $f plans" [ $? -eq 0 ]
+done
 [ "$fails" -eq 0 ] && echo "experiment: all checks passed"
 exit $((fails > 0))
