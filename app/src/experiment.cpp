@@ -204,13 +204,15 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
 
 bool job_done(const ExperimentJob& j) { return fs::exists(j.output / kDoneMarker); }
 
-void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& out, int parallel,
-              const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress) {
+bool run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& out, int parallel,
+              const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress,
+              const std::atomic<bool>* stop) {
   sim::make_folder(out / "logs");
   std::size_t total = plan.jobs.size(), done = 0;
   for (const auto& j : plan.jobs) done += job_done(j);
   std::mutex mutex;
   std::string failure;
+  const auto stopping = [&] { return stop && stop->load(); };
   for (const char* stage : {"train", "bench", "merge"}) {
     std::vector<const ExperimentJob*> todo;
     for (const auto& j : plan.jobs)
@@ -220,7 +222,7 @@ void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
       for (std::size_t k = next++; k < todo.size(); k = next++) {
         {
           std::lock_guard<std::mutex> lock(mutex);
-          if (!failure.empty()) return;
+          if (!failure.empty() || stopping()) return;
         }
         const ExperimentJob& j = *todo[k];
         // An interrupted training run continues from its checkpoint.
@@ -234,11 +236,17 @@ void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
         std::replace(log_name.begin(), log_name.end(), '/', '_');
         const fs::path log = out / "logs" / (log_name + ".log");
         const auto t0 = std::chrono::steady_clock::now();
-        const int rc = run_program(argv, log);
+        // Appended: a resumed training's log keeps its earlier sittings.
+        const int rc = run_program(argv, log, {}, true, stop);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::lock_guard<std::mutex> lock(mutex);
         if (rc != 0) {
-          if (failure.empty()) failure = j.id + " failed (exit " + std::to_string(rc) + "): see " + log.string();
+          if (stopping()) return;  // stopped on request: no marker, and not a failure
+          // 130 / 143: train and train-rl stopped by SIGINT / SIGTERM, checkpoint saved.
+          const bool interrupted = rc == 130 || rc == 143;
+          if (failure.empty())
+            failure = j.id + (interrupted ? " was interrupted (exit " : " failed (exit ") + std::to_string(rc) + "): see " + log.string() +
+                      (interrupted ? "; run the experiment again to continue it" : "");
           return;
         }
         sim::make_folder(j.output);
@@ -252,7 +260,9 @@ void run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
     worker();
     for (auto& t : pool) t.join();
     if (!failure.empty()) throw std::runtime_error(failure);
+    if (stopping()) return false;
   }
+  return true;
 }
 
 // ------------------------------------------------------------------------------------ report

@@ -5,6 +5,7 @@
 // bench shards, bench-merge), run on the local cores (resuming: finished jobs are not redone),
 // and summarised as the paper's Tables 1 and 2 and Figure 5.
 
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -87,10 +88,13 @@ ExperimentPlan plan_experiment(const ExperimentConfig& config, const std::filesy
 /// Whether a job has finished (its marker, written after it exited 0).
 bool job_done(const ExperimentJob& job);
 /// Runs the unfinished jobs with `self` (the interplay binary), `parallel` at a time within a
-/// stage, each one's output in out/logs/; `progress(done, total, job, seconds)` after each. A failed
-/// job stops the run after the running ones finish (std::runtime_error naming it and its log).
-void run_jobs(const ExperimentPlan& plan, const std::filesystem::path& self, const std::filesystem::path& out, int parallel,
-              const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress);
+/// stage, each one's output appended to out/logs/; `progress(done, total, job, seconds)` after each.
+/// A failed job stops the run after the running ones finish (std::runtime_error naming it and its
+/// log). Once `*stop` turns true no job starts and the running ones get SIGINT (training saves a
+/// checkpoint); returns false when stopped so, true when every job finished.
+bool run_jobs(const ExperimentPlan& plan, const std::filesystem::path& self, const std::filesystem::path& out, int parallel,
+              const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress,
+              const std::atomic<bool>* stop = nullptr);
 
 /// Tables 1 and 2 (.md, .json, .csv), Figure 5 (a, b, c as .svg and .png) and Figure 6 (with the
 /// first model of ours and of w/o interaction) from the finished jobs; the files written.

@@ -3,8 +3,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
 
 namespace interplay::app {
 
@@ -22,13 +25,13 @@ std::string find_on_path(const std::string& program) {
 }
 
 int run_program(const std::vector<std::string>& argv, const std::filesystem::path& log,
-                const std::vector<std::pair<std::string, std::string>>& env) {
+                const std::vector<std::pair<std::string, std::string>>& env, bool append, const std::atomic<bool>* stop) {
   if (argv.empty()) return -1;
   const pid_t pid = fork();
   if (pid < 0) return -1;
   if (pid == 0) {
     for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 0);
-    if (std::FILE* f = std::fopen(log.c_str(), "w")) {
+    if (std::FILE* f = std::fopen(log.c_str(), append ? "a" : "w")) {
       dup2(fileno(f), 1);
       dup2(fileno(f), 2);
     }
@@ -39,8 +42,22 @@ int run_program(const std::vector<std::string>& argv, const std::filesystem::pat
     _exit(127);
   }
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (!stop) {
+    if (waitpid(pid, &status, 0) < 0) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  // Polled rather than blocking, to pass a stop request on: 50 ms is nothing beside a job's length.
+  bool told = false;
+  for (;;) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (r < 0) return -1;
+    if (!told && stop->load()) {
+      kill(pid, SIGINT);
+      told = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
 }
 
 std::vector<std::pair<std::string, std::string>> sumo_environment() {

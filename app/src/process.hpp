@@ -1,6 +1,7 @@
 #pragma once
 // Running external tools (SUMO's netconvert and sumo) without a shell.
 
+#include <atomic>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -11,10 +12,13 @@ namespace interplay::app {
 /// The first executable `program` on PATH, or "".
 std::string find_on_path(const std::string& program);
 
-/// Runs argv[0] with argv (no shell), stdout and stderr into `log`, with `env` added to the
-/// environment where not already set; returns its exit status (-1: it could not start or died).
+/// Runs argv[0] with argv (no shell), stdout and stderr into `log` (appended to with `append`),
+/// with `env` added to the environment where not already set; returns its exit status (-1: it
+/// could not start or died of a signal). Once `*stop` turns true the child is sent SIGINT (once)
+/// and still waited for, so it can save what it has.
 int run_program(const std::vector<std::string>& argv, const std::filesystem::path& log,
-                const std::vector<std::pair<std::string, std::string>>& env = {});
+                const std::vector<std::pair<std::string, std::string>>& env = {}, bool append = false,
+                const std::atomic<bool>* stop = nullptr);
 
 /// SUMO's tools look for their XML schemata under SUMO_HOME: Debian's, where installed.
 std::vector<std::pair<std::string, std::string>> sumo_environment();

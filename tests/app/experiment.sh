@@ -52,5 +52,29 @@ for f in configs/paper.yaml configs/paper-seed1.yaml configs/experiment-shipped.
   "$bin" experiment "$f" -o "$tmp/p" --dry-run >/dev/null 2>"$tmp/err6"
   check "the shipped $f plans" [ $? -eq 0 ]
 done
+# Stopped with SIGINT (or SIGTERM): the running training saves its checkpoint and is not marked
+# done; the next run continues it, its log appended.
+printf 'scenarios: [scenarios/overtake.yaml]\ntest_seeds: "0"\ntraining_seeds: [1]\ntrain_episodes: 1000\ncvtr: false\nours: {config: tests/app/experiment-train.yaml}\nno_interaction: {enabled: false}\nno_exploration: {enabled: false}\nppo: {enabled: false}\nsac: {enabled: false}\ntd3: {enabled: false}\n' >"$tmp/long.yaml"
+stop_experiment() {  # signal, lines of the training's planner log to wait for
+  "$bin" experiment "$tmp/long.yaml" -o "$tmp/l" >"$tmp/out7" 2>&1 &
+  local pid=$! waited=0
+  while [ "$(cat "$tmp/l/train/ours-seed1/planner_log.csv" 2>/dev/null | wc -l)" -lt "$2" ] && [ "$waited" -lt 600 ] && kill -0 "$pid" 2>/dev/null; do
+    sleep 0.05
+    waited=$((waited + 1))
+  done
+  kill -s "$1" "$pid"
+  wait "$pid"
+}
+stop_experiment INT 3
+rc=$?
+check "SIGINT stops the experiment (exit $rc)" [ "$rc" -eq 130 ]
+check "and says how to continue" grep -q "run the same command again to continue" "$tmp/out7"
+check "the stopped training is not marked done" [ ! -e "$tmp/l/train/ours-seed1/.experiment-done" ]
+check "it saved its checkpoint" [ -e "$tmp/l/train/ours-seed1/checkpoint/state.json" ]
+n=$(wc -l <"$tmp/l/train/ours-seed1/planner_log.csv")
+stop_experiment TERM $((n + 1))
+rc=$?
+check "SIGTERM stops the resumed run too (exit $rc)" [ "$rc" -eq 143 ]
+check "the job's log keeps both sittings" [ "$(grep -c "interrupted, checkpoint saved" "$tmp/l/logs/train_ours-seed1.log")" -eq 2 ]
 [ "$fails" -eq 0 ] && echo "experiment: all checks passed"
 exit $((fails > 0))

@@ -77,6 +77,34 @@ EOF
 killed_run "$tmp/train_part" 8 300 2500 "$bin train --resume $tmp/train_part" "$bin" train --config "$tmp/train.yaml" -o "$tmp/train_part"
 compare "train killed 8 times" "$tmp/train_full" "$tmp/train_part" model.ipred predictor_log.csv planner_log.csv buffer.bin
 
+# --- SIGINT (Ctrl-C) and SIGTERM (Slurm's scancel, time limit): train saves and exits 128 + the
+# signal, so a scheduler or `interplay experiment` cannot take a stopped run for a finished one.
+signalled_run() {  # dir, signal, expected exit, command...
+  local dir="$1" sig="$2" want="$3"
+  shift 3
+  # Once it has logged an episode of its own (its handlers are installed by then).
+  local target=$(($(cat "$dir/planner_log.csv" 2>/dev/null | wc -l) + 1))
+  [ "$target" -lt 3 ] && target=3
+  "$@" >"$tmp/log" 2>&1 &
+  local pid=$! waited=0
+  while [ "$(cat "$dir/planner_log.csv" 2>/dev/null | wc -l)" -lt "$target" ] && [ "$waited" -lt 600 ] && kill -0 "$pid" 2>/dev/null; do
+    sleep 0.05
+    waited=$((waited + 1))
+  done
+  kill -s "$sig" "$pid" 2>/dev/null
+  wait "$pid"
+  local rc=$?
+  if [ "$rc" -eq "$want" ] && grep -q "interrupted, checkpoint saved" "$tmp/log"; then
+    echo "ok   $(basename "$dir"): SIG$sig saves and exits $rc"
+  else
+    echo "FAIL $(basename "$dir"): SIG$sig gave exit $rc (expected $want and a saved checkpoint)"; cat "$tmp/log"; fails=$((fails + 1))
+  fi
+}
+signalled_run "$tmp/train_sig" INT 130 "$bin" train --config "$tmp/train.yaml" -o "$tmp/train_sig"
+signalled_run "$tmp/train_sig" TERM 143 "$bin" train --resume "$tmp/train_sig"
+"$bin" train --resume "$tmp/train_sig" >/dev/null 2>&1 || { echo "FAIL train: resuming after the signals"; fails=$((fails + 1)); }
+compare "train stopped by SIGINT and SIGTERM" "$tmp/train_full" "$tmp/train_sig" model.ipred predictor_log.csv planner_log.csv buffer.bin
+
 # --- interplay train-rl (SAC, the flat extractor to keep it short), a checkpoint every episode
 rl=(--algo sac --budget 700 --set checkpoint_every=1 --set sac.extractor.kind=flat --set sac.learning_starts=50 --set seed=2)
 "$bin" train-rl "${rl[@]}" -o "$tmp/rl_full" >/dev/null 2>&1 || { echo "FAIL train-rl: the uninterrupted run"; exit 1; }
@@ -84,6 +112,11 @@ killed_run "$tmp/rl_part" 6 300 2000 "$bin train-rl --resume $tmp/rl_part" "$bin
 # (planner_log.csv's last column is each episode's wall time.)
 for d in rl_full rl_part; do cut -d, -f1-10 "$tmp/$d/planner_log.csv" >"$tmp/$d/planner_log.nowall"; done
 compare "train-rl killed 6 times" "$tmp/rl_full" "$tmp/rl_part" policy.pt planner_log.nowall rl_log.csv
+
+signalled_run "$tmp/rl_sig" TERM 143 "$bin" train-rl "${rl[@]}" -o "$tmp/rl_sig"
+"$bin" train-rl --resume "$tmp/rl_sig" >/dev/null 2>&1 || { echo "FAIL train-rl: resuming after SIGTERM"; fails=$((fails + 1)); }
+cut -d, -f1-10 "$tmp/rl_sig/planner_log.csv" >"$tmp/rl_sig/planner_log.nowall"
+compare "train-rl stopped by SIGTERM" "$tmp/rl_full" "$tmp/rl_sig" policy.pt planner_log.nowall rl_log.csv
 
 # --- interplay bench: a kill leaves no partial result; the rerun gives the uninterrupted one
 "$bin" bench --predictor cvtr --seeds 0-199 -o "$tmp/bench_full" >/dev/null 2>&1

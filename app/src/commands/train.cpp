@@ -15,10 +15,14 @@ namespace interplay::app {
 
 namespace {
 
-// Ctrl-C during training: the loop polls this between episodes, saves and returns. A signal handler
+// Ctrl-C or SIGTERM during training: the loop polls this between episodes, saves and returns. A signal handler
 // can only reach a global; it is the app's, not a library's.
 std::atomic<bool> g_stop_training{false};
-extern "C" void on_sigint(int) { g_stop_training.store(true); }
+std::atomic<int> g_stop_training_signal{0};
+extern "C" void on_sigint(int sig) {
+  g_stop_training_signal.store(sig);
+  g_stop_training.store(true);
+}
 
 // YAML flow text of a list of strings.
 std::string yaml_list(const std::vector<std::string>& items) {
@@ -71,6 +75,7 @@ void add_train(CLI::App& cli, Commands& c) {
       if (cmd->count("--threads")) threads_override = cfg.threads;
     }
     std::signal(SIGINT, on_sigint);
+    std::signal(SIGTERM, on_sigint);  // Slurm's scancel and time limit: save as for Ctrl-C
     const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
@@ -107,7 +112,8 @@ void add_train(CLI::App& cli, Commands& c) {
       std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",
                   g_stop_training.load() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
     });
-    return 0;
+    // 128 + the signal, as a shell reports it: whoever ran this can tell a stop from a finished run.
+    return g_stop_training.load() ? 128 + g_stop_training_signal.load() : 0;
   });
 }
 

@@ -17,10 +17,14 @@ namespace interplay::app {
 
 namespace {
 
-// Ctrl-C: the loop polls this between episodes, saves and returns (a handler can only reach a
+// Ctrl-C or SIGTERM: the loop polls this between episodes, saves and returns (a handler can only reach a
 // global; it is the app's).
 std::atomic<bool> g_stop_rl{false};
-extern "C" void on_sigint_rl(int) { g_stop_rl.store(true); }
+std::atomic<int> g_stop_rl_signal{0};
+extern "C" void on_sigint_rl(int sig) {
+  g_stop_rl_signal.store(sig);
+  g_stop_rl.store(true);
+}
 
 }  // namespace
 
@@ -58,6 +62,7 @@ void add_train_rl(CLI::App& cli, Commands& c) {
       if (cmd->count("--budget") || !o->budget_from.empty()) budget_override = cfg.budget_steps;
     }
     std::signal(SIGINT, on_sigint_rl);
+    std::signal(SIGTERM, on_sigint_rl);  // Slurm's scancel and time limit: save as for Ctrl-C
     const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
@@ -84,7 +89,8 @@ void add_train_rl(CLI::App& cli, Commands& c) {
       std::printf("%s after %.1f s: %s/policy.pt, planner_log.csv, rl_log.csv, config.yaml, checkpoint/\n",
                   g_stop_rl.load() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
     });
-    return 0;
+    // 128 + the signal, as a shell reports it: whoever ran this can tell a stop from a finished run.
+    return g_stop_rl.load() ? 128 + g_stop_rl_signal.load() : 0;
   });
 }
 
