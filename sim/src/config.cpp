@@ -240,15 +240,18 @@ void load_yaml_text(const Schema& schema, const std::string& text, const std::st
   load_schema(schema, r);
 }
 
-void load_yaml_file(const Schema& schema, const std::filesystem::path& file) {
-  std::string text;
+std::string read_input_file(const std::filesystem::path& file, const std::string& role) {
   try {
-    text = read_file(file);
+    return read_file(file);
   } catch (const std::runtime_error& e) {
+    // read_file says "FILE: why"; the ConfigError names the file itself.
     const std::string what = e.what();
-    throw ConfigError({file.string(), 0, ""}, what.substr(std::min(what.size(), file.string().size() + 2)) + " (the configuration file)");
+    throw ConfigError({file.string(), 0, ""}, what.substr(std::min(what.size(), file.string().size() + 2)) + " (" + role + ")");
   }
-  load_yaml_text(schema, text, file.string());
+}
+
+void load_yaml_file(const Schema& schema, const std::filesystem::path& file) {
+  load_yaml_text(schema, read_input_file(file, "the configuration file"), file.string());
 }
 
 void apply_assignment(const Schema& schema, const std::string& assignment, const std::string& origin) {

@@ -272,14 +272,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file_la
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
-  std::string text;
-  try {
-    text = read_file(file);
-  } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    throw ConfigError({file.string(), 0, ""}, what.substr(std::min(what.size(), file.string().size() + 2)) + " (the scenario file)");
-  }
-  return parse_scenario(text, file.string());
+  return parse_scenario(read_input_file(file, "the scenario file"), file.string());
 }
 
 std::string dump_parameters(const Scenario& scenario) {

@@ -128,6 +128,10 @@ Schema describe(S& s) {
   return out;
 }
 
+/// The text of an input file; one that cannot be read is a ConfigError naming the file, why, and
+/// `role` ("the scenario file").
+std::string read_input_file(const std::filesystem::path& file, const std::string& role);
+
 /// Applies a YAML file's keys (every key optional; absent keys keep their values). Unknown keys,
 /// wrong types and out-of-range values are all reported at once: one ConfigError whose what() has
 /// one line per problem, each "FILE:LINE: KEY.PATH: expected ...". Duplicate keys are errors.
