@@ -8,5 +8,5 @@ ours: {fixed: models/interplay.ipred}
 no_interaction: {enabled: false}
 no_exploration: {enabled: false}
 ppo: {fixed: models/rl/ppo.policy.pt}
-sac: {enabled: false}
-td3: {enabled: false}
+sac: {fixed: models/rl/sac.policy.pt}
+td3: {fixed: models/rl/td3.policy.pt}

@@ -4,8 +4,9 @@
 # epsilon 1 -> 0.05 (configs/train.yaml's defaults), one torch thread each (configs/train-1thread.yaml).
 # PPO: train-rl's defaults. SAC and TD3: the d = 64 extractor (configs/rl-{sac,td3}-d64.yaml).
 # Every RL run: train-rl's default budget, the simulator steps of 1000 training episodes.
-# On the 2-core machine: about 3 h per neural training with two side by side, 2.5-3 h per SAC or
-# TD3 run, 7 min for PPO; running it again continues where it stopped.
+# On the 2-core machine a neural training took 2 h 45 min alone on both cores (the earlier model);
+# a SAC or TD3 run 2.5-2.7 h on an idle core (estimated), PPO 7 min. Running it again continues
+# where it stopped; Ctrl-C stops it with every training checkpointed.
 scenarios: [scenarios/intersection.yaml, scenarios/merge.yaml, scenarios/overtake.yaml]
 test_seeds: "0-49"
 training_seeds: [1]

@@ -301,11 +301,12 @@ TEST_CASE("train-rl: logs on both axes, a policy file, and an interrupted then r
     h = sim::hash_log(ep.log());
   }
   CHECK(hashes[0] == hashes[1]);
-  // The shipped PPO policy loads and drives.
-  auto shipped = load_policy(std::string(INTERPLAY_SOURCE_DIR) + "/models/rl/ppo.policy.pt", 1);
-  CHECK(shipped->algo() == "ppo");
-  CHECK(shipped->env().decision_steps == 5);
-  {
+  // The shipped policies load and drive (their benches: tests/app/shipped_tables.sh).
+  for (const std::string algo : {"ppo", "sac", "td3"}) {
+    CAPTURE(algo);
+    auto shipped = load_policy(std::string(INTERPLAY_SOURCE_DIR) + "/models/rl/" + algo + ".policy.pt", 1);
+    CHECK(shipped->algo() == algo);
+    CHECK(shipped->env().decision_steps == 5);
     sim::Episode ep(scenario("merge"));
     ep.reset(0);
     shipped->drive(ep);
