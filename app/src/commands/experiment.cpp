@@ -3,7 +3,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 
@@ -11,21 +10,9 @@
 #include "commands.hpp"
 #include "experiment.hpp"
 #include "process.hpp"
+#include "stop.hpp"
 
 namespace interplay::app {
-
-namespace {
-
-// Ctrl-C or SIGTERM: no job starts, the running ones are told to stop (training saves a
-// checkpoint). A handler can only reach a global; it is the app's.
-std::atomic<bool> g_stop_experiment{false};
-std::atomic<int> g_stop_experiment_signal{0};
-extern "C" void on_stop_experiment(int sig) {
-  g_stop_experiment_signal.store(sig);
-  g_stop_experiment.store(true);
-}
-
-}  // namespace
 
 void add_experiment(CLI::App& cli, Commands& c) {
   struct Opts {
@@ -85,8 +72,8 @@ void add_experiment(CLI::App& cli, Commands& c) {
       for (const auto& j : plan.jobs) todo += !job_done(j);
       double work = 0.0;
       std::size_t finished = 0;
-      std::signal(SIGINT, on_stop_experiment);
-      std::signal(SIGTERM, on_stop_experiment);
+      // Ctrl-C or SIGTERM: no job starts, the running ones are told to stop (training checkpoints).
+      const std::atomic<bool>* stop = stop_on_signals();
       const bool finished_all = run_jobs(
           plan, self, dir, o->jobs,
           [&](std::size_t done, std::size_t total, const ExperimentJob& j, double seconds) {
@@ -96,13 +83,13 @@ void add_experiment(CLI::App& cli, Commands& c) {
             if (!out.json)
               std::fprintf(stderr, "[experiment] %zu/%zu %s (%.0f s), ETA %.0f min\n", done, total, j.id.c_str(), seconds, eta / 60.0);
           },
-          &g_stop_experiment);
+          stop);
       if (!finished_all) {
         out.emit({{"interrupted", true}, {"jobs_done", finished}}, [&] {
           std::printf("interrupted: %zu jobs finished this time; the running ones stopped (training with a checkpoint); "
                       "run the same command again to continue\n", finished);
         });
-        return 128 + g_stop_experiment_signal.load();  // as train does
+        return stop_exit_status();
       }
     }
     const auto files = write_report(plan, cfg, dir);

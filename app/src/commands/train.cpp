@@ -4,25 +4,16 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 
 #include "commands.hpp"
 #include "interplay/learn/online.hpp"
 #include "neural_plugin.hpp"
+#include "stop.hpp"
 
 namespace interplay::app {
 
 namespace {
-
-// Ctrl-C or SIGTERM during training: the loop polls this between episodes, saves and returns. A signal handler
-// can only reach a global; it is the app's, not a library's.
-std::atomic<bool> g_stop_training{false};
-std::atomic<int> g_stop_training_signal{0};
-extern "C" void on_sigint(int sig) {
-  g_stop_training_signal.store(sig);
-  g_stop_training.store(true);
-}
 
 // YAML flow text of a list of strings.
 std::string yaml_list(const std::vector<std::string>& items) {
@@ -74,8 +65,8 @@ void add_train(CLI::App& cli, Commands& c) {
       if (cmd->count("--episodes")) episodes_override = cfg.episodes;
       if (cmd->count("--threads")) threads_override = cfg.threads;
     }
-    std::signal(SIGINT, on_sigint);
-    std::signal(SIGTERM, on_sigint);  // Slurm's scancel and time limit: save as for Ctrl-C
+    // Ctrl-C or SIGTERM: the loop polls the flag between episodes, saves and returns.
+    const std::atomic<bool>* stop = stop_on_signals();
     const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
@@ -103,17 +94,16 @@ void add_train(CLI::App& cli, Commands& c) {
                      r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta_text.c_str(), tty ? "" : "\n");
       }
     };
-    if (o->resume.empty()) neural().run_training(cfg, o->out_dir, report, &g_stop_training);
-    else neural().resume_training(o->resume, episodes_override, threads_override, report, &g_stop_training);
+    if (o->resume.empty()) neural().run_training(cfg, o->out_dir, report, stop);
+    else neural().resume_training(o->resume, episodes_override, threads_override, report, stop);
     if (tty && !out.json) std::fprintf(stderr, "\n");
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
-    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", g_stop_training.load()}}, [&] {
+    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}}, [&] {
       std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",
-                  g_stop_training.load() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
+                  stop_requested() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
     });
-    // 128 + the signal, as a shell reports it: whoever ran this can tell a stop from a finished run.
-    return g_stop_training.load() ? 128 + g_stop_training_signal.load() : 0;
+    return stop_exit_status();
   });
 }
 

@@ -5,28 +5,15 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 
 #include "commands.hpp"
 #include "interplay/learn/rl_train.hpp"
 #include "neural_plugin.hpp"
 #include "paths.hpp"
+#include "stop.hpp"
 
 namespace interplay::app {
-
-namespace {
-
-// Ctrl-C or SIGTERM: the loop polls this between episodes, saves and returns (a handler can only reach a
-// global; it is the app's).
-std::atomic<bool> g_stop_rl{false};
-std::atomic<int> g_stop_rl_signal{0};
-extern "C" void on_sigint_rl(int sig) {
-  g_stop_rl_signal.store(sig);
-  g_stop_rl.store(true);
-}
-
-}  // namespace
 
 void add_train_rl(CLI::App& cli, Commands& c) {
   struct Opts {
@@ -61,8 +48,8 @@ void add_train_rl(CLI::App& cli, Commands& c) {
         if (cmd->count(f)) throw std::runtime_error(std::string(f) + ": not with --resume (the run keeps its saved configuration)");
       if (cmd->count("--budget") || !o->budget_from.empty()) budget_override = cfg.budget_steps;
     }
-    std::signal(SIGINT, on_sigint_rl);
-    std::signal(SIGTERM, on_sigint_rl);  // Slurm's scancel and time limit: save as for Ctrl-C
+    // Ctrl-C or SIGTERM: the loop polls the flag between episodes, saves and returns.
+    const std::atomic<bool>* stop = stop_on_signals();
     const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
@@ -80,17 +67,16 @@ void add_train_rl(CLI::App& cli, Commands& c) {
                      r.budget, r.updates, r.seconds, static_cast<int>(eta / 60.0 + 0.5), tty ? "" : "\n");
       }
     };
-    if (o->resume.empty()) neural().run_rl_training(cfg, o->out_dir, report, &g_stop_rl);
-    else neural().resume_rl_training(o->resume, budget_override, report, &g_stop_rl);
+    if (o->resume.empty()) neural().run_rl_training(cfg, o->out_dir, report, stop);
+    else neural().resume_rl_training(o->resume, budget_override, report, stop);
     if (tty && !out.json) std::fprintf(stderr, "\n");
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
-    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", g_stop_rl.load()}}, [&] {
+    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}}, [&] {
       std::printf("%s after %.1f s: %s/policy.pt, planner_log.csv, rl_log.csv, config.yaml, checkpoint/\n",
-                  g_stop_rl.load() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
+                  stop_requested() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
     });
-    // 128 + the signal, as a shell reports it: whoever ran this can tell a stop from a finished run.
-    return g_stop_rl.load() ? 128 + g_stop_rl_signal.load() : 0;
+    return stop_exit_status();
   });
 }
 
