@@ -81,6 +81,7 @@ void loop(Run& run, const std::function<void(const EpisodeReport&)>& progress, c
     const sim::EpisodeLog& log = ep.log();
     EpisodeReport r;
     r.episode = k + 1;
+    r.episodes = c.episodes;
     r.scenario = sc->name;
     r.outcome = sim::to_string(log.outcome);
     r.timesteps = log.ego_steps;

@@ -70,11 +70,12 @@ void add_train(CLI::App& cli, Commands& c) {
     const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
-    const int total = o->resume.empty() ? cfg.episodes : (episodes_override > 0 ? episodes_override : 0);
+    int total = o->resume.empty() ? cfg.episodes : episodes_override;  // a resumed run's: from its first report
     int first_trained = 0;
     double elapsed_at_first = 0.0;
     const auto report = [&](const learn::EpisodeReport& r) {
       // ETA from the mean pace since training started (episodes before it are much faster).
+      if (r.episodes > 0) total = r.episodes;
       if (r.gradient_steps > 0 && first_trained == 0) first_trained = r.episode;
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (r.episode == first_trained) elapsed_at_first = elapsed - r.seconds;

@@ -69,6 +69,7 @@ double epsilon_at(const TrainConfig& c, int episode);
 
 struct EpisodeReport {
   int episode = 0;             ///< 1-based
+  int episodes = 0;            ///< the run's length (as configured, or as --episodes extended it)
   std::string scenario;
   std::string outcome;
   long timesteps = 0;
