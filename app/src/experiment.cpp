@@ -22,6 +22,7 @@
 #include "output.hpp"
 #include "plot.hpp"
 #include "process.hpp"
+#include "training_runs.hpp"
 
 namespace interplay::app {
 
@@ -126,7 +127,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   for (const MethodInfo& m : kMethods) {
     const MethodSpec* spec = spec_of(c, m.kind);
     if (m.kind == Kind::kCvtr ? !c.cvtr : !spec->enabled) continue;
-    MethodRun run{m.id, m.label, {}, {}, {}, {}};
+    MethodRun run{m.id, m.label, {}, {}, {}, {}, is_rl(m.kind)};
     std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
     if (m.kind == Kind::kCvtr || !spec->fixed.empty()) {
       run.seeds = {"fixed"};
@@ -232,9 +233,7 @@ bool run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
         std::vector<std::string> argv{self.string()};
         const auto& args = resume ? j.resume_args : j.args;
         argv.insert(argv.end(), args.begin(), args.end());
-        std::string log_name = j.id;
-        std::replace(log_name.begin(), log_name.end(), '/', '_');
-        const fs::path log = out / "logs" / (log_name + ".log");
+        const fs::path log = job_log_file(out, j.id);
         const auto t0 = std::chrono::steady_clock::now();
         // Appended: a resumed training's log keeps its earlier sittings.
         const int rc = run_program(argv, log, {}, true, stop);
@@ -445,28 +444,6 @@ std::vector<fs::path> write_table(const TableSpec& t, const std::vector<Row>& ro
   return {base.string() + ".md", base.string() + ".csv", base.string() + ".json"};
 }
 
-// A CSV's columns by header name.
-std::map<std::string, std::vector<double>> read_columns(const fs::path& file) {
-  std::map<std::string, std::vector<double>> cols;
-  if (!fs::is_regular_file(file)) return cols;
-  std::istringstream in(sim::read_file(file));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string h; std::getline(hs, h, ',');) names.push_back(h);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string v;
-    for (std::size_t k = 0; std::getline(ls, v, ',') && k < names.size(); ++k) {
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (end != v.c_str()) cols[names[k]].push_back(x);
-    }
-  }
-  return cols;
-}
-
 // Mean over seeds of a per-episode curve (cut to the shortest run).
 Series mean_curve(const MethodRun& run, const std::string& file, const std::string& xcol, const std::string& ycol, bool cumulative_x,
                   std::size_t colour) {
@@ -474,7 +451,7 @@ Series mean_curve(const MethodRun& run, const std::string& file, const std::stri
   std::vector<std::vector<double>> xs, ys;
   for (const fs::path& dir : run.training) {
     if (dir.empty()) continue;
-    auto cols = read_columns(dir / file);
+    auto cols = read_csv_columns(dir / file);
     if (cols[xcol].empty() || cols[ycol].empty()) continue;
     std::vector<double> x = cols[xcol];
     if (cumulative_x)
@@ -559,6 +536,12 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
   figure("fig5a_steps", a_steps, {"Success rate over training (last 60 episodes)", "simulator steps", "success rate", 0.0, 1.0, 640, 400});
   figure("fig5b", b_ep, {"Ablations: success rate over training", "episodes", "success rate", 0.0, 1.0, 640, 400});
   figure("fig5c", c_ade, {"Prediction error over training", "gradient steps", "metres", 0.0, 0.0, 640, 400});
+  const auto training = summarise_training(plan, out);
+  if (!training.empty()) {
+    write_file((out / "training.md").string(), training_markdown(training));
+    write_file((out / "training.json").string(), training_json(training).dump(2) + "\n");
+    files.insert(files.end(), {out / "training.md", out / "training.json"});
+  }
   const MethodRun* ours = run_of("ours");
   const MethodRun* plain = run_of("no_interaction");
   if (ours && !ours->products.empty()) {

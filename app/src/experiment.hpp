@@ -74,6 +74,7 @@ struct MethodRun {
   std::vector<std::filesystem::path> bench;    ///< merged bench folder per seed
   std::vector<std::filesystem::path> training; ///< training folder per seed ("" when fixed)
   std::vector<std::string> products;           ///< the model or policy file per seed ("" for CVTR)
+  bool rl = false;                             ///< an RL baseline (trained by train-rl)
 };
 
 struct ExperimentPlan {

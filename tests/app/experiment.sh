@@ -24,6 +24,10 @@ for f in fig6.md fig6_intersection_pass.png fig6_intersection_yield.png; do chec
 check "table 1 has PPO and ours with their runs" grep -q "PPO (interplay, 2 runs)" "$tmp/e/table1.md"
 check "table 2 has CVTR" grep -q "w/ CVTR (interplay, 1 run)" "$tmp/e/table2.md"
 check "intervals across training runs are said to be" grep -q "t interval across the training runs" "$tmp/e/table1.md"
+check "writes training.md and training.json" [ -s "$tmp/e/training.md" -a -s "$tmp/e/training.json" ]
+check "training.md: each run, done, with its length" grep -q "^| Ours, seed2 | done | 3 of 3 |" "$tmp/e/training.md"
+check "training.md: the RL runs' budget" grep -qE "^\| PPO, seed1 \| done \| [0-9]+ \| 3[0-9][0-9] of 300 \|" "$tmp/e/training.md"
+check "training.md: the sitting's wall time from the job log" grep -qE "^\| Ours, seed1 \|.* s = [0-9.]+ h \(1\) \|$" "$tmp/e/training.md"
 cp "$tmp/e/table1.json" "$tmp/t1.json"
 "$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" >"$tmp/out2" 2>"$tmp/err2"
 check "a second run redoes no job" [ ! -s "$tmp/err2" ]
@@ -62,6 +66,7 @@ stop_experiment() {  # signal, lines of the training's planner log to wait for
     sleep 0.05
     waited=$((waited + 1))
   done
+  [ -n "${3:-}" ] && "$3"
   kill -s "$1" "$pid"
   wait "$pid"
 }
@@ -72,9 +77,25 @@ check "and says how to continue" grep -q "run the same command again to continue
 check "the stopped training is not marked done" [ ! -e "$tmp/l/train/ours-seed1/.experiment-done" ]
 check "it saved its checkpoint" [ -e "$tmp/l/train/ours-seed1/checkpoint/state.json" ]
 n=$(wc -l <"$tmp/l/train/ours-seed1/planner_log.csv")
-stop_experiment TERM $((n + 1))
+"$bin" experiment "$tmp/long.yaml" -o "$tmp/l" --status >"$tmp/st1" 2>&1
+check "--status: the stopped run, its episodes and sitting" grep -qE "^\| Ours, seed1 \| stopped \| $((n - 1)) of 1000 \|.*\(1\) \|$" "$tmp/st1"
+# While it runs: --status says so, and a second experiment or training in the folder is refused.
+during_second_sitting() {
+  "$bin" experiment "$tmp/long.yaml" -o "$tmp/l" --status >"$tmp/st2" 2>&1
+  "$bin" experiment "$tmp/long.yaml" -o "$tmp/l" >"$tmp/twice" 2>&1
+  echo "exit $?" >>"$tmp/twice"
+  "$bin" train --resume "$tmp/l/train/ours-seed1" >"$tmp/twice-train" 2>&1
+  echo "exit $?" >>"$tmp/twice-train"
+}
+stop_experiment TERM $((n + 1)) during_second_sitting
 rc=$?
 check "SIGTERM stops the resumed run too (exit $rc)" [ "$rc" -eq 143 ]
 check "the job's log keeps both sittings" [ "$(grep -c "interrupted, checkpoint saved" "$tmp/l/logs/train_ours-seed1.log")" -eq 2 ]
+check "--status shows the running training" grep -q "^| Ours, seed1 | running |" "$tmp/st2"
+check "a second experiment in the folder is refused" grep -q "an interplay experiment is already running in this folder (process [0-9]*)" "$tmp/twice"
+check "  with a non-zero exit" grep -qv "^exit 0$" <(tail -n 1 "$tmp/twice")
+check "a second training of the run is refused" grep -q "ours-seed1: a training is already running in this folder" "$tmp/twice-train"
+"$bin" experiment "$tmp/long.yaml" -o "$tmp/l" --status --json >"$tmp/st3" 2>&1
+check "--status --json: both sittings' wall time" python3 -c "import json,sys; t=json.load(open(sys.argv[1]))['training'][0]; sys.exit(not (t['sittings_logged'] == 2 and t['wall_s'] > 0 and t['status'] == 'stopped'))" "$tmp/st3"
 [ "$fails" -eq 0 ] && echo "experiment: all checks passed"
 exit $((fails > 0))

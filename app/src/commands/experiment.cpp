@@ -5,11 +5,14 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include "interplay/sim/files.hpp"
 #include "commands.hpp"
+#include "folder_lock.hpp"
 #include "experiment.hpp"
 #include "process.hpp"
+#include "training_runs.hpp"
 #include "stop.hpp"
 
 namespace interplay::app {
@@ -18,7 +21,7 @@ void add_experiment(CLI::App& cli, Commands& c) {
   struct Opts {
     std::string config_file, out_dir = "runs/experiment", emit_slurm;
     int jobs = 1;
-    bool slurm = false, report_only = false, dry_run = false;
+    bool slurm = false, report_only = false, dry_run = false, status = false;
     ConfigOptions config;
   };
   auto o = std::make_shared<Opts>();
@@ -30,6 +33,7 @@ void add_experiment(CLI::App& cli, Commands& c) {
   cmd->add_flag("--slurm", o->slurm, "write the Slurm scripts into OUT/slurm and submit them with sbatch");
   cmd->add_flag("--report-only", o->report_only, "only write the tables and figures from finished jobs");
   cmd->add_flag("--dry-run", o->dry_run, "print the planned jobs, run nothing");
+  cmd->add_flag("--status", o->status, "print how far each job and training run has got (episodes, curves, wall time), run nothing");
   o->config.add_to(cmd);
   c.add(cmd, [o, &out = c.out] {
     ExperimentConfig cfg;
@@ -51,6 +55,22 @@ void add_experiment(CLI::App& cli, Commands& c) {
       });
       return 0;
     }
+    if (o->status) {
+      const auto training = summarise_training(plan, dir);
+      out.emit({{"jobs", jobs}, {"training", training_json(training)}}, [&] {
+        for (const char* stage : {"train", "bench", "merge"}) {
+          std::size_t n = 0, done = 0;
+          for (const auto& j : plan.jobs)
+            if (j.stage == stage) {
+              ++n;
+              done += job_done(j);
+            }
+          if (n > 0) std::printf("%s jobs: %zu of %zu done\n", stage, done, n);
+        }
+        if (!training.empty()) std::printf("\n%s", training_markdown(training).c_str());
+      });
+      return 0;
+    }
     if (!o->emit_slurm.empty() || o->slurm) {
       const std::filesystem::path sdir = o->slurm ? dir / "slurm" : std::filesystem::path(o->emit_slurm);
       const auto files = write_slurm(plan, self, std::filesystem::absolute(o->config_file), std::filesystem::absolute(dir), sdir);
@@ -67,6 +87,10 @@ void add_experiment(CLI::App& cli, Commands& c) {
       return 0;
     }
     const auto start = std::chrono::steady_clock::now();
+    // One experiment per folder: a second would start the same jobs (their own locks would refuse
+    // the trainings, but benches and merges would run twice).
+    std::optional<FolderLock> lock;
+    if (!o->report_only) lock.emplace(dir, "an interplay experiment");
     if (!o->report_only) {
       std::size_t todo = 0;
       for (const auto& j : plan.jobs) todo += !job_done(j);

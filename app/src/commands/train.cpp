@@ -5,8 +5,11 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 
 #include "commands.hpp"
+#include "folder_lock.hpp"
 #include "interplay/learn/online.hpp"
 #include "neural_plugin.hpp"
 #include "stop.hpp"
@@ -95,11 +98,14 @@ void add_train(CLI::App& cli, Commands& c) {
                      r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta_text.c_str(), tty ? "" : "\n");
       }
     };
+    const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
+    // One training per folder (a resume of a missing folder fails below, naming it).
+    std::optional<FolderLock> lock;
+    if (o->resume.empty() || std::filesystem::is_directory(dir)) lock.emplace(dir, "a training");
     if (o->resume.empty()) neural().run_training(cfg, o->out_dir, report, stop);
     else neural().resume_training(o->resume, episodes_override, threads_override, report, stop);
     if (tty && !out.json) std::fprintf(stderr, "\n");
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
     out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}}, [&] {
       std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",
                   stop_requested() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());

@@ -6,8 +6,11 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 
 #include "commands.hpp"
+#include "folder_lock.hpp"
 #include "interplay/learn/rl_train.hpp"
 #include "neural_plugin.hpp"
 #include "paths.hpp"
@@ -67,11 +70,14 @@ void add_train_rl(CLI::App& cli, Commands& c) {
                      r.budget, r.updates, r.seconds, static_cast<int>(eta / 60.0 + 0.5), tty ? "" : "\n");
       }
     };
+    const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
+    // One training per folder (a resume of a missing folder fails below, naming it).
+    std::optional<FolderLock> lock;
+    if (o->resume.empty() || std::filesystem::is_directory(dir)) lock.emplace(dir, "a training");
     if (o->resume.empty()) neural().run_rl_training(cfg, o->out_dir, report, stop);
     else neural().resume_rl_training(o->resume, budget_override, report, stop);
     if (tty && !out.json) std::fprintf(stderr, "\n");
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
     out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}}, [&] {
       std::printf("%s after %.1f s: %s/policy.pt, planner_log.csv, rl_log.csv, config.yaml, checkpoint/\n",
                   stop_requested() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
