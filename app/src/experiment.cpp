@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -128,10 +129,12 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
     const MethodSpec* spec = spec_of(c, m.kind);
     if (m.kind == Kind::kCvtr ? !c.cvtr : !spec->enabled) continue;
     MethodRun run{m.id, m.label, {}, {}, {}, {}, is_rl(m.kind)};
+    std::vector<std::string> train_ids;  // per seed ("" when fixed)
     std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
     if (m.kind == Kind::kCvtr || !spec->fixed.empty()) {
       run.seeds = {"fixed"};
       run.training = {fs::path()};
+      train_ids = {""};
       if (m.kind == Kind::kCvtr) flags.push_back({"--predictor", "cvtr"});
       else flags.push_back({is_rl(m.kind) ? "--policy" : "--model", spec->fixed});
       run.products.push_back(m.kind == Kind::kCvtr ? std::string() : spec->fixed);
@@ -166,6 +169,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
           run.products.push_back((dir / "model.ipred").string());
         }
         train.push_back(j);
+        train_ids.push_back(j.id);
         run.seeds.push_back(label);
         run.training.push_back(dir);
       }
@@ -189,6 +193,8 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
         bj.args.insert(bj.args.end(), {"--seeds", c.test_seeds, "--shard", std::to_string(i) + "/" + std::to_string(c.bench_shards)});
         if (c.bench_workers > 0) bj.args.insert(bj.args.end(), {"--workers", std::to_string(c.bench_workers)});
         bj.args.insert(bj.args.end(), {"-o", shard.string()});
+        if (!train_ids[s].empty()) bj.after = {train_ids[s]};
+        mj.after.push_back(bj.id);
         bench.push_back(bj);
         mj.args.push_back((shard / "bench.json").string());
       }
@@ -209,59 +215,85 @@ bool run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
               const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress,
               const std::atomic<bool>* stop) {
   sim::make_folder(out / "logs");
+  enum class State { kWaiting, kRunning, kDone };
+  std::map<std::string, State> state;
   std::size_t total = plan.jobs.size(), done = 0;
-  for (const auto& j : plan.jobs) done += job_done(j);
+  for (const auto& j : plan.jobs) {
+    const bool d = job_done(j);
+    state[j.id] = d ? State::kDone : State::kWaiting;
+    done += d;
+  }
   std::mutex mutex;
+  std::condition_variable changed;
+  std::size_t running = 0;
   std::string failure;
   const auto stopping = [&] { return stop && stop->load(); };
-  for (const char* stage : {"train", "bench", "merge"}) {
-    std::vector<const ExperimentJob*> todo;
-    for (const auto& j : plan.jobs)
-      if (j.stage == stage && !job_done(j)) todo.push_back(&j);
-    std::atomic<std::size_t> next{0};
-    const auto worker = [&] {
-      for (std::size_t k = next++; k < todo.size(); k = next++) {
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (!failure.empty() || stopping()) return;
-        }
-        const ExperimentJob& j = *todo[k];
-        // An interrupted training run continues from its checkpoint.
-        // (checkpoint.old/ is the complete one when a kill fell between the checkpoint's renames.)
-        const bool resume = !j.resume_args.empty() && (fs::exists(j.output / "checkpoint" / "state.json") ||
-                                                       fs::exists(j.output / "checkpoint.old" / "state.json"));
-        std::vector<std::string> argv{self.string()};
-        const auto& args = resume ? j.resume_args : j.args;
-        argv.insert(argv.end(), args.begin(), args.end());
-        const fs::path log = job_log_file(out, j.id);
-        const auto t0 = std::chrono::steady_clock::now();
-        // Appended: a resumed training's log keeps its earlier sittings.
-        const int rc = run_program(argv, log, {}, true, stop);
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::lock_guard<std::mutex> lock(mutex);
-        if (rc != 0) {
-          if (stopping()) return;  // stopped on request: no marker, and not a failure
-          // 130 / 143: train and train-rl stopped by SIGINT / SIGTERM, checkpoint saved.
-          const bool interrupted = rc == 130 || rc == 143;
-          if (failure.empty())
-            failure = j.id + (interrupted ? " was interrupted (exit " : " failed (exit ") + std::to_string(rc) + "): see " + log.string() +
-                      (interrupted ? "; run the experiment again to continue it" : "");
-          return;
-        }
+  // The first waiting job, in plan order, whose prerequisites have finished: a method's bench
+  // starts once its own training is done, not after every training of the experiment.
+  const auto next_ready = [&]() -> const ExperimentJob* {
+    for (const auto& j : plan.jobs) {
+      if (state[j.id] != State::kWaiting) continue;
+      if (std::all_of(j.after.begin(), j.after.end(), [&](const std::string& id) { return state[id] == State::kDone; })) return &j;
+    }
+    return nullptr;
+  };
+  const auto worker = [&] {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      const ExperimentJob* job = nullptr;
+      // Wakes on every finished job and, to notice a stop request, every 200 ms.
+      changed.wait_for(lock, std::chrono::milliseconds(200), [&] {
+        return !failure.empty() || stopping() || (job = next_ready()) != nullptr || running == 0;
+      });
+      if (!failure.empty() || stopping()) return;
+      if (!job && !(job = next_ready())) {
+        if (running == 0) return;  // nothing runs and nothing can start: finished
+        continue;
+      }
+      const ExperimentJob& j = *job;
+      state[j.id] = State::kRunning;
+      ++running;
+      lock.unlock();
+      // An interrupted training run continues from its checkpoint.
+      // (checkpoint.old/ is the complete one when a kill fell between the checkpoint's renames.)
+      const bool resume = !j.resume_args.empty() && (fs::exists(j.output / "checkpoint" / "state.json") ||
+                                                     fs::exists(j.output / "checkpoint.old" / "state.json"));
+      std::vector<std::string> argv{self.string()};
+      const auto& args = resume ? j.resume_args : j.args;
+      argv.insert(argv.end(), args.begin(), args.end());
+      const fs::path log = job_log_file(out, j.id);
+      const auto t0 = std::chrono::steady_clock::now();
+      // Appended: a resumed training's log keeps its earlier sittings.
+      const int rc = run_program(argv, log, {}, true, stop);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (rc == 0) {
         sim::make_folder(j.output);
         write_file((j.output / kDoneMarker).string(), command_line(self, args) + "\n");
-        ++done;
-        if (progress) progress(done, total, j, seconds);
       }
-    };
-    std::vector<std::thread> pool;
-    for (int w = 1; w < std::max(1, parallel); ++w) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (!failure.empty()) throw std::runtime_error(failure);
-    if (stopping()) return false;
-  }
-  return true;
+      lock.lock();
+      --running;
+      changed.notify_all();
+      if (rc != 0) {
+        state[j.id] = State::kWaiting;
+        if (stopping()) return;  // stopped on request: no marker, and not a failure
+        // 130 / 143: train and train-rl stopped by SIGINT / SIGTERM, checkpoint saved.
+        const bool interrupted = rc == 130 || rc == 143;
+        if (failure.empty())
+          failure = j.id + (interrupted ? " was interrupted (exit " : " failed (exit ") + std::to_string(rc) + "): see " + log.string() +
+                    (interrupted ? "; run the experiment again to continue it" : "");
+        return;
+      }
+      state[j.id] = State::kDone;
+      ++done;
+      if (progress) progress(done, total, j, seconds);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < std::max(1, parallel); ++w) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (!failure.empty()) throw std::runtime_error(failure);
+  return !stopping() && done == total;
 }
 
 // ------------------------------------------------------------------------------------ report
@@ -480,13 +512,35 @@ Series mean_curve(const MethodRun& run, const std::string& file, const std::stri
 std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const fs::path& out) {
   std::vector<std::string> scenarios;
   std::vector<Row> rows;
+  // A report while the experiment is still going (--report-only between sittings) holds the runs
+  // benched so far and says which are not in it yet.
+  std::vector<std::string> missing;
   for (const MethodRun& run : plan.methods) {
-    if (scenarios.empty()) scenarios = load_bench(run.bench.at(0) / "bench.json", run.id).scenario_names;
-    rows.push_back(row_of(run, scenarios));
+    MethodRun benched{run.id, run.label, {}, {}, {}, {}, run.rl};
+    for (std::size_t s = 0; s < run.bench.size(); ++s)
+      if (fs::exists(run.bench[s] / "bench.json")) {
+        benched.seeds.push_back(run.seeds[s]);
+        benched.bench.push_back(run.bench[s]);
+        benched.training.push_back(run.training[s]);
+        benched.products.push_back(run.products[s]);
+      }
+    if (benched.bench.size() < run.bench.size())
+      missing.push_back(run.label + (benched.bench.empty() ? std::string()
+                                                           : " (" + std::to_string(run.bench.size() - benched.bench.size()) + " of " +
+                                                                 std::to_string(run.bench.size()) + " runs)"));
+    if (benched.bench.empty()) continue;
+    if (scenarios.empty()) scenarios = load_bench(benched.bench.front() / "bench.json", run.id).scenario_names;
+    rows.push_back(row_of(benched, scenarios));
   }
+  if (rows.empty()) throw std::runtime_error(out.string() + ": no method has been benched yet (run the experiment first)");
   const bool several = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.seeds > 1; });
-  const std::string note = several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
-                                   : "Wilson over the test flows (one run per method).";
+  std::string note = several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
+                             : "Wilson over the test flows (one run per method).";
+  if (!missing.empty()) {
+    note += " Not benched yet, so not in the tables:";
+    for (std::size_t k = 0; k < missing.size(); ++k) note += (k ? ", " : " ") + missing[k];
+    note += ".";
+  }
   std::vector<fs::path> files;
   for (const TableSpec& t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
                              TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
@@ -544,8 +598,12 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
   }
   const MethodRun* ours = run_of("ours");
   const MethodRun* plain = run_of("no_interaction");
-  if (ours && !ours->products.empty()) {
-    const auto f6 = write_fig6(config.scenario_files, ours->products.front(), plain && !plain->products.empty() ? plain->products.front() : "", out);
+  // Figure 6 with the trained model only (a stopped run's folder holds its last checkpoint's).
+  const auto trained = [](const MethodRun* r) {
+    return r && !r->products.empty() && (r->training.front().empty() || fs::exists(r->training.front() / kDoneMarker));
+  };
+  if (trained(ours)) {
+    const auto f6 = write_fig6(config.scenario_files, ours->products.front(), trained(plain) ? plain->products.front() : "", out);
     files.insert(files.end(), f6.begin(), f6.end());
   }
   return files;

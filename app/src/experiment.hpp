@@ -64,6 +64,7 @@ struct ExperimentJob {
   std::vector<std::string> args;
   std::vector<std::string> resume_args;  ///< train jobs: continue an interrupted run (empty: rerun)
   std::filesystem::path output;          ///< the folder it writes
+  std::vector<std::string> after;        ///< the jobs it needs finished first (a bench: its training; a merge: its shards)
 };
 
 /// A method's row source: its label, its id and, per training seed, the merged bench folder and
@@ -88,8 +89,9 @@ ExperimentPlan plan_experiment(const ExperimentConfig& config, const std::filesy
 
 /// Whether a job has finished (its marker, written after it exited 0).
 bool job_done(const ExperimentJob& job);
-/// Runs the unfinished jobs with `self` (the interplay binary), `parallel` at a time within a
-/// stage, each one's output appended to out/logs/; `progress(done, total, job, seconds)` after each.
+/// Runs the unfinished jobs with `self` (the interplay binary), `parallel` at a time, each as soon
+/// as the jobs it needs have finished (in plan order among those ready), each one's output
+/// appended to out/logs/; `progress(done, total, job, seconds)` after each.
 /// A failed job stops the run after the running ones finish (std::runtime_error naming it and its
 /// log). Once `*stop` turns true no job starts and the running ones get SIGINT (training saves a
 /// checkpoint); returns false when stopped so, true when every job finished.

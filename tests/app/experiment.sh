@@ -97,5 +97,26 @@ check "  with a non-zero exit" grep -qv "^exit 0$" <(tail -n 1 "$tmp/twice")
 check "a second training of the run is refused" grep -q "ours-seed1: a training is already running in this folder" "$tmp/twice-train"
 "$bin" experiment "$tmp/long.yaml" -o "$tmp/l" --status --json >"$tmp/st3" 2>&1
 check "--status --json: both sittings' wall time" python3 -c "import json,sys; t=json.load(open(sys.argv[1]))['training'][0]; sys.exit(not (t['sittings_logged'] == 2 and t['wall_s'] > 0 and t['status'] == 'stopped'))" "$tmp/st3"
+# A method's bench starts once its own training is done, not after every training: with --jobs 2
+# the CVTR row (nothing to train) is benched while ours still trains, and --report-only then writes
+# the tables with what is benched, naming what is not.
+sed 's/^cvtr: false$/cvtr: true/' "$tmp/long.yaml" >"$tmp/long2.yaml"
+"$bin" experiment "$tmp/long2.yaml" -o "$tmp/m" --jobs 2 >"$tmp/out8" 2>&1 &
+pid=$!
+waited=0
+while [ ! -e "$tmp/m/bench/cvtr-fixed/.experiment-done" ] && [ "$waited" -lt 1200 ] && kill -0 "$pid" 2>/dev/null; do
+  sleep 0.05
+  waited=$((waited + 1))
+done
+check "CVTR is benched and merged while ours trains" [ -e "$tmp/m/bench/cvtr-fixed/.experiment-done" -a ! -e "$tmp/m/train/ours-seed1/.experiment-done" ]
+"$bin" experiment "$tmp/long2.yaml" -o "$tmp/m" --report-only >"$tmp/out9" 2>&1
+check "--report-only meanwhile: exit 0" [ $? -eq 0 ]
+check "  table 2 has the CVTR row" grep -q "^| w/ CVTR (interplay, 1 run) |" "$tmp/m/table2.md"
+check "  and names what is not benched yet" grep -q "Not benched yet, so not in the tables: Ours." "$tmp/m/table2.md"
+check "  no Figure 6 from a model still in training" [ ! -e "$tmp/m/fig6.md" ]
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+check "and the run stops as before (exit $rc)" [ "$rc" -eq 130 ]
 [ "$fails" -eq 0 ] && echo "experiment: all checks passed"
 exit $((fails > 0))

@@ -31,7 +31,7 @@ void add_experiment(CLI::App& cli, Commands& c) {
   cmd->add_option("--jobs", o->jobs, "jobs run at once on this machine (each bench job uses every core)")->check(CLI::Range(1, 256));
   cmd->add_option("--emit-slurm", o->emit_slurm, "write Slurm job-array scripts into this folder, run nothing");
   cmd->add_flag("--slurm", o->slurm, "write the Slurm scripts into OUT/slurm and submit them with sbatch");
-  cmd->add_flag("--report-only", o->report_only, "only write the tables and figures from finished jobs");
+  cmd->add_flag("--report-only", o->report_only, "only write the tables and figures from the jobs finished so far (the tables name what is not benched yet)");
   cmd->add_flag("--dry-run", o->dry_run, "print the planned jobs, run nothing");
   cmd->add_flag("--status", o->status, "print how far each job and training run has got (episodes, curves, wall time), run nothing");
   o->config.add_to(cmd);
