@@ -532,7 +532,6 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
     if (scenarios.empty()) scenarios = load_bench(benched.bench.front() / "bench.json", run.id).scenario_names;
     rows.push_back(row_of(benched, scenarios));
   }
-  if (rows.empty()) throw std::runtime_error(out.string() + ": no method has been benched yet (run the experiment first)");
   const bool several = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.seeds > 1; });
   std::string note = several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
                              : "Wilson over the test flows (one run per method).";
@@ -542,10 +541,13 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
     note += ".";
   }
   std::vector<fs::path> files;
-  for (const TableSpec& t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
-                             TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
-    const auto f = write_table(t, rows, scenarios, note, out);
-    files.insert(files.end(), f.begin(), f.end());
+  // Nothing benched yet (a report between sittings): no tables, the training figures still.
+  if (!rows.empty()) {
+    for (const TableSpec& t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
+                               TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
+      const auto f = write_table(t, rows, scenarios, note, out);
+      files.insert(files.end(), f.begin(), f.end());
+    }
   }
   // Figure 5: (a) success over training, RL against ours; (b) the ablations; (c) ADE and FDE.
   const auto run_of = [&](const std::string& id) -> const MethodRun* {
@@ -586,10 +588,10 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
       c_ade.push_back(fde);
       colour += 2;
     }
-  figure("fig5a", a_ep, {"Success rate over training (last 60 episodes)", "episodes", "success rate", 0.0, 1.0, 640, 400});
-  figure("fig5a_steps", a_steps, {"Success rate over training (last 60 episodes)", "simulator steps", "success rate", 0.0, 1.0, 640, 400});
-  figure("fig5b", b_ep, {"Ablations: success rate over training", "episodes", "success rate", 0.0, 1.0, 640, 400});
-  figure("fig5c", c_ade, {"Prediction error over training", "gradient steps", "metres", 0.0, 0.0, 640, 400});
+  figure("fig5a", a_ep, {"Success rate over training (last 60 episodes)", "episodes", "success rate", 0.0, 1.0, false, 640, 400});
+  figure("fig5a_steps", a_steps, {"Success rate over training (last 60 episodes)", "simulator steps", "success rate", 0.0, 1.0, false, 640, 400});
+  figure("fig5b", b_ep, {"Ablations: success rate over training", "episodes", "success rate", 0.0, 1.0, false, 640, 400});
+  figure("fig5c", c_ade, {"Prediction error over training", "gradient steps", "metres (log scale)", 0.0, 0.0, true, 640, 400});
   const auto training = summarise_training(plan, out);
   if (!training.empty()) {
     write_file((out / "training.md").string(), training_markdown(training));

@@ -60,20 +60,29 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
       x0 = std::min(x0, x);
       x1 = std::max(x1, x);
     }
+  const auto shown = [&](double y) { return !o.log_y || y > 0.0; };
   if (o.y_min == o.y_max) {
     y0 = std::numeric_limits<double>::infinity();
     y1 = -y0;
     for (const Series& s : series)
-      for (double y : s.y) {
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-      }
+      for (double y : s.y)
+        if (shown(y)) {
+          y0 = std::min(y0, y);
+          y1 = std::max(y1, y);
+        }
   }
   if (!std::isfinite(x0) || x1 <= x0) x0 = 0.0, x1 = std::max(x1, 1.0);
-  if (!std::isfinite(y0) || y1 <= y0) y0 = 0.0, y1 = std::max(y1, y0 + 1.0);
+  if (o.log_y) {
+    if (!std::isfinite(y0) || y0 <= 0.0) y0 = 0.1;
+    if (!std::isfinite(y1) || y1 <= y0) y1 = 10.0 * y0;
+  } else if (!std::isfinite(y0) || y1 <= y0) {
+    y0 = 0.0, y1 = std::max(y1, y0 + 1.0);
+  }
+  // The y axis in plotted units (log10 of the value on a log axis).
+  const auto ty = [&](double y) { return o.log_y ? std::log10(y) : y; };
   const double W = o.width_px, H = o.height_px, left = 64, right = 16, top = 32, bottom = 48;
   const auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * (W - left - right); };
-  const auto py = [&](double y) { return H - bottom - (y - y0) / (y1 - y0) * (H - top - bottom); };
+  const auto py = [&](double y) { return H - bottom - (ty(y) - ty(y0)) / (ty(y1) - ty(y0)) * (H - top - bottom); };
   const std::string ext = out.extension().string();
   std::string bytes;  // outlives the surface, which streams into it
   std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface;
@@ -104,7 +113,17 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
     cairo_set_source_rgb(c, 0.2, 0.2, 0.2);
     text(px(x), H - bottom + 16, tick_text(x), 0.5);
   }
-  for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9 * ys; y += ys) {
+  std::vector<double> y_ticks;
+  if (o.log_y) {  // 1, 2 and 5 times each power of ten in the range
+    for (int d = static_cast<int>(std::floor(std::log10(y0))); d <= static_cast<int>(std::ceil(std::log10(y1))); ++d)
+      for (double m : {1.0, 2.0, 5.0}) {
+        const double v = m * std::pow(10.0, d);
+        if (v >= y0 * (1 - 1e-9) && v <= y1 * (1 + 1e-9)) y_ticks.push_back(v);
+      }
+  } else {
+    for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9 * ys; y += ys) y_ticks.push_back(y);
+  }
+  for (double y : y_ticks) {
     cairo_set_source_rgb(c, 0.9, 0.9, 0.9);
     cairo_move_to(c, px(x0), py(y));
     cairo_line_to(c, px(x1), py(y));
@@ -117,7 +136,8 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
   cairo_stroke(c);
   text(left + 0.5 * (W - left - right), H - 10, o.x_label, 0.5);
   cairo_save(c);
-  cairo_move_to(c, 14, top + 0.5 * (H - top - bottom));
+  // text() places by move_to in user space, so the label's centre is the origin moved there.
+  cairo_translate(c, 16, top + 0.5 * (H - top - bottom));
   cairo_rotate(c, -M_PI / 2);
   text(0, 0, o.y_label, 0.5);
   cairo_restore(c);
@@ -131,9 +151,15 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
   cairo_set_line_width(c, 1.8);
   for (const Series& s : series) {
     cairo_set_source_rgb(c, s.rgb[0], s.rgb[1], s.rgb[2]);
+    bool drawing = false;
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (i == 0) cairo_move_to(c, px(s.x[i]), py(s.y[i]));
+      if (!shown(s.y[i])) {
+        drawing = false;
+        continue;
+      }
+      if (!drawing) cairo_move_to(c, px(s.x[i]), py(s.y[i]));
       else cairo_line_to(c, px(s.x[i]), py(s.y[i]));
+      drawing = true;
     }
     cairo_stroke(c);
   }

@@ -18,6 +18,7 @@ struct Series {
 struct PlotOptions {
   std::string title, x_label, y_label;
   double y_min = 0.0, y_max = 1.0;  ///< y_min == y_max: from the data
+  bool log_y = false;               ///< a logarithmic y axis (errors that fall by orders of magnitude); points <= 0 are left out
   int width_px = 640, height_px = 400;
 };
 

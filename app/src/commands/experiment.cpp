@@ -1,6 +1,7 @@
 // `interplay experiment`: the paper's Tables 1 and 2 and Figure 5 from one configuration, on the
 // local cores or as Slurm job arrays.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -125,6 +126,8 @@ void add_experiment(CLI::App& cli, Commands& c) {
         if (f.extension() == ".md") {
           std::printf("## %s\n\n%s\n", f.stem().string().c_str(), sim::read_file(f).c_str());
         }
+      if (std::none_of(files.begin(), files.end(), [](const auto& f) { return f.stem() == "table1" || f.stem() == "table2"; }))
+        std::printf("no method is benched yet, so no tables: the training figures and training.md only\n");
       std::printf("wrote %zu files in %s after %.1f s\n", files.size(), dir.string().c_str(), wall);
     });
     return 0;

@@ -1,0 +1,74 @@
+// Figure 5's line plots: what the pictures must show, read back pixel by pixel.
+#include <doctest/doctest.h>
+
+#include <cairo.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "plot.hpp"
+
+namespace fs = std::filesystem;
+using namespace interplay::app;
+
+namespace {
+
+struct Png {
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> s{nullptr, &cairo_surface_destroy};
+  explicit Png(const fs::path& f) : s(cairo_image_surface_create_from_png(f.c_str()), &cairo_surface_destroy) {
+    REQUIRE(cairo_surface_status(s.get()) == CAIRO_STATUS_SUCCESS);
+  }
+  // Whether the pixel is drawn in roughly this colour (ARGB32, premultiplied; opaque here).
+  bool near(int x, int y, std::array<double, 3> rgb) const {
+    const unsigned char* p = cairo_image_surface_get_data(s.get()) + y * cairo_image_surface_get_stride(s.get()) + 4 * x;
+    return std::abs(p[2] - 255.0 * rgb[0]) < 40 && std::abs(p[1] - 255.0 * rgb[1]) < 40 && std::abs(p[0] - 255.0 * rgb[2]) < 40;
+  }
+  bool any_near(int x0, int x1, int y0, int y1, std::array<double, 3> rgb) const {
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        if (near(x, y, rgb)) return true;
+    return false;
+  }
+  bool any_dark(int x0, int x1, int y0, int y1) const { return any_near(x0, x1, y0, y1, {0.2, 0.2, 0.2}); }
+};
+
+}  // namespace
+
+TEST_CASE("plot: a log y axis draws 10^x straight, skips points <= 0, and the y label is drawn") {
+  const fs::path dir = fs::temp_directory_path() / "interplay_test_plot";
+  fs::create_directories(dir);
+  Series s{"error", {}, {}, {0.84, 0.15, 0.16}};
+  for (int i = 0; i <= 100; ++i) {
+    s.x.push_back(i);
+    s.y.push_back(i == 50 ? 0.0 : std::pow(10.0, i / 50.0 - 1.0));  // 0.1 .. 10, one zero
+  }
+  PlotOptions o{"t", "x", "metres", 0.0, 0.0, true, 640, 400};
+  const fs::path f = dir / "log.png";
+  plot_lines({s}, o, f);
+  Png png(f);
+  // The frame: left 64, right 624, top 32, bottom 352; 10^x on a log axis is the frame's diagonal.
+  const auto line_at = [&](double x) {  // pixel of the series at data x, on the straight line
+    return std::pair<int, int>{static_cast<int>(64 + x / 100.0 * 560), static_cast<int>(352 - x / 100.0 * 320)};
+  };
+  for (double x : {10.0, 25.0, 75.0, 90.0}) {
+    const auto [px, py] = line_at(x);
+    CHECK_MESSAGE(png.any_near(px - 2, px + 2, py - 2, py + 2, s.rgb), "x = " << x);
+  }
+  // The zero is left out: no line dives to the bottom of the frame under x = 50.
+  const auto [mx, my] = line_at(50.0);
+  CHECK_FALSE(png.any_near(mx - 1, mx + 1, my + 20, 350, s.rgb));
+  // The rotated y label sits in the left margin, centred on the frame's height.
+  CHECK(png.any_dark(4, 28, 160, 224));
+}
+
+TEST_CASE("plot: a linear axis maps the given range onto the frame") {
+  const fs::path dir = fs::temp_directory_path() / "interplay_test_plot";
+  fs::create_directories(dir);
+  Series s{"success", {0.0, 100.0}, {0.25, 0.75}, {0.12, 0.47, 0.71}};
+  const fs::path f = dir / "lin.png";
+  plot_lines({s}, {"t", "episodes", "success rate", 0.0, 1.0, false, 640, 400}, f);
+  Png png(f);
+  CHECK(png.any_near(64 + 280 - 2, 64 + 280 + 2, 192 - 2, 192 + 2, s.rgb));  // the midpoint (50, 0.5)
+  CHECK(png.any_dark(4, 28, 160, 224));
+}
