@@ -10,6 +10,7 @@
 #include "commands/commands.hpp"
 #include "interplay/sim/config_error.hpp"
 #include "paths.hpp"
+#include "version.hpp"
 
 namespace interplay::app {
 
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   cli.fallthrough();  // --json is the top level's and applies to every subcommand
   app::Output out;
   cli.add_flag("--json", out.json, "print one JSON document on stdout");
+  cli.set_version_flag("--version", app::version_text());
   app::Commands commands{out, {}};
   for (auto add : {app::add_validate, app::add_render, app::add_run, app::add_bench, app::add_bench_merge, app::add_train, app::add_train_rl, app::add_experiment,
                    app::add_follow, app::add_check_parity, app::add_perf, app::add_config, app::add_export_sumo, app::add_calibrate})

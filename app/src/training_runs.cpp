@@ -64,12 +64,17 @@ TrainingWindow window(const std::vector<double>& success, const std::vector<doub
 void read_sittings(const fs::path& log, TrainingRunSummary& r) {
   if (!fs::is_regular_file(log)) return;
   static const std::regex end_line(R"(^(trained|interrupted, checkpoint saved) after ([0-9]+(\.[0-9]*)?) s: )");
+  // Each sitting's first line names its code: "[train] interplay 0.1.0 (commit 1234567890ab)".
+  static const std::regex code_line(R"(^\[train(-rl)?\] interplay \S+ \(commit (\S+)\)$)");
   std::istringstream in(sim::read_file(log));
   std::smatch m;
   for (std::string line; std::getline(in, line);)
     if (std::regex_search(line, m, end_line)) {
       ++r.sittings;
       r.wall_s += std::stod(m[2].str());
+    } else if (std::regex_search(line, m, code_line)) {
+      ++r.sittings_with_commit;
+      if (std::find(r.commits.begin(), r.commits.end(), m[2].str()) == r.commits.end()) r.commits.push_back(m[2].str());
     }
 }
 
@@ -175,6 +180,8 @@ nlohmann::json training_json(const std::vector<TrainingRunSummary>& runs) {
                      {"first_100", win(r.early)},
                      {"last_100", win(r.late)},
                      {"sittings_logged", r.sittings},
+                     {"commits", r.commits},
+                     {"sittings_with_commit", r.sittings_with_commit},
                      {"wall_s", r.wall_s}};
     if (r.rl) j["planned_sim_steps"] = r.planned_sim_steps;
     else j["planned_episodes"] = r.planned_episodes;
@@ -187,7 +194,7 @@ nlohmann::json training_json(const std::vector<TrainingRunSummary>& runs) {
 std::string training_markdown(const std::vector<TrainingRunSummary>& runs) {
   std::ostringstream md;
   md << "| Run | status | episodes | simulator steps | gradient steps | success: first 100 / last 100 episodes | collisions: first / last "
-        "| final ADE / FDE | wall time (sittings) |\n|---|---|---|---|---|---|---|---|---|\n";
+        "| final ADE / FDE | wall time (sittings) | code |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     md << "| " << r.label << ", " << r.seed << " | " << status_of(r) << " | " << r.episodes;
     if (!r.rl && r.planned_episodes > 0) md << " of " << r.planned_episodes;
@@ -202,11 +209,17 @@ std::string training_markdown(const std::vector<TrainingRunSummary>& runs) {
     md << " | " << (r.has_error ? format("%.2f m / %.2f m", r.final_ade, r.final_fde) : std::string("–")) << " | ";
     if (r.sittings > 0) md << format("%.0f s = %.1f h", r.wall_s, r.wall_s / 3600.0) << " (" << r.sittings << ")";
     else md << "not in this folder's logs";
+    md << " | ";
+    for (std::size_t k = 0; k < r.commits.size(); ++k) md << (k ? ", " : "") << r.commits[k];
+    const int unnamed = std::max(r.sittings, r.sittings_with_commit) - r.sittings_with_commit;
+    if (unnamed > 0) md << (r.commits.empty() ? "" : "; ") << unnamed << (unnamed == 1 ? " sitting" : " sittings") << " before the logs named it";
+    else if (r.commits.empty()) md << "–";
     md << " |\n";
   }
   md << "\nFirst and last 100 episodes: the share of them that reached the goal and that collided (the training episodes, "
         "with their exploration). Final ADE / FDE: the mean over the logged batches of the last 1000 gradient steps. "
-        "Wall time: the sittings whose end the job log in logs/ records, summed.\n";
+        "Wall time: the sittings whose end the job log in logs/ records, summed. Code: the commits of the binaries "
+        "that ran the sittings (\"-dirty\": built with uncommitted changes).\n";
   return md.str();
 }
 

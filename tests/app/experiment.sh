@@ -27,7 +27,10 @@ check "intervals across training runs are said to be" grep -q "t interval across
 check "writes training.md and training.json" [ -s "$tmp/e/training.md" -a -s "$tmp/e/training.json" ]
 check "training.md: each run, done, with its length" grep -q "^| Ours, seed2 | done | 3 of 3 |" "$tmp/e/training.md"
 check "training.md: the RL runs' budget" grep -qE "^\| PPO, seed1 \| done \| [0-9]+ \| 3[0-9][0-9] of 300 \|" "$tmp/e/training.md"
-check "training.md: the sitting's wall time from the job log" grep -qE "^\| Ours, seed1 \|.* s = [0-9.]+ h \(1\) \|$" "$tmp/e/training.md"
+commit=$("$bin" --version | sed -n 's/^interplay [^ ]* (commit \(.*\))$/\1/p')
+check "--version names the commit ($commit)" [ -n "$commit" ]
+check "training.md: the code of each run's sitting" grep -qF "| $commit |" "$tmp/e/training.md"
+check "training.md: the sitting's wall time from the job log" grep -qE "^\| Ours, seed1 \|.* s = [0-9.]+ h \(1\) \| " "$tmp/e/training.md"
 cp "$tmp/e/table1.json" "$tmp/t1.json"
 "$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" >"$tmp/out2" 2>"$tmp/err2"
 check "a second run redoes no job" [ ! -s "$tmp/err2" ]
@@ -78,7 +81,7 @@ check "the stopped training is not marked done" [ ! -e "$tmp/l/train/ours-seed1/
 check "it saved its checkpoint" [ -e "$tmp/l/train/ours-seed1/checkpoint/state.json" ]
 n=$(wc -l <"$tmp/l/train/ours-seed1/planner_log.csv")
 "$bin" experiment "$tmp/long.yaml" -o "$tmp/l" --status >"$tmp/st1" 2>&1
-check "--status: the stopped run, its episodes and sitting" grep -qE "^\| Ours, seed1 \| stopped \| $((n - 1)) of 1000 \|.*\(1\) \|$" "$tmp/st1"
+check "--status: the stopped run, its episodes and sitting" grep -qE "^\| Ours, seed1 \| stopped \| $((n - 1)) of 1000 \|.*\(1\) \| " "$tmp/st1"
 # While it runs: --status says so, and a second experiment or training in the folder is refused.
 during_second_sitting() {
   "$bin" experiment "$tmp/long.yaml" -o "$tmp/l" --status >"$tmp/st2" 2>&1

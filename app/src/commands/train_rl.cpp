@@ -15,6 +15,7 @@
 #include "neural_plugin.hpp"
 #include "paths.hpp"
 #include "stop.hpp"
+#include "version.hpp"
 
 namespace interplay::app {
 
@@ -53,6 +54,8 @@ void add_train_rl(CLI::App& cli, Commands& c) {
     }
     // Ctrl-C or SIGTERM: the loop polls the flag between episodes, saves and returns.
     const std::atomic<bool>* stop = stop_on_signals();
+    // Each sitting names the code it ran (the experiment's job logs keep every sitting).
+    if (!out.json) std::fprintf(stderr, "[train-rl] %s\n", version_text().c_str());
     const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();

@@ -1,0 +1,7 @@
+#include "version.hpp"
+
+namespace interplay::app {
+
+std::string version_text() { return std::string("interplay ") + INTERPLAY_VERSION + " (commit " + build_commit() + ")"; }
+
+}  // namespace interplay::app
