@@ -59,22 +59,22 @@ TrainingWindow window(const std::vector<double>& success, const std::vector<doub
   return w;
 }
 
-// The sittings train and train-rl ended themselves: each prints "trained after T s: ..." or
-// "interrupted, checkpoint saved after T s: ..." as its last line (app/src/commands/train*.cpp).
+// The sittings train and train-rl ended themselves: each prints "trained after T s ..." or
+// "interrupted, checkpoint saved after T s ..." as its last line (app/src/commands/train*.cpp).
 void read_sittings(const fs::path& log, TrainingRunSummary& r) {
   if (!fs::is_regular_file(log)) return;
-  static const std::regex end_line(R"(^(trained|interrupted, checkpoint saved) after ([0-9]+(\.[0-9]*)?) s: )");
-  // Each sitting's first line names its code: "[train] interplay 0.1.0 (commit 1234567890ab)".
-  static const std::regex code_line(R"(^\[train(-rl)?\] interplay \S+ \(commit (\S+)\)$)");
+  // "... after T s (code: interplay 0.1.0, commit 1234567890ab): ..." (logs written before the code
+  // was named lack the part in parentheses).
+  static const std::regex end_line(R"(^(trained|interrupted, checkpoint saved) after ([0-9]+(\.[0-9]*)?) s( \(code: interplay \S+, commit (\S+)\))?: )");
   std::istringstream in(sim::read_file(log));
   std::smatch m;
   for (std::string line; std::getline(in, line);)
     if (std::regex_search(line, m, end_line)) {
       ++r.sittings;
       r.wall_s += std::stod(m[2].str());
-    } else if (std::regex_search(line, m, code_line)) {
+      if (!m[5].matched) continue;
       ++r.sittings_with_commit;
-      if (std::find(r.commits.begin(), r.commits.end(), m[2].str()) == r.commits.end()) r.commits.push_back(m[2].str());
+      if (std::find(r.commits.begin(), r.commits.end(), m[5].str()) == r.commits.end()) r.commits.push_back(m[5].str());
     }
 }
 
@@ -211,7 +211,7 @@ std::string training_markdown(const std::vector<TrainingRunSummary>& runs) {
     else md << "not in this folder's logs";
     md << " | ";
     for (std::size_t k = 0; k < r.commits.size(); ++k) md << (k ? ", " : "") << r.commits[k];
-    const int unnamed = std::max(r.sittings, r.sittings_with_commit) - r.sittings_with_commit;
+    const int unnamed = r.sittings - r.sittings_with_commit;
     if (unnamed > 0) md << (r.commits.empty() ? "" : "; ") << unnamed << (unnamed == 1 ? " sitting" : " sittings") << " before the logs named it";
     else if (r.commits.empty()) md << "–";
     md << " |\n";

@@ -12,4 +12,8 @@ const char* build_commit();
 /// "interplay 0.1.0 (commit 1234567890ab)".
 std::string version_text();
 
+/// "interplay 0.1.0, commit 1234567890ab": how train and train-rl end each sitting's log line, so
+/// that a run's log says which code trained it (training_runs.cpp reads it back).
+std::string code_text();
+
 }  // namespace interplay::app

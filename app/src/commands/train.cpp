@@ -71,8 +71,6 @@ void add_train(CLI::App& cli, Commands& c) {
     }
     // Ctrl-C or SIGTERM: the loop polls the flag between episodes, saves and returns.
     const std::atomic<bool>* stop = stop_on_signals();
-    // Each sitting names the code it ran (the experiment's job logs keep every sitting).
-    if (!out.json) std::fprintf(stderr, "[train] %s\n", version_text().c_str());
     const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
@@ -109,9 +107,9 @@ void add_train(CLI::App& cli, Commands& c) {
     else neural().resume_training(o->resume, episodes_override, threads_override, report, stop);
     if (tty && !out.json) std::fprintf(stderr, "\n");
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}}, [&] {
-      std::printf("%s after %.1f s: %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",
-                  stop_requested() ? "interrupted, checkpoint saved" : "trained", wall, dir.c_str());
+    out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}, {"commit", build_commit()}}, [&] {
+      std::printf("%s after %.1f s (code: %s): %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",
+                  stop_requested() ? "interrupted, checkpoint saved" : "trained", wall, code_text().c_str(), dir.c_str());
     });
     return stop_exit_status();
   });
