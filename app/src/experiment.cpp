@@ -63,17 +63,6 @@ const MethodSpec* spec_of(const ExperimentConfig& c, Kind k) {
   return nullptr;
 }
 
-// A YAML flow list of strings (for --set scenarios=[...]).
-std::string yaml_strings(const std::vector<std::string>& v) {
-  std::string o = "[";
-  for (const auto& s : v) {
-    o += o.size() > 1 ? ", \"" : "\"";
-    for (char ch : s) o += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
-    o += "\"";
-  }
-  return o + "]";
-}
-
 std::string shell_quote(const std::string& s) {
   if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") == std::string::npos) return s;
   std::string o = "'";
@@ -150,7 +139,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
         if (is_rl(m.kind)) {
           j.args = {"train-rl", "--algo", m.kind == Kind::kPpo ? "ppo" : m.kind == Kind::kSac ? "sac" : "td3"};
           if (!spec->config.empty()) j.args.insert(j.args.end(), {"--config", spec->config});
-          j.args.insert(j.args.end(), {"--set", "scenarios=" + yaml_strings(c.scenario_files), "--seed", std::to_string(seed)});
+          j.args.insert(j.args.end(), {"--set", "scenarios=" + yaml_flow_list(c.scenario_files), "--seed", std::to_string(seed)});
           if (c.rl_budget_steps > 0) j.args.insert(j.args.end(), {"--budget", std::to_string(c.rl_budget_steps)});
           j.args.insert(j.args.end(), {"-o", dir.string()});
           j.resume_args = {"train-rl", "--resume", dir.string()};

@@ -81,4 +81,14 @@ CLI::Validator seed_validator() {
       "SEED", "seed");
 }
 
+std::string yaml_flow_list(const std::vector<std::string>& items) {
+  std::string o = "[";
+  for (const auto& s : items) {
+    o += o.size() > 1 ? ", \"" : "\"";
+    for (char ch : s) o += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+    o += "\"";
+  }
+  return o + "]";
+}
+
 }  // namespace interplay::app

@@ -55,6 +55,10 @@ class ConfigOptions {
   std::vector<std::unique_ptr<Alias>> aliases_;
 };
 
+/// A YAML flow list of double-quoted strings, e.g. ["a.yaml", "b \"c\".yaml"], for a
+/// `--set key=[...]` assignment built from arguments.
+std::string yaml_flow_list(const std::vector<std::string>& items);
+
 /// Writes `text` to `file` atomically (temporary file + rename), making its folder; throws naming
 /// the file.
 void write_file(const std::string& file, const std::string& text);

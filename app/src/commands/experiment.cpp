@@ -91,8 +91,8 @@ void add_experiment(CLI::App& cli, Commands& c) {
     // One experiment per folder: a second would start the same jobs (their own locks would refuse
     // the trainings, but benches and merges would run twice).
     std::optional<FolderLock> lock;
-    if (!o->report_only) lock.emplace(dir, "an interplay experiment");
     if (!o->report_only) {
+      lock.emplace(dir, "an interplay experiment");
       std::size_t todo = 0;
       for (const auto& j : plan.jobs) todo += !job_done(j);
       double work = 0.0;

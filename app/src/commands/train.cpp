@@ -17,21 +17,6 @@
 
 namespace interplay::app {
 
-namespace {
-
-// YAML flow text of a list of strings.
-std::string yaml_list(const std::vector<std::string>& items) {
-  std::string o = "[";
-  for (const auto& s : items) {
-    o += o.size() > 1 ? ", \"" : "\"";
-    for (char ch : s) o += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
-    o += "\"";
-  }
-  return o + "]";
-}
-
-}  // namespace
-
 void add_train(CLI::App& cli, Commands& c) {
   struct Opts {
     std::vector<std::string> scenarios;
@@ -58,7 +43,7 @@ void add_train(CLI::App& cli, Commands& c) {
     learn::TrainConfig cfg;
     cfg.scenario_files = paper_scenarios();
     const sim::Schema schema = sim::describe(cfg);
-    if (!o->scenarios.empty()) sim::apply_assignment(schema, "scenarios=" + yaml_list(o->scenarios), "scenario arguments");
+    if (!o->scenarios.empty()) sim::apply_assignment(schema, "scenarios=" + yaml_flow_list(o->scenarios), "scenario arguments");
     o->config.apply(schema);
     int episodes_override = 0, threads_override = 0;
     if (!o->resume.empty()) {
