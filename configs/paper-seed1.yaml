@@ -1,7 +1,8 @@
 # The paper's protocol (configs/paper.yaml) with one training seed: what models/ ships (issue 14).
 #   interplay experiment configs/paper-seed1.yaml -o runs/paper-seed1 --jobs 3
-# (On 2 cores: a one-thread training uses its core best, 12 s per episode with two side by side
-# against 9.4 s for one run alone on both; a third job leaves no core idle when the others end.)
+# (On 2 cores a one-thread training uses its core best: 12-13 s per episode with two side by side,
+# against 9.4 s for the earlier shipped model's run alone on both; a third job keeps both cores busy when
+# the first two end, at 22 s per episode each while three share the two cores.)
 # Ours and the two ablations: 1000 episodes each, 50 gradient steps per episode, batch 32,
 # epsilon 1 -> 0.05 (configs/train.yaml's defaults), one torch thread each (configs/train-1thread.yaml).
 # PPO: train-rl's defaults. SAC and TD3: the d = 64 extractor (configs/rl-{sac,td3}-d64.yaml).
