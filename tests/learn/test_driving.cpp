@@ -313,7 +313,7 @@ TEST_CASE("train-rl: logs on both axes, a policy file, and an interrupted then r
     CHECK(ep.done());
   }
   // The default budget's source.
-  CHECK(budget_from_planner_log(std::string(INTERPLAY_SOURCE_DIR) + "/models/interplay.planner_log.csv") == RlTrainConfig{}.budget_steps);
+  CHECK(budget_from_planner_log(std::string(INTERPLAY_SOURCE_DIR) + "/models/rl/budget.planner_log.csv") == RlTrainConfig{}.budget_steps);
   std::ofstream(root / "bad.csv") << "episodes,timesteps\n1,12\n2,x\n";
   CHECK_THROWS_WITH_AS(budget_from_planner_log(root / "bad.csv"), doctest::Contains("bad.csv:3: timesteps"), std::runtime_error);
   std::filesystem::remove_all(root);

@@ -28,8 +28,10 @@ struct RlTrainConfig {
   std::vector<std::string> scenario_files{"scenarios/intersection.yaml", "scenarios/merge.yaml", "scenarios/overtake.yaml"};
   std::uint64_t seed = 1;
   /// Simulator steps of training: the run ends with the episode in which it is reached. The
-  /// default is the sum of `timesteps` in models/interplay.planner_log.csv, the 1000 episodes of
-  /// `interplay train` that produced the shipped model (--budget-from takes another run's log).
+  /// default is the sum of `timesteps` in models/rl/budget.planner_log.csv, the 1000 episodes of
+  /// the first protocol-length `interplay train` run (seed 1): the shipped RL policies were trained
+  /// with it, so it stays fixed when the shipped model is retrained (--budget-from takes another
+  /// run's log).
   int budget_steps = 122108;
   int checkpoint_every = 50;  ///< episodes between checkpoints
   int threads = 1;            ///< torch intra-op threads (results depend on it)
@@ -49,7 +51,7 @@ struct RlTrainConfig {
     v.list("scenarios", scenario_files, "scenario files; episode k runs scenario k mod n");
     v.field("seed", seed, 0.0, 9.0e15, "run seed: traffic (the flows of `interplay train` with this seed), weights, actions");
     v.field("budget_steps", budget_steps, 1, 2000000000, "steps",
-            "simulator steps of training (default: the shipped model's 1000 training episodes); the last episode is finished");
+            "simulator steps of training (default: the 1000 training episodes in models/rl/budget.planner_log.csv); the last episode is finished");
     v.field("checkpoint_every", checkpoint_every, 1, 10000000, "", "episodes between checkpoints");
     v.field("threads", threads, 1, 256, "", "torch intra-op threads (a run is reproducible for a thread count)");
     v.section("env", env, "the driving environment: action mapping, decision rate, reward cost, traffic");
