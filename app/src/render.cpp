@@ -84,13 +84,17 @@ class Painter {
     cairo_set_line_width(cr_, 1.5);
     cairo_stroke(cr_);
   }
-  void text(Vec2 at_px, const std::string& s, double size, const Rgba& c, bool bold = false) {
+  /// Draws `s` with its baseline's start at `at_px`; returns the advance (pixels) so that text can follow it.
+  double text(Vec2 at_px, const std::string& s, double size, const Rgba& c, bool bold = false) {
     cairo_select_font_face(cr_, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
                            bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr_, size);
     colour(c);
+    cairo_text_extents_t ext;
+    cairo_text_extents(cr_, s.c_str(), &ext);
     cairo_move_to(cr_, at_px.x, at_px.y);
     cairo_show_text(cr_, s.c_str());
+    return ext.x_advance;
   }
   void label(Vec2 world, const std::string& s, double size, const Rgba& c) {
     const Vec2 q = v_.px(world);
@@ -241,8 +245,9 @@ void draw(Painter& p, const sim::Scenario& sc, const RenderOptions& o) {
     if (d.is_ego) p.label(d.pose.position + Vec2{2.0, 2.0}, "ego", 12, kEgo);
 
   // Header and scale bar.
-  p.text({v.margin, 26}, o.title.empty() ? sc.name : o.title, 18, kText, true);
-  if (!o.subtitle.empty()) p.text({v.margin + 200, 26}, o.subtitle, 13, kText);
+  // The subtitle follows the title (a fixed offset ran long titles, Figure 6's, into it).
+  const double title_px = p.text({v.margin, 26}, o.title.empty() ? sc.name : o.title, 18, kText, true);
+  if (!o.subtitle.empty()) p.text({v.margin + std::max(200.0, title_px + 16.0), 26}, o.subtitle, 13, kText);
   const double bar_m = v.k > 12 ? 10.0 : 20.0;
   const double x0 = v.width() - v.margin - bar_m * v.k, y0 = 24;
   cairo_new_path(p.cr());

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "interplay/sim/scenario.hpp"
+#include "png.hpp"
 #include "render.hpp"
 #include "summary.hpp"
 
@@ -84,6 +85,31 @@ TEST_CASE("a rendered episode shows vehicles and trails") {
   fs::create_directories(out.parent_path());
   app::render_scenario(*sc, o, out);
   CHECK(fs::file_size(out) > 5000);
+}
+
+TEST_CASE("render: the subtitle follows a long title instead of running into it") {
+  // Figure 6's titles are longer than the 200 px the subtitle used to start at.
+  auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "intersection.yaml"));
+  const fs::path dir = fs::temp_directory_path() / "interplay_test_render";
+  fs::create_directories(dir);
+  app::RenderOptions o;
+  o.title = "Fig. 6 intersection: a title well over two hundred pixels";
+  app::render_scenario(*sc, o, dir / "title.png");
+  o.subtitle = "interaction-aware; change between plans: 3: 10.3 m 2: 0.4 m";
+  app::render_scenario(*sc, o, dir / "both.png");
+  const test::Png title(dir / "title.png"), both(dir / "both.png");
+  // The title's ink in the header band (the scale bar is at the right end).
+  int right = 0;
+  for (int x = 0; x < title.width() / 2; ++x)
+    if (title.any_dark(x, x, 8, 30)) right = x;
+  REQUIRE(right > 250);
+  for (int x = 0; x <= right + 8; ++x) {
+    CAPTURE(x);
+    REQUIRE(both.any_dark(x, x, 8, 30) == title.any_dark(x, x, 8, 30));
+  }
+  bool subtitle = false;  // and the subtitle is drawn after it
+  for (int x = right + 9; x < both.width() / 2 && !subtitle; ++x) subtitle = both.any_dark(x, x, 8, 30);
+  CHECK(subtitle);
 }
 
 #include "bench.hpp"
