@@ -194,25 +194,29 @@ std::pair<sim::LaneId, double> along(const sim::LaneGraph& g, const std::vector<
 
 // One run of a sweep: the scripted car (the ego slot) follows `script` (t -> its state, nullopt to
 // stop), and the reacting car's realised deceleration, braking onset (`onset(t)` at the first
-// step below kOnsetAccel_mps2) and contact with the scripted car are recorded.
-SweepPoint run_sweep_point(sim::World& w, sim::AgentId reacting, double v0, double dt, int max_steps,
+// step below kOnsetAccel_mps2) and contact with the scripted car are recorded. The reacting car is
+// added by `add` before the step at `add_at_s` (0: before the first).
+SweepPoint run_sweep_point(sim::World& w, double add_at_s, const std::function<sim::AgentId()>& add, double v0, double dt, int max_steps,
                            const std::function<std::optional<sim::EgoState>(double)>& script, const std::function<double(double)>& onset) {
   SweepPoint p;
   p.onset_s = std::nan("");
   double last_v = v0;
+  std::optional<sim::AgentId> reacting;
   for (int step = 0; step < max_steps; ++step) {
+    if (!reacting && step * dt >= add_at_s - 1e-9) reacting = add();
     const double t = (step + 1) * dt;
     const std::optional<sim::EgoState> e = script(t);
     if (!e) break;
     w.set_ego(*e);
     w.step();
-    const auto a = w.agent(reacting);
+    if (!reacting) continue;
+    const auto a = w.agent(*reacting);
     if (!a) break;  // it has left
     const double acc = (a->speed_mps - last_v) / dt;
     last_v = a->speed_mps;
     p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
     if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = onset(t);
-    for (sim::AgentId id : w.ego_contacts()) p.collision |= id == reacting;
+    for (sim::AgentId id : w.ego_contacts()) p.collision |= id == *reacting;
   }
   return p;
 }
@@ -243,124 +247,291 @@ nlohmann::json Sweep::summary() const {
   return j;
 }
 
-std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario) {
+std::optional<ForcedEntryPlan> plan_forced_entry(const sim::Scenario& scenario) {
   const auto sc = empty_of(scenario);
   const sim::LaneGraph& g = sc->graph;
   const std::vector<sim::LaneId>& route = sc->ego.route;
-  // The first connector on the ego's route with a crossing it must yield on.
+  std::set<std::string> major;
+  for (const sim::JunctionSpec& j : sc->network.junctions) major.insert(j.major_roads.begin(), j.major_roads.end());
+  // The first connector on the ego's route with a crossing it must yield on; the foe a car on a
+  // major road going straight on where one is (a minor-road foe yields to the major road itself,
+  // and SUMO's car then slows for its own junction whatever the forced car does; a turning foe
+  // slows for its turn).
   for (std::size_t k = 1; k < route.size(); ++k) {
     const sim::LaneId C = route[k];
     if (!g.lane(C).is_connector()) continue;
+    std::vector<const sim::Conflict*> yields;
     for (const sim::Conflict& c : g.conflicts()) {
       if (c.kind != sim::Conflict::Kind::kCrossing || (c.lane_a != C && c.lane_b != C)) continue;
       const sim::LaneId F = c.lane_a == C ? c.lane_b : c.lane_a;
       if (c.priority != F || g.lane(F).predecessors.empty() || g.lane(F).successors.empty()) continue;
+      yields.push_back(&c);
+    }
+    // Major-road foes first, the fastest movement (straight on) first among them.
+    std::stable_sort(yields.begin(), yields.end(), [&](const sim::Conflict* x, const sim::Conflict* y) {
+      const auto key = [&](const sim::Conflict* c) {
+        const sim::LaneId F = c->lane_a == C ? c->lane_b : c->lane_a;
+        return std::make_pair(major.count(g.lane(g.lane(F).predecessors.front()).road) == 0, -g.lane(F).speed_limit_mps);
+      };
+      return key(x) < key(y);
+    });
+    for (const sim::Conflict* cp : yields) {
+      const sim::Conflict& c = *cp;
+      const sim::LaneId F = c.lane_a == C ? c.lane_b : c.lane_a;
       const double my_begin = c.lane_a == C ? c.a_begin_m : c.b_begin_m;
       const double foe_begin = c.lane_a == C ? c.b_begin_m : c.a_begin_m;
+      ForcedEntryPlan plan;
       // Its approach: F's entry lane and, while shorter than 250 m, the lanes before it.
-      std::vector<sim::LaneId> approach{g.lane(F).predecessors.front()};
-      double approach_len = g.lane(approach.front()).length_m();
-      while (approach_len < 250.0 && g.lane(approach.front()).predecessors.size() == 1) {
-        const sim::LaneId b = g.lane(approach.front()).predecessors.front();
-        if (std::find(approach.begin(), approach.end(), b) != approach.end()) break;
-        approach.insert(approach.begin(), b);
+      plan.approach = {g.lane(F).predecessors.front()};
+      double approach_len = g.lane(plan.approach.front()).length_m();
+      while (approach_len < 250.0 && g.lane(plan.approach.front()).predecessors.size() == 1) {
+        const sim::LaneId b = g.lane(plan.approach.front()).predecessors.front();
+        if (std::find(plan.approach.begin(), plan.approach.end(), b) != plan.approach.end()) break;
+        plan.approach.insert(plan.approach.begin(), b);
         approach_len += g.lane(b).length_m();
       }
-      const sim::LaneId P = approach.back();
-      std::vector<sim::LaneId> foe_route = approach;
-      foe_route.push_back(F);
-      foe_route.push_back(g.lane(F).successors.front());
-      const double v_forced = g.lane(C).speed_limit_mps;
-      const double v_prio = g.lane(P).speed_limit_mps;
+      const sim::LaneId P = plan.approach.back();
+      plan.foe_route = plan.approach;
+      plan.foe_route.push_back(F);
+      plan.foe_route.push_back(g.lane(F).successors.front());
+      plan.v_forced = g.lane(C).speed_limit_mps;
+      // no faster than its connector allows (it would brake for the connector's limit, not the forced car)
+      plan.v_prio = std::min(g.lane(P).speed_limit_mps, g.lane(F).speed_limit_mps);
       const double length = sc->traffic.vehicle.length_m;
-      const std::vector<sim::LaneId> forced_lanes(route.begin() + static_cast<long>(k) - 1, route.end());
+      plan.forced_lanes.assign(route.begin() + static_cast<long>(k) - 1, route.end());
       const double entry_len = g.lane(route[k - 1]).length_m();
-      // Both cars start as far out as their approach allows, so each gets the longest run-up:
-      // per offset, the latest priority arrival that fits, and the forced car timed from it.
-      const double t_forced_min = (1.0 + my_begin) / v_forced, t_forced_max = (entry_len - length + my_begin) / v_forced;
-      const double t_prio_max = (approach_len - length + foe_begin) / v_prio;
-      Sweep sw;
-      sw.name = "forced junction entry";
-      sw.offset_unit = "s";
+      plan.forced_zone_m = entry_len + my_begin;
+      plan.prio_zone_m = approach_len + foe_begin;
+      // The forced car starts at the start of its lane (SUMO does not insert a car on a minor road
+      // closer to its junction than it can stop). The priority car arrives `offset` after it:
+      // from the start of its approach, departing later, where that is early enough; else nearer,
+      // at the start, if that is still before its line.
+      const double t_forced = (plan.forced_zone_m - length) / plan.v_forced;
+      const double t_prio_far = (plan.prio_zone_m - length) / plan.v_prio;
+      const double dt = sc->simulation.step_s;
       char setup[512];
       std::snprintf(setup, sizeof setup,
                     "a car ignoring its yield on %s at %.2f m/s against one priority car on %s at %.2f m/s; offset = the priority "
                     "car's nominal arrival at the shared zone minus the forced car's (offsets that fit the approaches)",
-                    g.lane(C).name.c_str(), v_forced, g.lane(P).name.c_str(), v_prio);
-      sw.setup = setup;
+                    g.lane(C).name.c_str(), plan.v_forced, g.lane(P).name.c_str(), plan.v_prio);
+      plan.setup = setup;
       for (double off = -3.0; off <= 4.0 + 1e-9; off += 0.25) {
-        const double t_prio = std::min(t_prio_max, t_forced_max + off);
-        const double t_forced = t_prio - off;
-        if (t_prio < 0.5 || t_forced < t_forced_min || t_forced > t_forced_max + 1e-9) continue;  // does not fit the approaches
-        const double forced_u0 = entry_len - (t_forced * v_forced - my_begin);
-        const double u_front = approach_len - (t_prio * v_prio - foe_begin);
-        const auto [start_lane, s_front] = along(g, approach, u_front);
-        const std::vector<sim::LaneId> its_route(std::find(foe_route.begin(), foe_route.end(), start_lane), foe_route.end());
-        sim::World w(sc, 0);
-        w.spawn_ego();
-        sim::IdmDriver idm;
-        idm.v0_mps = v_prio;
-        const sim::AgentId prio = w.add_vehicle(start_lane, its_route, std::max(s_front, length), v_prio, idm, false);
-        const double dt = sc->simulation.step_s;
-        SweepPoint p = run_sweep_point(
-            w, prio, v_prio, dt, 200,
-            [&](double t) -> std::optional<sim::EgoState> {
-              const auto [lane, s_front_forced] = along(g, forced_lanes, forced_u0 + v_forced * t);
-              sim::EgoState e;
-              e.pose = g.lane(lane).centre.pose(std::max(s_front_forced - 0.5 * length, 0.0), 0.0, true);
-              e.speed_mps = v_forced;
-              return e;
-            },
-            [&](double t) { return t_prio - t; });
-        p.offset = off;
-        sw.points.push_back(p);
+        ForcedEntryPlan::Run r;
+        r.offset = off;
+        double u_front = length;
+        if (t_forced + off >= t_prio_far) {
+          r.prio_depart_s = std::round((t_forced + off - t_prio_far) / dt) * dt;
+          r.t_prio_s = r.prio_depart_s + t_prio_far;
+        } else {
+          u_front = plan.prio_zone_m - (t_forced + off) * plan.v_prio;
+          r.t_prio_s = t_forced + off;
+        }
+        if (u_front > approach_len - 1.0 || r.t_prio_s < 0.5) continue;  // it would start at or past its line
+        const auto [start_lane, s_front] = along(g, plan.approach, u_front);
+        r.prio_lane = start_lane;
+        r.prio_s_m = std::max(s_front, length);
+        plan.runs.push_back(r);
       }
-      if (!sw.points.empty()) return sw;
+      if (!plan.runs.empty()) return plan;
     }
   }
   return std::nullopt;
 }
 
-std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
+std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario) {
+  const std::optional<ForcedEntryPlan> plan = plan_forced_entry(scenario);
+  if (!plan) return std::nullopt;
   const auto sc = empty_of(scenario);
   const sim::LaneGraph& g = sc->graph;
-  for (const sim::LaneId L : sc->ego.route) {
+  const double length = sc->traffic.vehicle.length_m;
+  Sweep sw;
+  sw.name = "forced junction entry";
+  sw.offset_unit = "s";
+  sw.setup = plan->setup;
+  for (const ForcedEntryPlan::Run& r : plan->runs) {
+    const std::vector<sim::LaneId> its_route(std::find(plan->foe_route.begin(), plan->foe_route.end(), r.prio_lane), plan->foe_route.end());
+    sim::World w(sc, 0);
+    w.spawn_ego();
+    sim::IdmDriver idm;
+    idm.v0_mps = plan->v_prio;
+    SweepPoint p = run_sweep_point(
+        w, r.prio_depart_s, [&] { return w.add_vehicle(r.prio_lane, its_route, r.prio_s_m, plan->v_prio, idm, false); }, plan->v_prio,
+        sc->simulation.step_s, 300,
+        [&](double t) -> std::optional<sim::EgoState> {
+          const auto [lane, s_front_forced] = along(g, plan->forced_lanes, length + plan->v_forced * t);
+          sim::EgoState e;
+          e.pose = g.lane(lane).centre.pose(std::max(s_front_forced - 0.5 * length, 0.0), 0.0, true);
+          e.speed_mps = plan->v_forced;
+          return e;
+        },
+        [&](double t) { return r.t_prio_s - t; });
+    p.offset = r.offset;
+    sw.points.push_back(p);
+  }
+  return sw;
+}
+
+namespace {
+
+// The roads a lane sequence drives along, in order (connectors are SUMO's internal lanes).
+std::string sumo_edges(const sim::LaneGraph& g, const std::vector<sim::LaneId>& lanes) {
+  std::vector<std::string> roads;
+  for (sim::LaneId l : lanes) {
+    const sim::Lane& lane = g.lane(l);
+    if (!lane.is_connector() && (roads.empty() || roads.back() != lane.road)) roads.push_back(lane.road);
+  }
+  std::string o;
+  for (const std::string& r : roads) o += (o.empty() ? "" : " ") + r;
+  return o;
+}
+
+}  // namespace
+
+SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedEntryPlan& plan, const ForcedEntryPlan::Run& run) {
+  const sim::LaneGraph& g = scenario.graph;
+  const sim::IdmDriver d;  // the driver interplay's sweep gives its priority car
+  const double tau = scenario.traffic.flows.empty() ? 1.0 : scenario.traffic.flows.front().driver.idm.sumo_tau_s;
+  const double length = scenario.traffic.vehicle.length_m;
+  char b[2048];
+  const auto vtype = [&](const char* id, double max_speed, const char* extra) {
+    std::snprintf(b, sizeof b,
+                  "  <vType id=\"%s\" carFollowModel=\"Krauss\" accel=\"%.3f\" decel=\"%.3f\" emergencyDecel=\"%.3f\" tau=\"%.3f\" "
+                  "minGap=\"%.3f\" sigma=\"0\" speedFactor=\"1\" maxSpeed=\"%.3f\" length=\"%.3f\" width=\"%.3f\" "
+                  "lcStrategic=\"-1\" lcSpeedGain=\"0\" lcKeepRight=\"0\" lcCooperative=\"0\"%s/>\n",
+                  id, d.a_max_mps2, d.b_mps2, d.emergency_mps2, tau, d.s0_m, max_speed, length, scenario.traffic.vehicle.width_m, extra);
+    return std::string(b);
+  };
+  const auto vehicle = [&](const char* id, double depart, sim::LaneId lane, double s_front, double speed,
+                           const std::vector<sim::LaneId>& lanes) {
+    const sim::Lane& l = g.lane(lane);
+    std::snprintf(b, sizeof b,
+                  "  <vehicle id=\"%s\" type=\"%s\" depart=\"%.2f\" departLane=\"%d\" departPos=\"%.3f\" departSpeed=\"%.3f\">\n"
+                  "    <route edges=\"%s\"/>\n  </vehicle>\n",
+                  id, id, depart, l.index_on_road, -(l.length_m() - s_front), speed, sumo_edges(g, lanes).c_str());
+    return std::string(b);
+  };
+  const std::vector<sim::LaneId> prio_lanes(std::find(plan.foe_route.begin(), plan.foe_route.end(), run.prio_lane), plan.foe_route.end());
+  const double t_forced = (plan.forced_zone_m - length) / plan.v_forced;
+  SumoForcedRun out;
+  out.t_prio_s = run.t_prio_s;
+  out.end_s = std::max(out.t_prio_s, t_forced) + 10.0;
+  out.routes = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- interplay calibrate: forced junction entry, offset " +
+               std::to_string(run.offset) + " s -->\n<routes>\n";
+  out.routes += vtype(kSumoForcedId, plan.v_forced, " jmIgnoreFoeProb=\"1\" jmIgnoreFoeSpeed=\"1000\" jmIgnoreJunctionFoeProb=\"1\"");
+  out.routes += vtype(kSumoPriorityId, plan.v_prio, "");
+  // SUMO wants vehicles in order of departure.
+  const std::string forced = vehicle(kSumoForcedId, 0.0, plan.forced_lanes.front(), length, plan.v_forced, plan.forced_lanes);
+  const std::string prio = vehicle(kSumoPriorityId, run.prio_depart_s, run.prio_lane, run.prio_s_m, plan.v_prio, prio_lanes);
+  out.routes += forced + prio + "</routes>\n";
+  return out;
+}
+
+std::string forced_entry_sumo_connections(const std::string& xml, const sim::Scenario& scenario, const ForcedEntryPlan& plan) {
+  const sim::LaneGraph& g = scenario.graph;
+  const sim::Lane& from = g.lane(plan.forced_lanes.at(0));
+  const sim::Lane& to = g.lane(plan.forced_lanes.at(2));
+  // export_sumo writes each junction movement as exactly this element.
+  const std::string line = "<connection from=\"" + from.road + "\" to=\"" + to.road + "\" fromLane=\"" +
+                           std::to_string(from.index_on_road) + "\" toLane=\"" + std::to_string(to.index_on_road) + "\"";
+  const auto at = xml.find(line + "/>");
+  if (at == std::string::npos) throw std::logic_error("forced_entry_sumo_connections: no connection " + line);
+  std::string o = xml;
+  o.insert(at + line.size(), " visibility=\"1000\"");
+  return o;
+}
+
+std::optional<SweepPoint> sumo_forced_entry_point(const std::vector<TrafficSample>& samples, bool collided, double step_s, double offset,
+                                                  const SumoForcedRun& run) {
+  SweepPoint p;
+  p.offset = offset;
+  p.onset_s = std::nan("");
+  p.collision = collided;
+  bool forced_at_start = false, prio_seen = false;
+  double last_v = std::nan("");
+  for (const TrafficSample& s : samples) {
+    if (s.vehicle == kSumoForcedId) forced_at_start |= s.t < 0.5 * step_s;
+    if (s.vehicle != kSumoPriorityId) continue;
+    prio_seen = true;
+    if (std::isfinite(last_v)) {
+      const double acc = (s.speed_mps - last_v) / step_s;
+      p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
+      if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = run.t_prio_s - s.t;
+    }
+    last_v = s.speed_mps;
+  }
+  if (!forced_at_start || !prio_seen) return std::nullopt;
+  return p;
+}
+
+std::optional<CutInPlan> plan_cut_in(const sim::Scenario& sc) {
+  const sim::LaneGraph& g = sc.graph;
+  for (const sim::LaneId L : sc.ego.route) {
     const sim::Lane& lane = g.lane(L);
     if (lane.is_connector() || lane.left == sim::kNoLane || lane.length_m() < 150.0) continue;
-    const double v = lane.speed_limit_mps;
-    const double length = sc->traffic.vehicle.length_m;
-    const double duration = 3.0;  // the lane change, as traffic's (lane_change.duration_s)
-    const double width = lane.width_m;
-    Sweep sw;
-    sw.name = "cut-in";
-    sw.offset_unit = "m";
-    sw.setup = "a car changing over 3 s from " + g.lane(lane.left).name + " into " + lane.name + " ahead of a follower, both at " +
-               std::to_string(v).substr(0, 5) + " m/s; offset = the gap, bumper to bumper, when the change begins";
-    for (double gap = 1.0; gap <= 30.0 + 1e-9; gap += 1.0) {
-      sim::World w(sc, 0);
-      w.spawn_ego();
-      sim::IdmDriver idm;
-      idm.v0_mps = v;
-      const double follower_s = 20.0;
-      const sim::AgentId follower = w.add_vehicle(L, {}, follower_s, v, idm, false);
-      const double cutter_s0 = follower_s + gap + length;
-      SweepPoint p = run_sweep_point(
-          w, follower, v, sc->simulation.step_s, 100,
-          [&](double t) -> std::optional<sim::EgoState> {
-            const double s_front = cutter_s0 + v * t;
-            if (s_front > lane.length_m() - 1.0) return std::nullopt;
-            sim::EgoState e;
-            e.pose = lane.centre.pose(s_front - 0.5 * length, sim::lane_change_offset(width, std::min(t / duration, 1.0)));
-            e.speed_mps = v;
-            return e;
-          },
-          [](double t) { return t; });
-      p.offset = gap;
-      sw.points.push_back(p);
-    }
-    return sw;
+    CutInPlan plan;
+    plan.lane = L;
+    plan.v = lane.speed_limit_mps;
+    plan.setup = "a car changing over 3 s from " + g.lane(lane.left).name + " into " + lane.name + " ahead of a follower, both at " +
+                 std::to_string(plan.v).substr(0, 5) + " m/s; offset = the gap, bumper to bumper, when the change begins";
+    for (double gap = 1.0; gap <= 30.0 + 1e-9; gap += 1.0) plan.gaps.push_back(gap);
+    return plan;
   }
   return std::nullopt;
+}
+
+std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
+  const std::optional<CutInPlan> plan = plan_cut_in(scenario);
+  if (!plan) return std::nullopt;
+  const auto sc = empty_of(scenario);
+  const sim::Lane& lane = sc->graph.lane(plan->lane);
+  const double v = plan->v, length = sc->traffic.vehicle.length_m;
+  Sweep sw;
+  sw.name = "cut-in";
+  sw.offset_unit = "m";
+  sw.setup = plan->setup;
+  for (const double gap : plan->gaps) {
+    sim::World w(sc, 0);
+    w.spawn_ego();
+    sim::IdmDriver idm;
+    idm.v0_mps = v;
+    const double cutter_s0 = plan->follower_s + gap + length;
+    SweepPoint p = run_sweep_point(
+        w, 0.0, [&] { return w.add_vehicle(plan->lane, {}, plan->follower_s, v, idm, false); }, v, sc->simulation.step_s, plan->steps,
+        [&](double t) -> std::optional<sim::EgoState> {
+          const double s_front = cutter_s0 + v * t;
+          if (s_front > lane.length_m() - 1.0) return std::nullopt;
+          sim::EgoState e;
+          e.pose = lane.centre.pose(s_front - 0.5 * length, sim::lane_change_offset(lane.width_m, std::min(t / plan->duration_s, 1.0)));
+          e.speed_mps = v;
+          return e;
+        },
+        [](double t) { return t; });
+    p.offset = gap;
+    sw.points.push_back(p);
+  }
+  return sw;
+}
+
+std::string cut_in_sumo_routes(const sim::Scenario& scenario, const CutInPlan& plan, double gap) {
+  const sim::Lane& lane = scenario.graph.lane(plan.lane);
+  const sim::Lane& left = scenario.graph.lane(lane.left);
+  const sim::IdmDriver d;
+  const double tau = scenario.traffic.flows.empty() ? 1.0 : scenario.traffic.flows.front().driver.idm.sumo_tau_s;
+  const double length = scenario.traffic.vehicle.length_m;
+  char b[4096];
+  std::snprintf(b, sizeof b,
+                "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- interplay calibrate: cut-in, gap %.1f m -->\n<routes>\n"
+                "  <vType id=\"car\" carFollowModel=\"Krauss\" accel=\"%.3f\" decel=\"%.3f\" emergencyDecel=\"%.3f\" tau=\"%.3f\" "
+                "minGap=\"%.3f\" sigma=\"0\" speedFactor=\"1\" maxSpeed=\"%.3f\" length=\"%.3f\" width=\"%.3f\" "
+                "lcStrategic=\"-1\" lcSpeedGain=\"0\" lcKeepRight=\"0\" lcCooperative=\"0\"/>\n"
+                "  <vehicle id=\"%s\" type=\"car\" depart=\"0\" departLane=\"%d\" departPos=\"%.3f\" departSpeed=\"%.3f\">\n"
+                "    <route edges=\"%s\"/>\n  </vehicle>\n"
+                "  <vehicle id=\"%s\" type=\"car\" depart=\"0\" departLane=\"%d\" departPos=\"%.3f\" departSpeed=\"%.3f\">\n"
+                "    <route edges=\"%s\"/>\n  </vehicle>\n</routes>\n",
+                gap, d.a_max_mps2, d.b_mps2, d.emergency_mps2, tau, d.s0_m, plan.v, length, scenario.traffic.vehicle.width_m,
+                kSumoFollowerId, lane.index_on_road, plan.follower_s, plan.v, lane.road.c_str(), kSumoCutterId, left.index_on_road,
+                plan.follower_s + gap + length, plan.v, lane.road.c_str());
+  return b;
 }
 
 }  // namespace interplay::app

@@ -72,15 +72,79 @@ struct Sweep {
   nlohmann::json summary() const;
 };
 
+/// The forced junction entry's set-up, shared by interplay's run and SUMO's: the first crossing
+/// where the ego's route yields, the two cars' lanes and speeds, and per offset where each starts.
+struct ForcedEntryPlan {
+  std::vector<sim::LaneId> forced_lanes;  ///< the lane before the yielding connector to the end of the ego's route
+  std::vector<sim::LaneId> approach;      ///< the priority car's lanes up to its connector
+  std::vector<sim::LaneId> foe_route;     ///< approach, the priority connector and the lane after it
+  double v_forced = 0.0, v_prio = 0.0;    ///< the connector's limit; the priority road's
+  double forced_zone_m = 0.0;             ///< from the start of forced_lanes to the shared zone
+  double prio_zone_m = 0.0;               ///< from the start of approach to the shared zone
+  std::string setup;
+  struct Run {
+    double offset = 0.0;       ///< the priority car's nominal arrival at the shared zone minus the forced car's (s)
+    double t_prio_s = 0.0;     ///< the priority car's nominal arrival (s after the start)
+    double prio_depart_s = 0.0;  ///< when the priority car appears (the forced car starts at t = 0, at the start of its lane)
+    sim::LaneId prio_lane = sim::kNoLane;
+    double prio_s_m = 0.0;     ///< the priority car's front along prio_lane when it appears
+  };
+  std::vector<Run> runs;
+};
+std::optional<ForcedEntryPlan> plan_forced_entry(const sim::Scenario& scenario);
+
 /// A car that ignores its yield sign (driven along the ego's route at the connector's limit,
 /// without an ego's planner) against one priority car on the first crossing where the ego's route
 /// yields, the priority car's arrival shifted by -3..4 s. Empty when the ego's route crosses no
 /// priority lane. No flows run.
 std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario);
 
+/// One run of the forced entry as SUMO routes (for the network export_sumo writes), on the plan's
+/// schedule: the forced car is a Krauss car that ignores every foe (jmIgnoreFoeProb 1: SUMO's
+/// yield violator), the priority car a noise-free Krauss car with the default driver; positions
+/// count from the end of their lane (netconvert may trim a road at a junction).
+struct SumoForcedRun {
+  std::string routes;     ///< the .rou.xml
+  double t_prio_s = 0.0;  ///< the priority car's nominal arrival at the shared zone (SUMO's time)
+  double end_s = 0.0;     ///< when to stop
+};
+SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedEntryPlan& plan, const ForcedEntryPlan::Run& run);
+inline constexpr const char* kSumoForcedId = "forced";
+inline constexpr const char* kSumoPriorityId = "priority";
+
+/// The connections of export_sumo with the forced car's movement given a foe visibility beyond the
+/// approach: SUMO's cars on a minor link slow down until they can see the junction's foes
+/// (netconvert's 4.5 m), jmIgnoreFoeProb or not; the sweep's forced car must not.
+std::string forced_entry_sumo_connections(const std::string& connections_xml, const sim::Scenario& scenario, const ForcedEntryPlan& plan);
+
+/// SUMO's side of one run: the priority car's samples (in time order, from t = 0) as a sweep point.
+/// Empty when SUMO did not insert both cars at the start.
+std::optional<SweepPoint> sumo_forced_entry_point(const std::vector<TrafficSample>& samples, bool collided, double step_s,
+                                                  double offset, const SumoForcedRun& run);
+
+/// The cut-in's set-up, shared by interplay's run and SUMO's.
+struct CutInPlan {
+  sim::LaneId lane = sim::kNoLane;  ///< the follower's lane; the cutter comes from its left neighbour
+  double v = 0.0;                   ///< both cars' speed (the lane's limit)
+  double follower_s = 20.0;         ///< the follower's front at the start
+  double duration_s = 3.0;          ///< the lane change, as traffic's (lane_change.duration_s)
+  int steps = 100;                  ///< at most (and until the cutter is 1 m before the lane's end)
+  std::vector<double> gaps;         ///< bumper to bumper when the change begins
+  std::string setup;
+};
+/// On the first lane of the ego's route that has a left neighbour and is 150 m or longer.
+std::optional<CutInPlan> plan_cut_in(const sim::Scenario& scenario);
+
 /// A car that changes lanes over 3 s into the lane of a follower driving at the limit, starting
 /// `gap` ahead of it at the same speed, the gap swept over 1..30 m. On the first lane of the ego's
 /// route that has a left neighbour; empty when none has. No flows run.
 std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario);
+
+/// One run of the cut-in as SUMO routes: both cars noise-free Krauss cars with the default driver
+/// at the lane's limit, the cutter in the left lane `gap` ahead. TraCI then makes the cutter
+/// change lanes (SUMO run with --lanechange.duration 3), ignoring safety, at constant speed.
+std::string cut_in_sumo_routes(const sim::Scenario& scenario, const CutInPlan& plan, double gap);
+inline constexpr const char* kSumoFollowerId = "follower";
+inline constexpr const char* kSumoCutterId = "cutter";
 
 }  // namespace interplay::app

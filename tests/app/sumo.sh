@@ -62,21 +62,25 @@ for s in d["scenarios"]:
     assert 0.0 <= rows["gap distribution (KS)"]["distance"] <= 1.0
     assert s["interplay"]["cars"] > 0 and s["sumo"]["cars"] > 0
 # The scripted sweeps: a forced entry in the intersection (collisions only near offset 0, where
-# both cars reach the zone together; a priority car arriving 3 s early passes untouched), a cut-in
-# on the merge's and the overtake's roads (a cut-in 1 m ahead makes the follower brake).
+# both cars reach the zone together; a priority car arriving well before the forced car passes
+# untouched), a cut-in on the overtake's road (a cut-in 1 m ahead makes the follower brake);
+# each with SUMO's side from the stored run.
 sweeps = {s["scenario"]: {w["name"]: w for w in s["sweeps"]} for s in d["scenarios"]}
 fe = sweeps["intersection"]["forced junction entry"]
-assert fe["runs"] >= 10 and fe["collisions"] >= 1, fe["collisions"]
-lo, hi = fe["collision_window"]
-assert -1.5 <= lo <= hi <= 1.5, (lo, hi)
-early = [p for p in fe["points"] if p["offset"] == -3.0]
-assert early and not early[0]["collision"] and early[0]["min_accel_mps2"] > -1.0
+for side in (fe, fe["sumo"]):
+    assert side["runs"] >= 10 and side["collisions"] >= 1, side["collisions"]
+    lo, hi = side["collision_window"]
+    assert -1.5 <= lo <= hi <= 1.5, (lo, hi)
+    early = side["points"][0]
+    assert early["offset"] <= -2.5 and not early["collision"] and early["min_accel_mps2"] > -1.0, early
+assert fe["sumo"]["not_inserted"] == 0
 assert "forced junction entry" not in sweeps["overtake"]
 ci = sweeps["overtake"]["cut-in"]
-assert ci["runs"] == 30
-first = ci["points"][0]
-assert first["offset"] == 1.0 and first["min_accel_mps2"] < -3.0, first
-assert ci["points"][-1]["min_accel_mps2"] > first["min_accel_mps2"]
+for side in (ci, ci["sumo"]):
+    assert side["runs"] == 30
+    first = side["points"][0]
+    assert first["offset"] == 1.0 and first["min_accel_mps2"] < -3.0, first
+    assert side["points"][-1]["min_accel_mps2"] > first["min_accel_mps2"]
 print("ok   calibrate --against calibration/ (statistics and sweeps)")
 PY
     ;;
@@ -86,7 +90,18 @@ PY
       exit 77
     fi
     "$bin" export-sumo "$root/scenarios/merge.yaml" --seed 3 -o "$tmp/m" | grep -q "built merge.net.xml"
-    "$bin" calibrate --flows 2 --sumo --json "$root/scenarios/intersection.yaml" >"$tmp/s.json"
-    python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['scenarios'][0]['sumo']['cars'] > 0; print('ok   calibrate --sumo')" "$tmp/s.json"
+    "$bin" calibrate --flows 2 --sumo --json "$root/scenarios/intersection.yaml" "$root/scenarios/overtake.yaml" >"$tmp/s.json"
+    # SUMO's sweeps do not depend on the flows: the live run repeats the stored one exactly (the
+    # forced entry through netconvert and route files, the cut-in scripted over TraCI).
+    python3 - "$tmp/s.json" "$root/calibration" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for s in d["scenarios"]:
+    assert s["sumo"]["cars"] > 0
+    stored = json.load(open(f"{sys.argv[2]}/sumo-{s['scenario']}.json"))["sweeps"]
+    live = [w["sumo"] for w in s["sweeps"]]
+    assert live and live == stored, (s["scenario"], [w["name"] for w in live], [w["name"] for w in stored])
+print("ok   calibrate --sumo (statistics; both sweeps as stored)")
+PY
     ;;
 esac

@@ -9,12 +9,14 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "interplay/predictor/json_read.hpp"
 #include "interplay/sim/files.hpp"
 #include "calibrate.hpp"
 #include "commands.hpp"
 #include "process.hpp"
+#include "traci.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "interplay/sim/sumo_export.hpp"
 #include "interplay/sim/world.hpp"
@@ -34,8 +36,9 @@ std::string attribute(const std::string& line, const char* key) {
 }
 
 // SUMO's fcd-output as samples: "road_1" is interplay's "road/1"; internal lanes of a junction
-// node (":centre_3_0") are connectors; other internal lanes (joins of continued roads) are left out.
-std::vector<TrafficSample> read_fcd(const fs::path& file, const sim::Scenario& sc) {
+// node (":centre_3_0") are connectors; other internal lanes (joins of continued roads) are left out
+// unless `every_lane` (a sweep follows its cars everywhere).
+std::vector<TrafficSample> read_fcd(const fs::path& file, const sim::Scenario& sc, bool every_lane = false) {
   std::istringstream in(sim::read_file(file));  // SUMO's fcd-output
   std::set<std::string> junctions;
   for (const auto& j : sc.network.junctions) junctions.insert(j.id);
@@ -54,7 +57,7 @@ std::vector<TrafficSample> read_fcd(const fs::path& file, const sim::Scenario& s
     const std::string lane = attribute(line, "lane");
     if (!lane.empty() && lane[0] == ':') {
       const std::string node = lane.substr(1, lane.find('_') - 1);
-      if (!junctions.count(node)) continue;
+      if (!junctions.count(node) && !every_lane) continue;
       s.connector = true;
       s.lane = lane;
     } else {
@@ -80,6 +83,145 @@ std::vector<double> thin(std::vector<double> v, std::size_t n) {
   return o;
 }
 
+// Whether SUMO's collision-output names both cars of a sweep.
+bool sumo_collided(const fs::path& file, const std::string& x, const std::string& y) {
+  if (!fs::exists(file)) return false;
+  std::istringstream in(sim::read_file(file));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find("<collision ") == std::string::npos) continue;
+    const std::string a = attribute(line, "collider"), b = attribute(line, "victim");
+    if ((a == x && b == y) || (a == y && b == x)) return true;
+  }
+  return false;
+}
+
+// The forced junction entry in SUMO, on the network already built in `dir`: one short SUMO run
+// per offset. Runs where SUMO did not insert both cars at the start are left out (and counted).
+std::optional<nlohmann::json> sumo_forced_entry(const std::string& sumo_bin, const std::string& netconvert_bin, const fs::path& dir,
+                                                const sim::Scenario& sc) {
+  const std::optional<ForcedEntryPlan> plan = plan_forced_entry(sc);
+  if (!plan) return std::nullopt;
+  Sweep sw;
+  sw.name = "forced junction entry";
+  sw.offset_unit = "s";
+  sw.setup = plan->setup + "; SUMO: the forced car a Krauss car ignoring every foe (jmIgnoreFoeProb 1), both noise-free";
+  // The forced car's movement sees its foes from anywhere (a network of its own for the sweep).
+  write_file((dir / "sweep.con.xml").string(),
+             forced_entry_sumo_connections(sim::read_file(dir / (sc.name + ".con.xml")), sc, *plan));
+  const std::string net = (dir / "sweep.net.xml").string();
+  if (run_program({netconvert_bin, "--node-files", (dir / (sc.name + ".nod.xml")).string(), "--edge-files",
+                   (dir / (sc.name + ".edg.xml")).string(), "--connection-files", (dir / "sweep.con.xml").string(), "--output-file",
+                   net, "--offset.disable-normalization", "true", "--no-turnarounds", "true"},
+                  dir / "netconvert-sweep.log", sumo_environment()) != 0)
+    throw std::runtime_error(sc.name + ": netconvert failed on the sweep's network: " + sim::read_file(dir / "netconvert-sweep.log"));
+  int not_inserted = 0;
+  for (const ForcedEntryPlan::Run& r : plan->runs) {
+    char tag[32];
+    std::snprintf(tag, sizeof tag, "sweep%+.2f", r.offset);
+    const fs::path rou = dir / (std::string(tag) + ".rou.xml"), fcd = dir / (std::string(tag) + "-fcd.xml"),
+                   coll = dir / (std::string(tag) + "-collisions.xml");
+    const SumoForcedRun run = forced_entry_sumo_run(sc, *plan, r);
+    write_file(rou.string(), run.routes);
+    char end[32];
+    std::snprintf(end, sizeof end, "%.1f", run.end_s);
+    if (run_program({sumo_bin, "-n", net, "-r", rou.string(), "--begin", "0", "--end", end, "--step-length",
+                     std::to_string(sc.simulation.step_s), "--fcd-output", fcd.string(), "--no-step-log", "true", "--collision.action",
+                     "warn", "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()},
+                    dir / (std::string(tag) + ".log"), sumo_environment()) != 0)
+      throw std::runtime_error(sc.name + ": sumo failed on the forced-entry sweep (offset " + std::to_string(r.offset) +
+                               " s): " + sim::read_file(dir / (std::string(tag) + ".log")));
+    const std::optional<SweepPoint> p =
+        sumo_forced_entry_point(read_fcd(fcd, sc, true), sumo_collided(coll, kSumoForcedId, kSumoPriorityId), sc.simulation.step_s, r.offset, run);
+    if (p) sw.points.push_back(*p);
+    else ++not_inserted;
+  }
+  nlohmann::json j = sw.summary();
+  j["not_inserted"] = not_inserted;
+  return j;
+}
+
+// The cut-in in SUMO, on the scenario's network in `dir`: one SUMO run per gap, scripted over
+// TraCI (the cutter keeps its speed and changes lanes when told, without safety checks; SUMO's
+// lane change takes 3 s, --lanechange.duration). The follower's speed is read every step.
+std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs::path& dir, const sim::Scenario& sc) {
+  const std::optional<CutInPlan> plan = plan_cut_in(sc);
+  if (!plan) return std::nullopt;
+  const sim::Lane& lane = sc.graph.lane(plan->lane);
+  const double dt = sc.simulation.step_s;
+  Sweep sw;
+  sw.name = "cut-in";
+  sw.offset_unit = "m";
+  sw.setup = plan->setup + "; SUMO: scripted over TraCI (speed mode 0, lane-change mode 0, --lanechange.duration 3), both noise-free";
+  int not_inserted = 0;
+  for (const double gap : plan->gaps) {
+    char tag[32];
+    std::snprintf(tag, sizeof tag, "cutin%02.0f", gap);
+    const fs::path rou = dir / (std::string(tag) + ".rou.xml"), coll = dir / (std::string(tag) + "-collisions.xml"),
+                   log = dir / (std::string(tag) + ".log");
+    write_file(rou.string(), cut_in_sumo_routes(sc, *plan, gap));
+    const int port = TraciClient::free_port();
+    std::atomic<bool> done{false};
+    int rc = 0;
+    std::thread sumo([&] {
+      rc = run_program({sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
+                        std::to_string(dt), "--remote-port", std::to_string(port), "--lanechange.duration",
+                        std::to_string(plan->duration_s), "--no-step-log", "true", "--collision.action", "warn",
+                        "--collision.mingap-factor", "0", "--collision-output", coll.string()},
+                       log, sumo_environment());
+      done = true;
+    });
+    SweepPoint p;
+    p.offset = gap;
+    p.onset_s = std::nan("");
+    bool inserted = false;
+    std::string failure;
+    try {
+      TraciClient c(port, 30.0, [&] { return done.load(); });
+      // Departures at t = 0 are in the network after the first step.
+      for (int k = 0; k < 3 && !inserted; ++k) {
+        c.step();
+        const std::vector<std::string> ids = c.vehicles();
+        inserted = std::count(ids.begin(), ids.end(), kSumoFollowerId) && std::count(ids.begin(), ids.end(), kSumoCutterId);
+      }
+      if (inserted) {
+        c.set_speed_mode(kSumoCutterId, 0);
+        c.set_lane_change_mode(kSumoCutterId, 0);
+        c.set_speed(kSumoCutterId, plan->v);
+        c.change_lane(kSumoCutterId, lane.index_on_road, 1000.0);
+        double last_v = c.speed(kSumoFollowerId);
+        for (int step = 0; step < plan->steps; ++step) {
+          if (c.lane_position(kSumoCutterId) > lane.length_m() - 1.0) break;
+          c.step();
+          const std::vector<std::string> ids = c.vehicles();
+          if (!std::count(ids.begin(), ids.end(), kSumoFollowerId) || !std::count(ids.begin(), ids.end(), kSumoCutterId)) break;
+          const double v = c.speed(kSumoFollowerId);
+          const double acc = (v - last_v) / dt;
+          last_v = v;
+          p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
+          if (acc <= -1.0 && !std::isfinite(p.onset_s)) p.onset_s = (step + 1) * dt;
+        }
+      }
+      c.close();
+    } catch (const std::runtime_error& e) {
+      failure = e.what();
+    }
+    sumo.join();
+    if (!failure.empty() || rc != 0)
+      throw std::runtime_error(sc.name + ": SUMO's cut-in sweep failed (gap " + std::to_string(gap) + " m): " +
+                               (failure.empty() ? "" : failure + "; ") + "sumo: " + sim::read_file(log));
+    if (!inserted) {
+      ++not_inserted;
+      continue;
+    }
+    p.collision = sumo_collided(coll, kSumoFollowerId, kSumoCutterId);
+    sw.points.push_back(p);
+  }
+  nlohmann::json j = sw.summary();
+  j["not_inserted"] = not_inserted;
+  return j;
+}
+
 }  // namespace
 
 void add_calibrate(CLI::App& cli, Commands& c) {
@@ -89,7 +231,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     std::uint64_t seed = 0;
     double sample_every_s = 1.0;
     bool sumo = false;
-    std::string against, out_dir, samples_dir;
+    std::string against, out_dir, samples_dir, sumo_files;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("calibrate", "traffic statistics without an ego over many drawn flow sets, beside SUMO's on the same flows");
@@ -100,10 +242,13 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_flag("--sumo", o->sumo, "also run the same flows in SUMO (netconvert and sumo on PATH)");
   cmd->add_option("--against", o->against, "compare with a stored SUMO run (the folder --sumo -o wrote)");
   cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
+  cmd->add_option("--sumo-files", o->sumo_files,
+                  "with --sumo: keep SUMO's working files (network, routes, fcd-output, logs; the sweep's per offset) in DIR/SCENARIO");
   cmd->add_option("--samples", o->samples_dir,
                   "folder for interplay's own statistics and samples (interplay-SCENARIO.json, the layout of a stored SUMO run)");
   c.add(cmd, [o, &out = c.out] {
     if (o->sumo && !o->against.empty()) throw std::runtime_error("--sumo and --against: choose one");
+    if (!o->sumo_files.empty() && !o->sumo) throw std::runtime_error("--sumo-files needs --sumo");
     std::string sumo_bin, netconvert;
     if (o->sumo) {
       sumo_bin = find_on_path("sumo");
@@ -132,19 +277,22 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         write_file((fs::path(o->samples_dir) / ("interplay-" + sc->name + ".json")).string(), mine.dump(1) + "\n");
       }
       nlohmann::json sumo_summary;
+      nlohmann::json sumo_sweeps = nlohmann::json::array();  // SUMO's side of the scripted sweeps, where it has one
       bool have_sumo = false;
       if (o->sumo) {
-        // SUMO's working files (network, routes, fcd-output) live in a temporary folder; -o keeps
-        // only the summaries a later --against reads.
-        const fs::path dir = fs::temp_directory_path() / ("interplay-calibrate-" + std::to_string(getpid()) + "-" + sc->name);
+        // SUMO's working files (network, routes, fcd-output) live in a temporary folder, or in
+        // --sumo-files DIR/SCENARIO to look at; -o keeps only the summaries a later --against reads.
+        const bool keep = !o->sumo_files.empty();
+        const fs::path dir = keep ? fs::path(o->sumo_files) / sc->name
+                                  : fs::temp_directory_path() / ("interplay-calibrate-" + std::to_string(getpid()) + "-" + sc->name);
         sim::make_folder(dir);
         struct Cleanup {
           fs::path p;
           ~Cleanup() {
             std::error_code ec;
-            fs::remove_all(p, ec);
+            if (!p.empty()) fs::remove_all(p, ec);
           }
-        } cleanup{dir};
+        } cleanup{keep ? fs::path() : dir};
         for (int k = 0; k < o->flows; ++k) {
           const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(k);
           const sim::World world(sc, seed);
@@ -167,11 +315,13 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           sumo.add(read_fcd(fcd, *sc), sc->simulation.step_s, o->sample_every_s);
         }
         sumo_summary = sumo.summary();
+        if (const std::optional<nlohmann::json> fe = sumo_forced_entry(sumo_bin, netconvert, dir, *sc)) sumo_sweeps.push_back(*fe);
+        if (const std::optional<nlohmann::json> ci = sumo_cut_in(sumo_bin, dir, *sc)) sumo_sweeps.push_back(*ci);
         have_sumo = true;
         if (!o->out_dir.empty()) {
           nlohmann::json stored{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"sumo", "Eclipse SUMO 1.15 (Debian 12)"},
                                 {"summary", sumo_summary}, {"gaps_m", thin(sumo.gaps_m, 2000)}, {"headways_s", thin(sumo.headways_s, 2000)},
-                                {"speeds_mps", thin(sumo.speeds_mps, 2000)}};
+                                {"speeds_mps", thin(sumo.speeds_mps, 2000)}, {"sweeps", sumo_sweeps}};
           write_file((fs::path(o->out_dir) / ("sumo-" + sc->name + ".json")).string(), stored.dump(1) + "\n");
         }
       } else if (!o->against.empty()) {
@@ -184,6 +334,9 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           sumo.gaps_m = stored.at("gaps_m").get<std::vector<double>>();
           sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();
           sumo.speeds_mps = stored.at("speeds_mps").get<std::vector<double>>();
+          // Stored runs from before SUMO ran the sweeps have none.
+          if (stored.contains("sweeps")) sumo_sweeps = stored.at("sweeps");
+          if (!sumo_sweeps.is_array()) throw std::runtime_error(p.string() + ": \"sweeps\" is not a list");
         } catch (const nlohmann::json::exception& e) {
           throw std::runtime_error(p.string() + ": not a stored SUMO run: " + predictor::json_error_text(e));
         }
@@ -221,27 +374,39 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           << " %; junction: " << s["junction_cars"].get<long>() << " cars, mean standing " << s["junction_standing_mean_s"].get<double>()
           << " s\n";
       }
-      // The scripted sweeps (interplay's side only: SUMO would need TraCI to script them).
+      // The scripted sweeps: interplay's, and SUMO's where it ran them.
       entry["sweeps"] = nlohmann::json::array();
+      const auto num = [](const nlohmann::json& x, const char* unit) {
+        if (x.is_null()) return std::string("-");
+        char b[48];
+        std::snprintf(b, sizeof b, "%.2f%s", x.get<double>(), unit);
+        return std::string(b);
+      };
+      const auto range = [&](const nlohmann::json& x, const char* unit) {
+        return x.is_null() ? std::string("none") : num(x[0], "") + " to " + num(x[1], unit);
+      };
       for (const std::optional<Sweep>& sw : {forced_entry_sweep(*sc), cut_in_sweep(*sc)}) {
         if (!sw) continue;
-        const nlohmann::json j = sw->summary();
+        nlohmann::json j = sw->summary();
+        const auto line = [&](const char* who, const nlohmann::json& x) {
+          t << "    " << who << "collisions " << x.at("collisions").get<long>() << " of " << x.at("runs").get<long>() << " (offsets "
+            << range(x.at("collision_window"), (" " + sw->offset_unit).c_str()) << "); braking runs " << x.at("braking_runs").get<long>()
+            << ", median strongest deceleration " << num(x.at("median_min_accel_mps2"), " m/s^2") << " (strongest "
+            << num(x.at("strongest_accel_mps2"), " m/s^2") << "); braking onset " << range(x.at("onset_range_s"), " s")
+            << (sw->offset_unit == "s" ? " before arrival" : " after the cut-in began") << "\n";
+        };
+        t << "  sweep: " << sw->name << " (" << sw->setup << ")\n";
+        line(have_sumo ? "interplay: " : "", j);
+        for (const nlohmann::json& x : sumo_sweeps)
+          if (x.is_object() && x.value("name", "") == sw->name) {
+            try {
+              line("SUMO:      ", x);
+            } catch (const nlohmann::json::exception& e) {
+              throw std::runtime_error(o->against + ": sweep \"" + sw->name + "\" of " + sc->name + ": " + predictor::json_error_text(e));
+            }
+            j["sumo"] = x;
+          }
         entry["sweeps"].push_back(j);
-        const auto num = [](const nlohmann::json& x, const char* unit) {
-          if (x.is_null()) return std::string("-");
-          char b[48];
-          std::snprintf(b, sizeof b, "%.2f%s", x.get<double>(), unit);
-          return std::string(b);
-        };
-        const auto range = [&](const nlohmann::json& x, const char* unit) {
-          return x.is_null() ? std::string("none") : num(x[0], "") + " to " + num(x[1], unit);
-        };
-        t << "  sweep: " << sw->name << " (" << sw->setup << ")\n    collisions " << j["collisions"].get<long>() << " of "
-          << j["runs"].get<long>() << " (offsets " << range(j["collision_window"], (" " + sw->offset_unit).c_str())
-          << "); braking runs " << j["braking_runs"].get<long>() << ", median strongest deceleration "
-          << num(j["median_min_accel_mps2"], " m/s^2") << " (strongest " << num(j["strongest_accel_mps2"], " m/s^2")
-          << "); braking onset " << range(j["onset_range_s"], " s") << (sw->offset_unit == "s" ? " before arrival" : " after the cut-in began")
-          << "\n";
       }
       text += t.str();
       doc["scenarios"].push_back(entry);
