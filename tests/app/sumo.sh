@@ -51,7 +51,12 @@ PY
     done
     ;;
   stored)
-    "$bin" calibrate --flows 2 --against "$root/calibration" --json >"$tmp/c.json"
+    "$bin" calibrate --flows 2 --against "$root/calibration" --json --plots "$tmp/plots" >"$tmp/c.json"
+    for s in intersection merge overtake; do
+      for k in gaps headways speeds; do
+        head -c 8 "$tmp/plots/$s-$k.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || { echo "no picture $s-$k.png"; exit 1; }
+      done
+    done
     python3 - "$tmp/c.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))

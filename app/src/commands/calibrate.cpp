@@ -15,6 +15,7 @@
 #include "interplay/sim/files.hpp"
 #include "calibrate.hpp"
 #include "commands.hpp"
+#include "plot.hpp"
 #include "process.hpp"
 #include "traci.hpp"
 #include "interplay/sim/scenario.hpp"
@@ -81,6 +82,29 @@ std::vector<double> thin(std::vector<double> v, std::size_t n) {
   std::vector<double> o;
   for (std::size_t i = 0; i < n; ++i) o.push_back(v[i * (v.size() - 1) / (n - 1)]);
   return o;
+}
+
+// A sample's empirical cumulative distribution as a line, up to `x_max` (the long tails of gaps
+// would squeeze the part that matters into a corner).
+Series ecdf(const std::string& label, std::vector<double> v, double x_max, std::array<double, 3> rgb) {
+  Series s;
+  s.label = label;
+  s.rgb = rgb;
+  std::sort(v.begin(), v.end());
+  const double n = static_cast<double>(v.size());
+  for (std::size_t i = 0; i < v.size() && v[i] <= x_max; ++i) {
+    s.x.push_back(v[i]);
+    s.y.push_back(static_cast<double>(i) / n);
+    s.x.push_back(v[i]);
+    s.y.push_back(static_cast<double>(i + 1) / n);
+  }
+  return s;
+}
+
+double quantile_of(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
 // Whether SUMO's collision-output names both cars of a sweep.
@@ -231,7 +255,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     std::uint64_t seed = 0;
     double sample_every_s = 1.0;
     bool sumo = false;
-    std::string against, out_dir, samples_dir, sumo_files;
+    std::string against, out_dir, samples_dir, sumo_files, plots_dir;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("calibrate", "traffic statistics without an ego over many drawn flow sets, beside SUMO's on the same flows");
@@ -244,6 +268,9 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
   cmd->add_option("--sumo-files", o->sumo_files,
                   "with --sumo: keep SUMO's working files (network, routes, fcd-output, logs; the sweep's per offset) in DIR/SCENARIO");
+  cmd->add_option("--plots", o->plots_dir,
+                  "folder for the distributions as pictures: SCENARIO-{gaps,headways,speeds}.png, interplay's and SUMO's cumulative "
+                  "distributions over each other");
   cmd->add_option("--samples", o->samples_dir,
                   "folder for interplay's own statistics and samples (interplay-SCENARIO.json, the layout of a stored SUMO run)");
   c.add(cmd, [o, &out = c.out] {
@@ -341,6 +368,27 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           throw std::runtime_error(p.string() + ": not a stored SUMO run: " + predictor::json_error_text(e));
         }
         have_sumo = true;
+      }
+      if (!o->plots_dir.empty()) {
+        sim::make_folder(o->plots_dir);
+        struct Kind {
+          const char* file;
+          const char* what;
+          const std::vector<double>& ours;
+          const std::vector<double>& sumo;
+        };
+        for (const Kind& k : {Kind{"gaps", "gap, bumper to bumper (m)", ours.gaps_m, sumo.gaps_m},
+                              Kind{"headways", "time headway (s)", ours.headways_s, sumo.headways_s},
+                              Kind{"speeds", "speed (m/s)", ours.speeds_mps, sumo.speeds_mps}}) {
+          const double x_max = std::max(quantile_of(k.ours, 0.98), have_sumo ? quantile_of(k.sumo, 0.98) : 0.0);
+          std::vector<Series> lines{ecdf("interplay", thin(k.ours, 2000), x_max, palette(0))};
+          if (have_sumo) lines.push_back(ecdf("SUMO 1.15", k.sumo, x_max, palette(1)));
+          PlotOptions po;
+          po.title = sc->name + ": " + k.file + " (" + std::to_string(o->flows) + " flow sets, to the 98th percentile)";
+          po.x_label = k.what;
+          po.y_label = "share of samples at or below";
+          plot_lines(lines, po, fs::path(o->plots_dir) / (sc->name + "-" + k.file + ".png"));
+        }
       }
       std::ostringstream t;
       t.setf(std::ios::fixed);
