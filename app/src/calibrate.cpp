@@ -385,31 +385,39 @@ std::string sumo_edges(const sim::LaneGraph& g, const std::vector<sim::LaneId>& 
   return o;
 }
 
+// A sweep car's vType: a noise-free Krauss car with the default driver (as interplay's sweep
+// cars), keeping its lane, with `extra` attributes.
+std::string sweep_vtype(const sim::Scenario& sc, const char* id, double max_speed, const char* extra) {
+  const sim::IdmDriver d;
+  const double tau = sc.traffic.flows.empty() ? 1.0 : sc.traffic.flows.front().driver.idm.sumo_tau_s;
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "  <vType id=\"%s\" carFollowModel=\"Krauss\" accel=\"%.3f\" decel=\"%.3f\" emergencyDecel=\"%.3f\" tau=\"%.3f\" "
+                "minGap=\"%.3f\" sigma=\"0\" speedFactor=\"1\" maxSpeed=\"%.3f\" length=\"%.3f\" width=\"%.3f\" "
+                "lcStrategic=\"-1\" lcSpeedGain=\"0\" lcKeepRight=\"0\" lcCooperative=\"0\"%s/>\n",
+                id, d.a_max_mps2, d.b_mps2, d.emergency_mps2, tau, d.s0_m, max_speed, sc.traffic.vehicle.length_m,
+                sc.traffic.vehicle.width_m, extra);
+  return b;
+}
+
+// A sweep car (its vType has its id) on `lane` with its front at s_front, counted from the lane's
+// end (netconvert may trim a road at a junction), driving along `lanes`' roads.
+std::string sweep_vehicle(const sim::LaneGraph& g, const char* id, double depart, sim::LaneId lane, double s_front, double speed,
+                          const std::vector<sim::LaneId>& lanes) {
+  const sim::Lane& l = g.lane(lane);
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "  <vehicle id=\"%s\" type=\"%s\" depart=\"%.2f\" departLane=\"%d\" departPos=\"%.3f\" departSpeed=\"%.3f\">\n"
+                "    <route edges=\"%s\"/>\n  </vehicle>\n",
+                id, id, depart, l.index_on_road, -(l.length_m() - s_front), speed, sumo_edges(g, lanes).c_str());
+  return b;
+}
+
 }  // namespace
 
 SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedEntryPlan& plan, const ForcedEntryPlan::Run& run) {
   const sim::LaneGraph& g = scenario.graph;
-  const sim::IdmDriver d;  // the driver interplay's sweep gives its priority car
-  const double tau = scenario.traffic.flows.empty() ? 1.0 : scenario.traffic.flows.front().driver.idm.sumo_tau_s;
   const double length = scenario.traffic.vehicle.length_m;
-  char b[2048];
-  const auto vtype = [&](const char* id, double max_speed, const char* extra) {
-    std::snprintf(b, sizeof b,
-                  "  <vType id=\"%s\" carFollowModel=\"Krauss\" accel=\"%.3f\" decel=\"%.3f\" emergencyDecel=\"%.3f\" tau=\"%.3f\" "
-                  "minGap=\"%.3f\" sigma=\"0\" speedFactor=\"1\" maxSpeed=\"%.3f\" length=\"%.3f\" width=\"%.3f\" "
-                  "lcStrategic=\"-1\" lcSpeedGain=\"0\" lcKeepRight=\"0\" lcCooperative=\"0\"%s/>\n",
-                  id, d.a_max_mps2, d.b_mps2, d.emergency_mps2, tau, d.s0_m, max_speed, length, scenario.traffic.vehicle.width_m, extra);
-    return std::string(b);
-  };
-  const auto vehicle = [&](const char* id, double depart, sim::LaneId lane, double s_front, double speed,
-                           const std::vector<sim::LaneId>& lanes) {
-    const sim::Lane& l = g.lane(lane);
-    std::snprintf(b, sizeof b,
-                  "  <vehicle id=\"%s\" type=\"%s\" depart=\"%.2f\" departLane=\"%d\" departPos=\"%.3f\" departSpeed=\"%.3f\">\n"
-                  "    <route edges=\"%s\"/>\n  </vehicle>\n",
-                  id, id, depart, l.index_on_road, -(l.length_m() - s_front), speed, sumo_edges(g, lanes).c_str());
-    return std::string(b);
-  };
   const std::vector<sim::LaneId> prio_lanes(std::find(plan.foe_route.begin(), plan.foe_route.end(), run.prio_lane), plan.foe_route.end());
   const double t_forced = (plan.forced_zone_m - length) / plan.v_forced;
   SumoForcedRun out;
@@ -417,11 +425,12 @@ SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedE
   out.end_s = std::max(out.t_prio_s, t_forced) + 10.0;
   out.routes = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- interplay calibrate: forced junction entry, offset " +
                std::to_string(run.offset) + " s -->\n<routes>\n";
-  out.routes += vtype(kSumoForcedId, plan.v_forced, " jmIgnoreFoeProb=\"1\" jmIgnoreFoeSpeed=\"1000\" jmIgnoreJunctionFoeProb=\"1\"");
-  out.routes += vtype(kSumoPriorityId, plan.v_prio, "");
+  out.routes += sweep_vtype(scenario, kSumoForcedId, plan.v_forced,
+                            " jmIgnoreFoeProb=\"1\" jmIgnoreFoeSpeed=\"1000\" jmIgnoreJunctionFoeProb=\"1\"");
+  out.routes += sweep_vtype(scenario, kSumoPriorityId, plan.v_prio, "");
   // SUMO wants vehicles in order of departure.
-  const std::string forced = vehicle(kSumoForcedId, 0.0, plan.forced_lanes.front(), length, plan.v_forced, plan.forced_lanes);
-  const std::string prio = vehicle(kSumoPriorityId, run.prio_depart_s, run.prio_lane, run.prio_s_m, plan.v_prio, prio_lanes);
+  const std::string forced = sweep_vehicle(g, kSumoForcedId, 0.0, plan.forced_lanes.front(), length, plan.v_forced, plan.forced_lanes);
+  const std::string prio = sweep_vehicle(g, kSumoPriorityId, run.prio_depart_s, run.prio_lane, run.prio_s_m, plan.v_prio, prio_lanes);
   out.routes += forced + prio + "</routes>\n";
   return out;
 }
@@ -513,25 +522,15 @@ std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
 }
 
 std::string cut_in_sumo_routes(const sim::Scenario& scenario, const CutInPlan& plan, double gap) {
-  const sim::Lane& lane = scenario.graph.lane(plan.lane);
-  const sim::Lane& left = scenario.graph.lane(lane.left);
-  const sim::IdmDriver d;
-  const double tau = scenario.traffic.flows.empty() ? 1.0 : scenario.traffic.flows.front().driver.idm.sumo_tau_s;
-  const double length = scenario.traffic.vehicle.length_m;
-  char b[4096];
-  std::snprintf(b, sizeof b,
-                "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- interplay calibrate: cut-in, gap %.1f m -->\n<routes>\n"
-                "  <vType id=\"car\" carFollowModel=\"Krauss\" accel=\"%.3f\" decel=\"%.3f\" emergencyDecel=\"%.3f\" tau=\"%.3f\" "
-                "minGap=\"%.3f\" sigma=\"0\" speedFactor=\"1\" maxSpeed=\"%.3f\" length=\"%.3f\" width=\"%.3f\" "
-                "lcStrategic=\"-1\" lcSpeedGain=\"0\" lcKeepRight=\"0\" lcCooperative=\"0\"/>\n"
-                "  <vehicle id=\"%s\" type=\"car\" depart=\"0\" departLane=\"%d\" departPos=\"%.3f\" departSpeed=\"%.3f\">\n"
-                "    <route edges=\"%s\"/>\n  </vehicle>\n"
-                "  <vehicle id=\"%s\" type=\"car\" depart=\"0\" departLane=\"%d\" departPos=\"%.3f\" departSpeed=\"%.3f\">\n"
-                "    <route edges=\"%s\"/>\n  </vehicle>\n</routes>\n",
-                gap, d.a_max_mps2, d.b_mps2, d.emergency_mps2, tau, d.s0_m, plan.v, length, scenario.traffic.vehicle.width_m,
-                kSumoFollowerId, lane.index_on_road, plan.follower_s, plan.v, lane.road.c_str(), kSumoCutterId, left.index_on_road,
-                plan.follower_s + gap + length, plan.v, lane.road.c_str());
-  return b;
+  const sim::LaneGraph& g = scenario.graph;
+  const sim::Lane& lane = g.lane(plan.lane);
+  char head[160];
+  std::snprintf(head, sizeof head, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- interplay calibrate: cut-in, gap %.1f m -->\n", gap);
+  return std::string(head) + "<routes>\n" + sweep_vtype(scenario, kSumoFollowerId, plan.v, "") +
+         sweep_vtype(scenario, kSumoCutterId, plan.v, "") +
+         sweep_vehicle(g, kSumoFollowerId, 0.0, plan.lane, plan.follower_s, plan.v, {plan.lane}) +
+         sweep_vehicle(g, kSumoCutterId, 0.0, lane.left, plan.follower_s + gap + scenario.traffic.vehicle.length_m, plan.v, {lane.left}) +
+         "</routes>\n";
 }
 
 }  // namespace interplay::app

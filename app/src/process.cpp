@@ -66,13 +66,17 @@ std::vector<std::pair<std::string, std::string>> sumo_environment() {
   return {};
 }
 
-int build_sumo_network(const std::string& netconvert_bin, const std::filesystem::path& dir, const std::string& name) {
+int build_sumo_network(const std::string& netconvert_bin, const std::filesystem::path& dir, const std::string& name,
+                       const std::filesystem::path& connections, const std::filesystem::path& network, const std::filesystem::path& log) {
   return run_program({netconvert_bin, "--node-files", (dir / (name + ".nod.xml")).string(), "--edge-files",
-                      (dir / (name + ".edg.xml")).string(), "--connection-files", (dir / (name + ".con.xml")).string(),
-                      "--output-file", (dir / (name + ".net.xml")).string(),
+                      (dir / (name + ".edg.xml")).string(), "--connection-files", connections.string(), "--output-file", network.string(),
                       // netconvert moves a network to the origin unless told not to
                       "--offset.disable-normalization", "true", "--no-turnarounds", "true"},
-                     dir / "netconvert.log", sumo_environment());
+                     log, sumo_environment());
+}
+
+int build_sumo_network(const std::string& netconvert_bin, const std::filesystem::path& dir, const std::string& name) {
+  return build_sumo_network(netconvert_bin, dir, name, dir / (name + ".con.xml"), dir / (name + ".net.xml"), dir / "netconvert.log");
 }
 
 }  // namespace interplay::app

@@ -26,5 +26,8 @@ std::vector<std::pair<std::string, std::string>> sumo_environment();
 /// netconvert (at `netconvert_bin`) on DIR/NAME.{nod,edg,con}.xml into DIR/NAME.net.xml, keeping
 /// interplay's coordinates, its log in DIR/netconvert.log; returns its exit status.
 int build_sumo_network(const std::string& netconvert_bin, const std::filesystem::path& dir, const std::string& name);
+/// The same with other connections (the sweep's), into another network file and log.
+int build_sumo_network(const std::string& netconvert_bin, const std::filesystem::path& dir, const std::string& name,
+                       const std::filesystem::path& connections, const std::filesystem::path& network, const std::filesystem::path& log);
 
 }  // namespace interplay::app

@@ -134,10 +134,7 @@ std::optional<nlohmann::json> sumo_forced_entry(const std::string& sumo_bin, con
   write_file((dir / "sweep.con.xml").string(),
              forced_entry_sumo_connections(sim::read_file(dir / (sc.name + ".con.xml")), sc, *plan));
   const std::string net = (dir / "sweep.net.xml").string();
-  if (run_program({netconvert_bin, "--node-files", (dir / (sc.name + ".nod.xml")).string(), "--edge-files",
-                   (dir / (sc.name + ".edg.xml")).string(), "--connection-files", (dir / "sweep.con.xml").string(), "--output-file",
-                   net, "--offset.disable-normalization", "true", "--no-turnarounds", "true"},
-                  dir / "netconvert-sweep.log", sumo_environment()) != 0)
+  if (build_sumo_network(netconvert_bin, dir, sc.name, dir / "sweep.con.xml", net, dir / "netconvert-sweep.log") != 0)
     throw std::runtime_error(sc.name + ": netconvert failed on the sweep's network: " + sim::read_file(dir / "netconvert-sweep.log"));
   int not_inserted = 0;
   for (const ForcedEntryPlan::Run& r : plan->runs) {
