@@ -173,6 +173,24 @@ std::shared_ptr<const sim::Scenario> empty_of(const sim::Scenario& sc) {
   return copy;
 }
 
+// The sweeps' reacting car: a traffic driver with the scenario's mean values (IDM+, the free-road
+// law and ACC coolness as traffic has them), noise-free, wanting `v0`.
+sim::IdmDriver sweep_driver(const sim::Scenario& sc, double v0) {
+  const sim::IdmParams& p = sc.traffic.driver.idm;
+  sim::IdmDriver d;
+  d.v0_mps = v0;
+  d.a_max_mps2 = p.max_accel_mps2.mean();
+  d.b_mps2 = p.comfort_decel_mps2.mean();
+  d.T_s = p.time_headway_s.mean();
+  d.s0_m = p.min_gap_m.mean();
+  d.delta = p.delta.mean();
+  d.emergency_mps2 = p.emergency_decel_mps2;
+  d.plus = p.plus;
+  d.free_road = p.free_road;
+  d.coolness = p.coolness;
+  return d;
+}
+
 double median_of(std::vector<double> v) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -352,8 +370,7 @@ std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario) {
     const std::vector<sim::LaneId> its_route(std::find(plan->foe_route.begin(), plan->foe_route.end(), r.prio_lane), plan->foe_route.end());
     sim::World w(sc, 0);
     w.spawn_ego();
-    sim::IdmDriver idm;
-    idm.v0_mps = plan->v_prio;
+    const sim::IdmDriver idm = sweep_driver(*sc, plan->v_prio);
     SweepPoint p = run_sweep_point(
         w, r.prio_depart_s, [&] { return w.add_vehicle(r.prio_lane, its_route, r.prio_s_m, plan->v_prio, idm, false); }, plan->v_prio,
         sc->simulation.step_s, 300,
@@ -385,10 +402,10 @@ std::string sumo_edges(const sim::LaneGraph& g, const std::vector<sim::LaneId>& 
   return o;
 }
 
-// A sweep car's vType: a noise-free Krauss car with the default driver (as interplay's sweep
-// cars), keeping its lane, with `extra` attributes.
+// A sweep car's vType: a noise-free Krauss car with the driver values of interplay's sweep cars,
+// keeping its lane, with `extra` attributes.
 std::string sweep_vtype(const sim::Scenario& sc, const char* id, double max_speed, const char* extra) {
-  const sim::IdmDriver d;
+  const sim::IdmDriver d = sweep_driver(sc, max_speed);
   const double tau = sc.traffic.flows.empty() ? 1.0 : sc.traffic.flows.front().driver.idm.sumo_tau_s;
   char b[1024];
   std::snprintf(b, sizeof b,
@@ -501,8 +518,7 @@ std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
   for (const double gap : plan->gaps) {
     sim::World w(sc, 0);
     w.spawn_ego();
-    sim::IdmDriver idm;
-    idm.v0_mps = v;
+    const sim::IdmDriver idm = sweep_driver(*sc, v);
     const double cutter_s0 = plan->follower_s + gap + length;
     SweepPoint p = run_sweep_point(
         w, 0.0, [&] { return w.add_vehicle(plan->lane, {}, plan->follower_s, v, idm, false); }, v, sc->simulation.step_s, plan->steps,

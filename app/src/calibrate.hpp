@@ -101,7 +101,7 @@ std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario);
 
 /// One run of the forced entry as SUMO routes (for the network export_sumo writes), on the plan's
 /// schedule: the forced car is a Krauss car that ignores every foe (jmIgnoreFoeProb 1: SUMO's
-/// yield violator), the priority car a noise-free Krauss car with the default driver; positions
+/// yield violator), the priority car a noise-free Krauss car with traffic's mean driver values; positions
 /// count from the end of their lane (netconvert may trim a road at a junction).
 struct SumoForcedRun {
   std::string routes;     ///< the .rou.xml
@@ -140,7 +140,7 @@ std::optional<CutInPlan> plan_cut_in(const sim::Scenario& scenario);
 /// route that has a left neighbour; empty when none has. No flows run.
 std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario);
 
-/// One run of the cut-in as SUMO routes: both cars noise-free Krauss cars with the default driver
+/// One run of the cut-in as SUMO routes: both cars noise-free Krauss cars with traffic's mean driver values
 /// at the lane's limit, the cutter in the left lane `gap` ahead. TraCI then makes the cutter
 /// change lanes (SUMO run with --lanechange.duration 3), ignoring safety, at constant speed.
 std::string cut_in_sumo_routes(const sim::Scenario& scenario, const CutInPlan& plan, double gap);
