@@ -126,6 +126,14 @@ variant("time", lambda d: d["episodes"][0].__setitem__("time_s", -5))
 variant("seed", lambda d: d["episodes"][0].__setitem__("seed", 999))
 variant("shard", lambda d: d["config"].__setitem__("shard", [1, 2]))
 PY
+expect_error "calibrate --set: a key that is not traffic's" 1 "calibrate sets traffic values only" \
+  "$bin" calibrate --flows 1 --set world.scheme=euler
+expect_error "calibrate --set: unknown driver key" 2 "idm.time_headwy_s: unknown key" \
+  "$bin" calibrate --flows 1 --set traffic.driver.idm.time_headwy_s=1
+expect_error "calibrate --set: out of range" 2 "idm.time_headway_s: expected a number in [0.1, 5], got 99" \
+  "$bin" calibrate --flows 1 --set traffic.driver.idm.time_headway_s=99
+expect_error "calibrate --sumo-files without --sumo" 1 "--sumo-files needs --sumo" \
+  "$bin" calibrate --flows 1 --sumo-files "$tmp/sf"
 expect_error "bench-merge: unknown outcome" 1 'outcome.json: episodes[0].outcome: expected reached_goal, collision, off_road or timeout, got "flew"' \
   "$bin" bench-merge "$tmp/outcome.json" "$tmp/s1/bench.json" -o "$tmp/m1"
 expect_error "bench-merge: negative time" 1 "time.json: episodes[0].time_s: expected steps x a step" \

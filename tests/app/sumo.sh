@@ -88,6 +88,17 @@ for side in (ci, ci["sumo"]):
     assert side["points"][-1]["min_accel_mps2"] > first["min_accel_mps2"]
 print("ok   calibrate --against calibration/ (statistics and sweeps)")
 PY
+    # --set changes the traffic of every scenario, flows included, and the document says so.
+    "$bin" calibrate --flows 2 --against "$root/calibration" --json --set traffic.driver.idm.time_headway_s=1.5 \
+      "$root/scenarios/overtake.yaml" >"$tmp/t.json"
+    python3 - "$tmp/c.json" "$tmp/t.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert b["set"] == ["traffic.driver.idm.time_headway_s=1.5"] and a["set"] == []
+gap = lambda d: next(s for s in d["scenarios"] if s["scenario"] == "overtake")["interplay"]["gap_median_m"]
+assert gap(b) > gap(a) + 1.0, (gap(a), gap(b))  # the column follows at 1.5 s instead of 0.95 s (18.1 -> 19.6 m)
+print("ok   calibrate --set traffic.driver...")
+PY
     ;;
   sumo)
     if ! command -v sumo >/dev/null || ! command -v netconvert >/dev/null; then

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "interplay/predictor/json_read.hpp"
+#include "interplay/sim/config.hpp"
 #include "interplay/sim/files.hpp"
 #include "calibrate.hpp"
 #include "commands.hpp"
@@ -243,6 +244,25 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
   return j;
 }
 
+// `--set traffic.driver.KEY=VALUE` / `traffic.vehicle.KEY=VALUE` on a loaded scenario: the
+// traffic's defaults and every flow's driver (a flow's own value in the file is overridden too:
+// the assignment comes after the files).
+sim::Scenario with_traffic_sets(sim::Scenario sc, const std::vector<std::string>& sets) {
+  for (const std::string& a : sets) {
+    const std::string driver = "traffic.driver.", vehicle = "traffic.vehicle.";
+    if (a.rfind(driver, 0) == 0) {
+      sim::apply_assignment(sim::describe(sc.traffic.driver), a.substr(driver.size()), "--set " + a);
+      for (sim::FlowSpec& fl : sc.traffic.flows) sim::apply_assignment(sim::describe(fl.driver), a.substr(driver.size()), "--set " + a);
+    } else if (a.rfind(vehicle, 0) == 0) {
+      sim::apply_assignment(sim::describe(sc.traffic.vehicle), a.substr(vehicle.size()), "--set " + a);
+    } else {
+      throw std::runtime_error("--set " + a + ": calibrate sets traffic values only: expected traffic.driver.KEY=VALUE or "
+                               "traffic.vehicle.KEY=VALUE (interplay validate SCENARIO --params lists them)");
+    }
+  }
+  return sc;
+}
+
 }  // namespace
 
 void add_calibrate(CLI::App& cli, Commands& c) {
@@ -253,6 +273,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     double sample_every_s = 1.0;
     bool sumo = false;
     std::string against, out_dir, samples_dir, sumo_files, plots_dir;
+    std::vector<std::string> sets;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("calibrate", "traffic statistics without an ego over many drawn flow sets, beside SUMO's on the same flows");
@@ -265,6 +286,10 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
   cmd->add_option("--sumo-files", o->sumo_files,
                   "with --sumo: keep SUMO's working files (network, routes, fcd-output, logs; the sweep's per offset) in DIR/SCENARIO");
+  cmd->add_option("--set", o->sets,
+                  "traffic.driver.KEY=VALUE or traffic.vehicle.KEY=VALUE (repeatable): a traffic value for every scenario, its flows "
+                  "included, applied after the files (e.g. traffic.driver.idm.time_headway_s=1.0); SUMO's side follows the flows' values")
+      ->allow_extra_args(false);  // one KEY=VALUE per --set: what follows is a scenario file
   cmd->add_option("--plots", o->plots_dir,
                   "folder for the distributions as pictures: SCENARIO-{gaps,headways,speeds}.png, interplay's and SUMO's cumulative "
                   "distributions over each other");
@@ -284,10 +309,11 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     nlohmann::json doc;
     doc["flows"] = o->flows;
     doc["seed"] = o->seed;
+    doc["set"] = o->sets;
     doc["scenarios"] = nlohmann::json::array();
     std::string text;
     for (const std::string& f : files) {
-      auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(f));
+      auto sc = std::make_shared<const sim::Scenario>(with_traffic_sets(sim::load_scenario(f), o->sets));
       const double duration = sc->ego.start_time_s + sc->simulation.episode_steps * sc->simulation.step_s;
       TrafficStats ours, sumo;
       for (int k = 0; k < o->flows; ++k)
