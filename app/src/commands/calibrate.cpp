@@ -285,7 +285,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_option("--against", o->against, "compare with a stored SUMO run (the folder --sumo -o wrote)");
   cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
   cmd->add_option("--sumo-files", o->sumo_files,
-                  "with --sumo: keep SUMO's working files (network, routes, fcd-output, logs; the sweep's per offset) in DIR/SCENARIO");
+                  "with --sumo: keep SUMO's working files (network; routes, fcd-output and log per flow set; the sweeps' per run) in DIR/SCENARIO");
   cmd->add_option("--set", o->sets,
                   "traffic.driver.KEY=VALUE or traffic.vehicle.KEY=VALUE (repeatable): a traffic value for every scenario, its flows "
                   "included, applied after the files (e.g. traffic.driver.idm.time_headway_s=1.0); SUMO's side follows the flows' values")
@@ -355,12 +355,14 @@ void add_calibrate(CLI::App& cli, Commands& c) {
             if (build_sumo_network(netconvert, dir, sc->name) != 0)
               throw std::runtime_error(f + ": netconvert failed (run export-sumo to see its log)");
           }
-          write_file((dir / (sc->name + ".rou.xml")).string(), x.routes);
-          const fs::path fcd = dir / "fcd.xml";
-          if (run_program({sumo_bin, "-c", (dir / (sc->name + ".sumocfg")).string(), "--fcd-output", fcd.string(),
+          // Kept files are per flow set (seed); in the temporary folder one at a time.
+          const std::string tag = keep ? "-" + std::to_string(seed) : "";
+          const fs::path routes = dir / (sc->name + tag + ".rou.xml"), fcd = dir / ("fcd" + tag + ".xml");
+          write_file(routes.string(), x.routes);
+          if (run_program({sumo_bin, "-c", (dir / (sc->name + ".sumocfg")).string(), "-r", routes.string(), "--fcd-output", fcd.string(),
                          "--fcd-output.acceleration", "true", "--seed", std::to_string(seed), "--no-step-log", "true",
                          "--collision.action", "warn"},
-                        dir / "sumo.log", sumo_environment()) != 0)
+                        dir / ("sumo" + tag + ".log"), sumo_environment()) != 0)
             throw std::runtime_error(f + ": sumo failed on seed " + std::to_string(seed) + " (run export-sumo and sumo to see why)");
           sumo.add(read_fcd(fcd, *sc), sc->simulation.step_s, o->sample_every_s);
         }
