@@ -119,5 +119,16 @@ for s in d["scenarios"]:
     assert live and live == stored, (s["scenario"], [w["name"] for w in live], [w["name"] for w in stored])
 print("ok   calibrate --sumo (statistics; both sweeps as stored)")
 PY
+    # A SUMO that dies when asked to serve TraCI: one clear error with its log, no hang.
+    mkdir -p "$tmp/fake"
+    printf '#!/bin/sh\ncase "$*" in *--remote-port*) echo "Error: fake SUMO refuses TraCI" >&2; exit 1;; esac\nexec %s "$@"\n' \
+      "$(command -v sumo)" >"$tmp/fake/sumo"
+    chmod +x "$tmp/fake/sumo"
+    ln -s "$(command -v netconvert)" "$tmp/fake/netconvert"
+    if PATH="$tmp/fake:$PATH" timeout 120 "$bin" calibrate --flows 1 --sumo "$root/scenarios/overtake.yaml" >"$tmp/f.out" 2>"$tmp/f.err"; then
+      echo "FAIL: calibrate --sumo succeeded with a SUMO that refuses TraCI"; exit 1
+    fi
+    grep -q "cut-in sweep failed" "$tmp/f.err" && grep -q "fake SUMO refuses TraCI" "$tmp/f.err" || { cat "$tmp/f.err"; exit 1; }
+    echo "ok   calibrate --sumo: a SUMO that fails under TraCI is reported"
     ;;
 esac

@@ -151,7 +151,7 @@ std::optional<nlohmann::json> sumo_forced_entry(const std::string& sumo_bin, con
                      std::to_string(sc.simulation.step_s), "--fcd-output", fcd.string(), "--no-step-log", "true", "--collision.action",
                      "warn", "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()},
                     dir / (std::string(tag) + ".log"), sumo_environment()) != 0)
-      throw std::runtime_error(sc.name + ": sumo failed on the forced-entry sweep (offset " + std::to_string(r.offset) +
+      throw std::runtime_error(sc.name + ": sumo failed on the forced-entry sweep (offset " + std::string(tag + 5) +
                                " s): " + sim::read_file(dir / (std::string(tag) + ".log")));
     const std::optional<SweepPoint> p =
         sumo_forced_entry_point(read_fcd(fcd, sc, true), sumo_collided(coll, kSumoForcedId, kSumoPriorityId), sc.simulation.step_s, r.offset, run);
@@ -183,14 +183,14 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
                    log = dir / (std::string(tag) + ".log");
     write_file(rou.string(), cut_in_sumo_routes(sc, *plan, gap));
     const int port = TraciClient::free_port();
-    std::atomic<bool> done{false};
+    std::atomic<bool> done{false}, stop{false};
     int rc = 0;
     std::thread sumo([&] {
       rc = run_program({sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
                         std::to_string(dt), "--remote-port", std::to_string(port), "--lanechange.duration",
                         std::to_string(plan->duration_s), "--no-step-log", "true", "--collision.action", "warn",
                         "--collision.mingap-factor", "0", "--collision-output", coll.string()},
-                       log, sumo_environment());
+                       log, sumo_environment(), false, &stop);
       done = true;
     });
     SweepPoint p;
@@ -227,10 +227,11 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
       c.close();
     } catch (const std::runtime_error& e) {
       failure = e.what();
+      stop = true;  // SUMO may still be waiting for a client (say, another program held the port): interrupt it
     }
     sumo.join();
     if (!failure.empty() || rc != 0)
-      throw std::runtime_error(sc.name + ": SUMO's cut-in sweep failed (gap " + std::to_string(gap) + " m): " +
+      throw std::runtime_error(sc.name + ": SUMO's cut-in sweep failed (gap " + std::string(tag + 5) + " m): " +
                                (failure.empty() ? "" : failure + "; ") + "sumo: " + sim::read_file(log));
     if (!inserted) {
       ++not_inserted;
