@@ -103,8 +103,9 @@ nlohmann::json TrafficStats::summary() const {
   return j;
 }
 
-std::vector<TrafficSample> interplay_traffic(const std::shared_ptr<const sim::Scenario>& sc, std::uint64_t seed, double duration_s) {
-  sim::World w(sc, seed);
+std::vector<TrafficSample> interplay_traffic(const std::shared_ptr<const sim::Scenario>& sc, std::uint64_t seed, double duration_s,
+                                             const sim::WorldOptions& options) {
+  sim::World w(sc, seed, options);
   std::vector<TrafficSample> out;
   const long steps = std::lround(duration_s / sc->simulation.step_s);
   for (long k = 0; k < steps; ++k) {
@@ -356,7 +357,7 @@ std::optional<ForcedEntryPlan> plan_forced_entry(const sim::Scenario& scenario) 
   return std::nullopt;
 }
 
-std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario) {
+std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario, const sim::WorldOptions& options) {
   const std::optional<ForcedEntryPlan> plan = plan_forced_entry(scenario);
   if (!plan) return std::nullopt;
   const auto sc = empty_of(scenario);
@@ -368,16 +369,18 @@ std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario) {
   sw.setup = plan->setup;
   for (const ForcedEntryPlan::Run& r : plan->runs) {
     const std::vector<sim::LaneId> its_route(std::find(plan->foe_route.begin(), plan->foe_route.end(), r.prio_lane), plan->foe_route.end());
-    sim::World w(sc, 0);
+    sim::World w(sc, 0, options);
     w.spawn_ego();
     const sim::IdmDriver idm = sweep_driver(*sc, plan->v_prio);
     SweepPoint p = run_sweep_point(
         w, r.prio_depart_s, [&] { return w.add_vehicle(r.prio_lane, its_route, r.prio_s_m, plan->v_prio, idm, false); }, plan->v_prio,
         sc->simulation.step_s, 300,
         [&](double t) -> std::optional<sim::EgoState> {
-          const auto [lane, s_front_forced] = along(g, plan->forced_lanes, length + plan->v_forced * t);
+          // The body's centre along the lanes (not the front's lane: placed by the front, the car
+          // would stand at the next lane's start while its front is in the first half length).
+          const auto [lane, s_centre] = along(g, plan->forced_lanes, 0.5 * length + plan->v_forced * t);
           sim::EgoState e;
-          e.pose = g.lane(lane).centre.pose(std::max(s_front_forced - 0.5 * length, 0.0), 0.0, true);
+          e.pose = g.lane(lane).centre.pose(s_centre, 0.0, true);
           e.speed_mps = plan->v_forced;
           return e;
         },
@@ -505,7 +508,7 @@ std::optional<CutInPlan> plan_cut_in(const sim::Scenario& sc) {
   return std::nullopt;
 }
 
-std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
+std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario, const sim::WorldOptions& options) {
   const std::optional<CutInPlan> plan = plan_cut_in(scenario);
   if (!plan) return std::nullopt;
   const auto sc = empty_of(scenario);
@@ -516,7 +519,7 @@ std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario) {
   sw.offset_unit = "m";
   sw.setup = plan->setup;
   for (const double gap : plan->gaps) {
-    sim::World w(sc, 0);
+    sim::World w(sc, 0, options);
     w.spawn_ego();
     const sim::IdmDriver idm = sweep_driver(*sc, v);
     const double cutter_s0 = plan->follower_s + gap + length;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "interplay/sim/scenario.hpp"
+#include "interplay/sim/world.hpp"
 
 namespace interplay::app {
 
@@ -41,7 +42,7 @@ struct TrafficStats {
 
 /// interplay's traffic without an ego for each seed (its drawn flows), `duration_s` long.
 std::vector<TrafficSample> interplay_traffic(const std::shared_ptr<const sim::Scenario>& scenario, std::uint64_t seed,
-                                             double duration_s);
+                                             double duration_s, const sim::WorldOptions& options = {});
 
 /// Kolmogorov-Smirnov distance between two samples (0: same distribution, 1: disjoint).
 double ks_distance(std::vector<double> a, std::vector<double> b);
@@ -97,7 +98,7 @@ std::optional<ForcedEntryPlan> plan_forced_entry(const sim::Scenario& scenario);
 /// without an ego's planner) against one priority car on the first crossing where the ego's route
 /// yields, the priority car's arrival shifted by -3..4 s. Empty when the ego's route crosses no
 /// priority lane. No flows run.
-std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario);
+std::optional<Sweep> forced_entry_sweep(const sim::Scenario& scenario, const sim::WorldOptions& options = {});
 
 /// One run of the forced entry as SUMO routes (for the network export_sumo writes), on the plan's
 /// schedule: the forced car is a Krauss car that ignores every foe (jmIgnoreFoeProb 1: SUMO's
@@ -138,7 +139,7 @@ std::optional<CutInPlan> plan_cut_in(const sim::Scenario& scenario);
 /// A car that changes lanes over 3 s into the lane of a follower driving at the limit, starting
 /// `gap` ahead of it at the same speed, the gap swept over 1..30 m. On the first lane of the ego's
 /// route that has a left neighbour; empty when none has. No flows run.
-std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario);
+std::optional<Sweep> cut_in_sweep(const sim::Scenario& scenario, const sim::WorldOptions& options = {});
 
 /// One run of the cut-in as SUMO routes: both cars noise-free Krauss cars with traffic's mean driver values
 /// at the lane's limit, the cutter in the left lane `gap` ahead. TraCI then makes the cutter

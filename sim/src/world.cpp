@@ -236,9 +236,9 @@ AgentState World::Impl::to_agent(const Vehicle& v) const {
   a.width_m = v.width;
   a.collision_length_m = v.coll_length;
   a.collision_width_m = v.coll_width;
-  a.lane = v.lane;
-  a.s_m = v.s;
-  a.d_m = v.d;
+  a.lane = v.ego ? v.own_lane : v.lane;
+  a.s_m = v.ego ? v.own_s : v.s;
+  a.d_m = v.ego ? v.own_d : v.d;
   a.flow = v.flow;
   return a;
 }

@@ -26,7 +26,7 @@ void World::Impl::project_ego(Vehicle& e) {
     if (fallback) best = &*fallback;
   }
   if (!best) {
-    e.lane = kNoLane;
+    e.lane = e.own_lane = kNoLane;
     return;
   }
   if (e.lane != kNoLane && best->lane != e.lane) {
@@ -47,6 +47,21 @@ void World::Impl::project_ego(Vehicle& e) {
       e.route_pos = 0;
     }
   }
+  e.own_lane = e.lane;
+  e.own_s = e.s;
+  e.own_d = e.d;
+  // As traffic cars: on the next lane of the route once the front has passed this one's end (for
+  // traffic; the ego itself still reports the lane under its centre).
+  if (opt.ego_lane == EgoLane::kFront)
+    while (e.route_pos >= 0 && static_cast<std::size_t>(e.route_pos) + 1 < e.route.size() && e.s > lane_len(e.lane)) {
+      const LaneId n = e.route[static_cast<std::size_t>(e.route_pos) + 1];
+      const Lane& here = g->lane(e.lane);
+      if (std::find(here.successors.begin(), here.successors.end(), n) == here.successors.end()) break;
+      e.s -= lane_len(e.lane);
+      e.prev_lane = e.lane;
+      e.lane = n;
+      ++e.route_pos;
+    }
 }
 
 StartCheck World::Impl::check_start() const {

@@ -71,6 +71,10 @@ struct Vehicle {
   double d = 0.0;
   double v = 0.0, a = 0.0;
   LaneId prev_lane = kNoLane;
+  // The ego: the lane under its centre, what it reports (AgentState) whichever lane traffic sees
+  // it on (WorldOptions::ego_lane).
+  LaneId own_lane = kNoLane;
+  double own_s = 0.0, own_d = 0.0;
   // Lane change in progress: from lc_from to lane; d goes from lc_d0 to 0.
   LaneId lc_from = kNoLane;
   double lc_t = 0.0, lc_duration = 3.0, lc_d0 = 0.0, lc_from_s0 = 0.0, lc_to_s0 = 0.0;

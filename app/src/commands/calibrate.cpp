@@ -251,17 +251,28 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
 sim::Scenario with_traffic_sets(sim::Scenario sc, const std::vector<std::string>& sets) {
   for (const std::string& a : sets) {
     const std::string driver = "traffic.driver.", vehicle = "traffic.vehicle.";
+    if (a.rfind("world.", 0) == 0) continue;  // world_sets()
     if (a.rfind(driver, 0) == 0) {
       sim::apply_assignment(sim::describe(sc.traffic.driver), a.substr(driver.size()), "--set " + a);
       for (sim::FlowSpec& fl : sc.traffic.flows) sim::apply_assignment(sim::describe(fl.driver), a.substr(driver.size()), "--set " + a);
     } else if (a.rfind(vehicle, 0) == 0) {
       sim::apply_assignment(sim::describe(sc.traffic.vehicle), a.substr(vehicle.size()), "--set " + a);
     } else {
-      throw std::runtime_error("--set " + a + ": calibrate sets traffic values only: expected traffic.driver.KEY=VALUE or "
-                               "traffic.vehicle.KEY=VALUE (interplay validate SCENARIO --params lists them)");
+      throw std::runtime_error("--set " + a + ": calibrate sets traffic and world values only: expected traffic.driver.KEY=VALUE, "
+                               "traffic.vehicle.KEY=VALUE (interplay validate SCENARIO --params lists them) or world.KEY=VALUE "
+                               "(interplay config run)");
     }
   }
   return sc;
+}
+
+// `--set world.KEY=VALUE`: the simulator's options (run and bench's `world` section) for every
+// world calibrate runs, the sweeps' included.
+sim::WorldOptions world_sets(const std::vector<std::string>& sets) {
+  sim::WorldOptions w;
+  for (const std::string& a : sets)
+    if (a.rfind("world.", 0) == 0) sim::apply_assignment(sim::describe(w), a.substr(6), "--set " + a);
+  return w;
 }
 
 }  // namespace
@@ -289,7 +300,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
                   "with --sumo: keep SUMO's working files (network; routes, fcd-output and log per flow set; the sweeps' per run) in DIR/SCENARIO");
   cmd->add_option("--set", o->sets,
                   "traffic.driver.KEY=VALUE or traffic.vehicle.KEY=VALUE (repeatable): a traffic value for every scenario, its flows "
-                  "included, applied after the files (e.g. traffic.driver.idm.time_headway_s=1.0); SUMO's side follows the flows' values")
+                  "included, applied after the files (e.g. traffic.driver.idm.time_headway_s=1.0); SUMO's side follows the flows' values; "
+                  "world.KEY=VALUE: the simulator's options (as run's), sweeps included")
       ->allow_extra_args(false);  // one KEY=VALUE per --set: what follows is a scenario file
   cmd->add_option("--plots", o->plots_dir,
                   "folder for the distributions as pictures: SCENARIO-{gaps,headways,speeds}.png, interplay's and SUMO's cumulative "
@@ -307,6 +319,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         throw std::runtime_error("--sumo needs sumo and netconvert on PATH (Debian: apt-get install sumo)");
     }
     const std::vector<std::string> files = o->files.empty() ? paper_scenarios() : o->files;
+    const sim::WorldOptions world_options = world_sets(o->sets);
     nlohmann::json doc;
     doc["flows"] = o->flows;
     doc["seed"] = o->seed;
@@ -318,7 +331,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       const double duration = sc->ego.start_time_s + sc->simulation.episode_steps * sc->simulation.step_s;
       TrafficStats ours, sumo;
       for (int k = 0; k < o->flows; ++k)
-        ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration), sc->simulation.step_s, o->sample_every_s);
+        ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration, world_options), sc->simulation.step_s,
+                 o->sample_every_s);
       nlohmann::json entry{{"scenario", sc->name}, {"duration_s", duration}, {"interplay", ours.summary()}};
       if (!o->samples_dir.empty()) {
         sim::make_folder(o->samples_dir);
@@ -459,7 +473,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       const auto range = [&](const nlohmann::json& x, const char* unit) {
         return x.is_null() ? std::string("none") : num(x[0], "") + " to " + num(x[1], unit);
       };
-      for (const std::optional<Sweep>& sw : {forced_entry_sweep(*sc), cut_in_sweep(*sc)}) {
+      for (const std::optional<Sweep>& sw : {forced_entry_sweep(*sc, world_options), cut_in_sweep(*sc, world_options)}) {
         if (!sw) continue;
         nlohmann::json j = sw->summary();
         const auto line = [&](const char* who, const nlohmann::json& x) {

@@ -1,0 +1,61 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "calibrate.hpp"
+#include "interplay/sim/scenario.hpp"
+
+using namespace interplay;
+
+namespace {
+
+sim::Scenario intersection() {
+  return sim::load_scenario(std::filesystem::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "intersection.yaml");
+}
+
+const app::SweepPoint& at(const app::Sweep& s, double offset) {
+  for (const app::SweepPoint& p : s.points)
+    if (std::abs(p.offset - offset) < 1e-9) return p;
+  FAIL("no sweep point at offset " << offset);
+  return s.points.front();
+}
+
+}  // namespace
+
+TEST_CASE("forced entry: both simulators' schedule, a major-road car going straight on") {
+  const sim::Scenario sc = intersection();
+  const auto plan = app::plan_forced_entry(sc);
+  REQUIRE(plan);
+  CHECK(sc.graph.lane(plan->approach.back()).name == "from_west/0");  // the near-side major lane, not the minor road opposite
+  CHECK(plan->v_prio == doctest::Approx(13.89));
+  for (const auto& r : plan->runs) {
+    // The priority car starts before its line, and its nominal arrival keeps the offset.
+    CHECK(r.prio_s_m <= sc.graph.lane(r.prio_lane).length_m());
+    const double t_forced = (plan->forced_zone_m - sc.traffic.vehicle.length_m) / plan->v_forced;
+    CHECK(r.t_prio_s - t_forced == doctest::Approx(r.offset).epsilon(0.05 / std::max(std::abs(r.offset), 0.5)));
+  }
+  // The SUMO routes name both cars, and the forced car ignores its foes.
+  const app::SumoForcedRun run = app::forced_entry_sumo_run(sc, *plan, plan->runs.front());
+  CHECK(run.routes.find("jmIgnoreFoeProb=\"1\"") != std::string::npos);
+  CHECK(run.routes.find("id=\"priority\"") != std::string::npos);
+}
+
+TEST_CASE("world.ego_lane: front makes priority cars see a car entering the box when a traffic car would be seen") {
+  const sim::Scenario sc = intersection();
+  const auto centre = app::forced_entry_sweep(sc);
+  sim::WorldOptions front_opts;
+  front_opts.ego_lane = sim::EgoLane::kFront;
+  const auto front = app::forced_entry_sweep(sc, front_opts);
+  REQUIRE(centre);
+  REQUIRE(front);
+  // Arriving 0.75 s after the forced car, the priority car starts braking once the forced car's
+  // front is in the box: 2.5 m (0.29 s at 8.67 m/s) sooner when that front counts.
+  const app::SweepPoint& c = at(*centre, 0.75), &f = at(*front, 0.75);
+  REQUIRE(std::isfinite(c.onset_s));
+  REQUIRE(std::isfinite(f.onset_s));
+  CHECK(f.onset_s - c.onset_s == doctest::Approx(0.2).epsilon(0.6));
+  CHECK(f.min_accel_mps2 > c.min_accel_mps2);  // and brakes less hard
+  // Far from the junction nothing changes.
+  CHECK(at(*front, -2.75).min_accel_mps2 == at(*centre, -2.75).min_accel_mps2);
+}
