@@ -39,10 +39,29 @@ const T* cptr(const Tensor& t) {
   return t.data_ptr<T>();
 }
 
-// Splits [0, rows) among the intra-op threads; the split never changes a result.
-template <class F>
+// Rows a portable-path call gets at a time, whatever the thread count.
+constexpr long kPortableBlock = 64;
+
+// Whether T's kernels compute every row alike however many rows a call has: the AVX-512 ones do;
+// the portable path multiplies through LibTorch (BLAS), whose result for a row can depend on the
+// call's shape (its blocking of the rows), so it is called on fixed blocks.
+template <class T>
+bool any_split_exact() {
+  return std::is_same_v<T, float> && k::active_isa() == k::Isa::kAvx512;
+}
+
+// Splits [0, rows) among the intra-op threads; the split never changes a result (on the portable
+// path f sees fixed blocks of kPortableBlock rows).
+template <class T, class F>
 void for_row_blocks(long rows, F&& f) {
-  at::parallel_for(0, rows, 1, [&](int64_t b, int64_t e) { f(static_cast<long>(b), static_cast<long>(e)); });
+  if (any_split_exact<T>()) {
+    at::parallel_for(0, rows, 1, [&](int64_t b, int64_t e) { f(static_cast<long>(b), static_cast<long>(e)); });
+    return;
+  }
+  const long blocks = (rows + kPortableBlock - 1) / kPortableBlock;
+  at::parallel_for(0, blocks, 1, [&](int64_t b0, int64_t b1) {
+    for (int64_t b = b0; b < b1; ++b) f(static_cast<long>(b) * kPortableBlock, std::min<long>(rows, (static_cast<long>(b) + 1) * kPortableBlock));
+  });
 }
 
 struct Shapes {
@@ -190,7 +209,7 @@ Tensor weight_gradient(const Tensor& a, const Tensor& b, long rows, long m, long
   Tensor out = torch::empty({m, n}, a.options());
   T* o = ptr<T>(out);
   const T* ap = cptr<T>(a);
-  at::parallel_for(0, m, 16, [&](int64_t b0, int64_t b1) { k::gemm_tn<T>(b1 - b0, ap + b0, m, bp, o + b0 * n, n); });
+  for_row_blocks<T>(m, [&](long b0, long b1) { k::gemm_tn<T>(b1 - b0, ap + b0, m, bp, o + b0 * n, n); });
   return out;
 }
 
@@ -204,6 +223,22 @@ Tensor moments(const T* a, long lda, long rows, long m, const Tensor& z) {
   at::parallel_for(0, (m + 31) / 32, 1, [&](int64_t b0, int64_t b1) {
     const long j0 = b0 * 32, j1 = std::min<long>(m, b1 * 32);
     k::reduce_rows<T>(rows, a + j0, lda, j1 - j0, zp, nz, nz, o + j0 * nz);
+  });
+  return out;
+}
+
+// aᵀ b for small operands. On the AVX-512 path LibTorch's mm, as it always was; elsewhere BLAS
+// splits some shapes differently with the thread count (the results differed in the last bits
+// between 1 and 2 threads), so there it is the ordered sum of reduce_rows.
+Tensor product_tn(const Tensor& a, const Tensor& b) {
+  Tensor out;
+  AT_DISPATCH_FLOATING_TYPES(a.scalar_type(), "product_tn", [&] {
+    if (any_split_exact<scalar_t>()) {
+      out = torch::mm(a.t(), b);
+      return;
+    }
+    const Tensor ac = a.contiguous(), bc = b.contiguous();
+    out = moments<scalar_t>(cptr<scalar_t>(ac), ac.size(1), ac.size(0), ac.size(1), bc);
   });
   return out;
 }
@@ -246,7 +281,7 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
       const auto whh = k::pack<T>(cptr<T>(p.w_hh), s.H, s.H, 3 * s.H, true);
       const auto w1p = k::pack<T>(cptr<T>(p.w1), s.H, s.H, s.width, true);
       const long MH = s.M * s.H;
-      for_row_blocks(s.M, [&](long r0, long r1) {
+      for_row_blocks<T>(s.M, [&](long r0, long r1) {
         auto slots = [&](long t) {
           const long o = t * MH + r0 * s.H;
           return Slots<T>{ptr<T>(hs) + o, ptr<T>(hs) + MH + o, ptr<T>(rg) + o, ptr<T>(zg) + o, ptr<T>(ng) + o,
@@ -312,7 +347,7 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
       const Tensor whh_c = w_hh.contiguous(), w1_c = w1.contiguous();
       const auto whh = k::pack<scalar_t>(cptr<scalar_t>(whh_c), s.H, 3 * s.H, s.H, false);
       const auto w1p = k::pack<scalar_t>(cptr<scalar_t>(w1_c), s.H, s.width, s.H, false);
-      for_row_blocks(s.M, [&](long r0, long r1) {
+      for_row_blocks<scalar_t>(s.M, [&](long r0, long r1) {
         backward_rows<scalar_t>(s, r0, r1, dy, f, cptr<std::int64_t>(batch), whh, w1p, p, drop, hs, rg, zg, ng, ghn, e, dgh, dgi_n, da, ds_all, dh0, dgate);
       });
       dw_hh = weight_gradient<scalar_t>(dgh, hs, TM, 3 * s.H, s.H);  // hs's first T x M rows are h_prev
@@ -332,8 +367,8 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     Tensor dw_ih, dw_state, db_state, dw_plan, db_plan;
     if (s.interaction) {
       const Tensor wcat = torch::cat({w_state, b_state.unsqueeze(1), w_plan, b_plan.unsqueeze(1)}, 1);  // (128, 8)
-      dw_ih = torch::mm(q, wcat.t());
-      const Tensor dwcat = torch::mm(w_ih.t(), q);
+      dw_ih = product_tn(q.t(), wcat.t());   // q wcatᵀ
+      const Tensor dwcat = product_tn(w_ih, q);  // w_ihᵀ q
       dw_state = dwcat.narrow(1, 0, 3).contiguous();
       db_state = dwcat.select(1, 3).contiguous();
       dw_plan = dwcat.narrow(1, 4, 3).contiguous();
@@ -393,7 +428,7 @@ Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tens
     plan_term = torch::addmm(st.c_plan, plan.contiguous().reshape({sh.B * sh.T, 3}), st.w_plan).reshape({sh.B, sh.T, 3 * sh.H}).contiguous();
   Tensor y = torch::empty({sh.M, sh.T, 3}, h.options());
   const long H = sh.H;
-  for_row_blocks(sh.M, [&](long r0, long r1) {
+  for_row_blocks<float>(sh.M, [&](long r0, long r1) {
     const long rows = r1 - r0;
     // One set of slots for every step; the hidden state alternates between two buffers.
     k::Buffer<float> work(static_cast<std::size_t>(rows * (7 * H + sh.width)));

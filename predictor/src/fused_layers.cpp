@@ -20,6 +20,7 @@ using torch::autograd::variable_list;
 namespace k = kernels;
 
 constexpr int64_t kRowGrain = 48;  // rows per thread at least (8 register tiles)
+constexpr long kPortableGrain = 256;  // rows per BLAS call on the portable path (fixed: see split_rows)
 
 // Column sums of a (rows, n) contiguous tensor, each summed over rows in order.
 Tensor column_sums(const Tensor& a) {
@@ -38,11 +39,24 @@ Tensor column_sums(const Tensor& a) {
   return out;
 }
 
+// Splits [0, rows) among the threads. The AVX-512 kernels compute every row alike however many
+// rows a call has; the portable path multiplies through LibTorch (BLAS), whose result for a row
+// can depend on the call's shape, so there every call gets a fixed block of `grain` rows.
+template <class F>
+void split_rows(long rows, long grain, F&& f) {
+  if (k::active_isa() == k::Isa::kAvx512) {
+    at::parallel_for(0, rows, grain, [&](int64_t r0, int64_t r1) { f(static_cast<long>(r0), static_cast<long>(r1)); });
+    return;
+  }
+  grain = std::max(grain, kPortableGrain);  // BLAS works best on larger blocks
+  at::parallel_for(0, (rows + grain - 1) / grain, 1, [&](int64_t b0, int64_t b1) {
+    for (int64_t b = b0; b < b1; ++b) f(static_cast<long>(b) * grain, std::min<long>(rows, (static_cast<long>(b) + 1) * grain));
+  });
+}
+
 // y (rows, n) = a (rows, kk) · B, rows split among threads.
 void rows_times(const float* a, long rows, long kk, const k::PackedB<float>& b, float* y, const float* bias) {
-  at::parallel_for(0, rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-    k::gemm<float>(r1 - r0, a + r0 * kk, kk, b, y + r0 * b.n, b.n, bias, false);
-  });
+  split_rows(rows, kRowGrain, [&](long r0, long r1) { k::gemm<float>(r1 - r0, a + r0 * kk, kk, b, y + r0 * b.n, b.n, bias, false); });
 }
 
 class FusedLinear : public torch::autograd::Function<FusedLinear> {
@@ -74,7 +88,7 @@ class FusedLinear : public torch::autograd::Function<FusedLinear> {
     Tensor dw = torch::empty({out, in}, w.options());
     const auto xp = k::pack<float>(x.data_ptr<float>(), in, rows, in, false);
     float* dwp = dw.data_ptr<float>();
-    at::parallel_for(0, out, 16, [&](int64_t m0, int64_t m1) { k::gemm_tn<float>(m1 - m0, g + m0, out, xp, dwp + m0 * in, in); });
+    split_rows(out, 16, [&](long m0, long m1) { k::gemm_tn<float>(m1 - m0, g + m0, out, xp, dwp + m0 * in, in); });
     return {dx, dw, column_sums(dy)};
   }
 };
@@ -106,8 +120,9 @@ Tensor fused_layer_norm(const Tensor& x, const Tensor& gamma, const Tensor& beta
 }
 
 Tensor fused_linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
-  if (x.scalar_type() != torch::kFloat || k::active_isa() != k::Isa::kAvx512 || !bias.defined())
-    return torch::nn::functional::linear(x, weight, bias);
+  // Also on the portable path: LibTorch's own linear sums its gradients (dW over the rows, db) in
+  // an order that changes with the thread count.
+  if (x.scalar_type() != torch::kFloat || !bias.defined()) return torch::nn::functional::linear(x, weight, bias);
   return FusedLinear::apply(x, weight, bias);
 }
 

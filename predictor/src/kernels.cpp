@@ -4,6 +4,8 @@
 
 #include "kernels.hpp"
 
+#include <omp.h>
+
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
 
@@ -57,6 +59,26 @@ template <class T>
 torch::Tensor view(const T* p, long rows, long cols, long ld) {
   return torch::from_blob(const_cast<T*>(p), {rows, cols}, {ld, 1}, torch::TensorOptions().dtype(dtype_of<T>()));
 }
+
+// BLAS on one thread for the portable path's products. OpenBLAS (Debian's OpenMP build) uses
+// omp_get_max_threads() threads for a call made outside a parallel region, and how it splits a
+// product among them can change the last bits; the callers split rows among threads themselves in
+// fixed blocks, so a block's product must not depend on the thread count either. The ICV is the
+// calling thread's own, restored on exit.
+class OneBlasThread {
+ public:
+  OneBlasThread() : before_(omp_get_max_threads()) {
+    if (before_ != 1) omp_set_num_threads(1);
+  }
+  ~OneBlasThread() {
+    if (before_ != 1) omp_set_num_threads(before_);
+  }
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+
+ private:
+  int before_;
+};
 
 template <class T>
 T sigmoid(T x) {
@@ -118,6 +140,7 @@ void gemm(long m, const T* a, long lda, const PackedB<T>& b, T* c, long ldc, con
   if constexpr (is_float<T>) {
     if (b.isa == Isa::kAvx512) return avx512::gemm(m, a, lda, b.data.data(), b.k, b.n, c, ldc, bias, accumulate);
   }
+  const OneBlasThread one;
   torch::Tensor out = view(c, m, b.n, ldc);
   const torch::Tensor av = view(a, m, b.k, lda), bv = view(b.data.data(), b.k, b.n, b.n);
   if (accumulate) out.addmm_(av, bv);
@@ -131,6 +154,7 @@ void gemm_tn(long m, const T* a, long lda, const PackedB<T>& b, T* c, long ldc) 
   if constexpr (is_float<T>) {
     if (b.isa == Isa::kAvx512) return avx512::gemm_tn(m, a, lda, b.data.data(), b.k, b.n, c, ldc);
   }
+  const OneBlasThread one;
   torch::Tensor out = view(c, m, b.n, ldc);
   torch::mm_out(out, view(a, b.k, m, lda).t(), view(b.data.data(), b.k, b.n, b.n));
 }

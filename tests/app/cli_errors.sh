@@ -126,8 +126,8 @@ variant("time", lambda d: d["episodes"][0].__setitem__("time_s", -5))
 variant("seed", lambda d: d["episodes"][0].__setitem__("seed", 999))
 variant("shard", lambda d: d["config"].__setitem__("shard", [1, 2]))
 PY
-expect_error "calibrate --set: a key that is not traffic's" 1 "calibrate sets traffic values only" \
-  "$bin" calibrate --flows 1 --set world.scheme=euler
+expect_error "calibrate --set: a key that is not traffic's or world's" 1 "calibrate sets traffic and world values only" \
+  "$bin" calibrate --flows 1 --set replan_every=3
 expect_error "calibrate --set: unknown driver key" 2 "idm.time_headwy_s: unknown key" \
   "$bin" calibrate --flows 1 --set traffic.driver.idm.time_headwy_s=1
 expect_error "calibrate --set: out of range" 2 "idm.time_headway_s: expected a number in [0.1, 5], got 99" \
