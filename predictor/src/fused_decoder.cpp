@@ -53,9 +53,9 @@ bool any_split_exact() {
 // Splits [0, rows) among the intra-op threads; the split never changes a result (on the portable
 // path f sees fixed blocks of kPortableBlock rows).
 template <class T, class F>
-void for_row_blocks(long rows, F&& f) {
+void for_row_blocks(long rows, F&& f, int64_t grain = 1) {
   if (any_split_exact<T>()) {
-    at::parallel_for(0, rows, 1, [&](int64_t b, int64_t e) { f(static_cast<long>(b), static_cast<long>(e)); });
+    at::parallel_for(0, rows, grain, [&](int64_t b, int64_t e) { f(static_cast<long>(b), static_cast<long>(e)); });
     return;
   }
   const long blocks = (rows + kPortableBlock - 1) / kPortableBlock;
@@ -209,7 +209,7 @@ Tensor weight_gradient(const Tensor& a, const Tensor& b, long rows, long m, long
   Tensor out = torch::empty({m, n}, a.options());
   T* o = ptr<T>(out);
   const T* ap = cptr<T>(a);
-  for_row_blocks<T>(m, [&](long b0, long b1) { k::gemm_tn<T>(b1 - b0, ap + b0, m, bp, o + b0 * n, n); });
+  for_row_blocks<T>(m, [&](long b0, long b1) { k::gemm_tn<T>(b1 - b0, ap + b0, m, bp, o + b0 * n, n); }, 16);
   return out;
 }
 
