@@ -27,7 +27,8 @@ bool Output::progress() const { return !json && isatty(2); }
 
 void ConfigOptions::add_to(CLI::App* cmd) {
   cmd->add_option("--config", file_, "YAML file of configuration keys (interplay config --dump lists them)");
-  cmd->add_option("--set", sets_, "KEY.PATH=VALUE, applied after --config and the flags (repeatable)");
+  cmd->add_option("--set", sets_, "KEY.PATH=VALUE, applied after --config and the flags (repeatable)")
+      ->allow_extra_args(false);  // one KEY=VALUE per --set: what follows may be the scenario file
 }
 
 void ConfigOptions::alias(CLI::App* cmd, const std::string& flag, const std::string& key, const std::string& help) {

@@ -158,6 +158,12 @@ if ! "$bin" run "$scenario" --predictor cvtr --episodes 2 --json | grep -q '"suc
 else
   echo "ok   run --json"
 fi
+# One KEY=VALUE per --set: a scenario file after it is the scenario, not a second assignment.
+if ! "$bin" run --set replan_every=5 "$scenario" --predictor cvtr --episodes 1 --json | grep -q '"success_rate"'; then
+  echo "FAIL run --set KEY=VALUE SCENARIO"; fails=$((fails + 1))
+else
+  echo "ok   run --set KEY=VALUE SCENARIO"
+fi
 
 if [ "$fails" -ne 0 ]; then
   echo "$fails failed"
