@@ -64,9 +64,10 @@ if(INTERPLAY_NEURAL)
   # LibTorch (its own build in build-sanitize/; several minutes).
   add_test(NAME sanitizers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize ${CMAKE_BINARY_DIR}/../build-sanitize)
   set_tests_properties(sanitizers PROPERTIES LABELS slow TIMEOUT 2400)
-  # Bounded fuzzing of the scenario and configuration loaders (30 s each; clang, build-fuzz/).
+  # Bounded fuzzing of the scenario and configuration loaders (30 s each; clang, build-fuzz/). Most of
+  # its time is the clang build beside the sanitizer build: 1270 s on a slower 2-core machine (809 s before).
   add_test(NAME fuzz COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz 30)
-  set_tests_properties(fuzz PROPERTIES LABELS slow TIMEOUT 1200 SKIP_RETURN_CODE 77)
+  set_tests_properties(fuzz PROPERTIES LABELS slow TIMEOUT 2400 SKIP_RETURN_CODE 77)
 endif()
 # SUMO: the export's files, calibrate against the stored SUMO runs, and (where SUMO is installed) a real SUMO run.
 add_test(NAME sumo_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> export)
