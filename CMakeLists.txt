@@ -23,6 +23,13 @@ if(INTERPLAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The libFuzzer targets in fuzz/ (clang). Every library is then compiled with libFuzzer's coverage
+# instrumentation, so that the fuzzers are guided by the parsers' branches, not only their harness's;
+# the tests of such a build run as usual (the sanitizer runtime has the coverage hooks).
+option(INTERPLAY_FUZZ "build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(INTERPLAY_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_program(INTERPLAY_CCACHE ccache)
 if(INTERPLAY_CCACHE)
@@ -45,7 +52,6 @@ add_subdirectory(planner)
 add_subdirectory(predictor)
 add_subdirectory(learn)
 add_subdirectory(app)
-option(INTERPLAY_FUZZ "build the libFuzzer targets in fuzz/ (clang)" OFF)
 if(INTERPLAY_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -1,4 +1,4 @@
-# libFuzzer targets (clang only): scripts/fuzz builds them with -DINTERPLAY_FUZZ=ON.
+# libFuzzer targets (clang only): the sanitizer build has them (-DINTERPLAY_FUZZ=ON, scripts/sanitize-config).
 foreach(target fuzz_scenario fuzz_config)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE interplay_planner interplay_sim)

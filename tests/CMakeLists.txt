@@ -30,10 +30,19 @@ if(INTERPLAY_NEURAL)
   interplay_test(test_learn learn/main.cpp learn/test_learn.cpp learn/test_rl.cpp learn/test_driving.cpp)
   target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/learn/src)
   target_link_libraries(test_learn PRIVATE ${TORCH_LIBRARIES})
-  # The RL algorithms learning classic control (minutes): slow.
-  interplay_test(test_rl_learning learn/main.cpp learn/test_rl_learning.cpp)
-  target_link_libraries(test_rl_learning PRIVATE ${TORCH_LIBRARIES})
-  set_tests_properties(test_rl_learning PROPERTIES LABELS slow)
+  # The RL algorithms learning classic control (3-8 min each on one core): slow. One CTest test per
+  # case, so that CTest -j2 can run them beside the sanitizer build. A case passes only if doctest
+  # ran exactly it and it passed (a filter that matched nothing would exit 0).
+  add_executable(test_rl_learning learn/main.cpp learn/test_rl_learning.cpp)
+  target_link_libraries(test_rl_learning PRIVATE doctest::doctest interplay_warnings interplay_neural ${TORCH_LIBRARIES})
+  foreach(case "sac:SAC *" "td3:TD3 *" "ppo_cartpole:PPO reaches*CartPole*" "ppo_pendulum:PPO improves on Pendulum")
+    string(REPLACE ":" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 1 filter)
+    add_test(NAME test_rl_learning_${name} COMMAND test_rl_learning "--test-case=${filter}")
+    set_tests_properties(test_rl_learning_${name} PROPERTIES LABELS slow COST 600
+      PASS_REGULAR_EXPRESSION "test cases: +1 \\| +1 passed \\| +0 failed")
+  endforeach()
 endif()
 set(INTERPLAY_TEST_LIBS interplay_app)
 interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp app/test_plot.cpp app/test_training_runs.cpp app/test_calibrate.cpp)
@@ -61,13 +70,13 @@ if(INTERPLAY_NEURAL)
   add_test(NAME experiment_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/slurm.sh $<TARGET_FILE:interplay>)
   set_tests_properties(experiment_slurm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   # The simulator, planner, parsers and commands again under AddressSanitizer + UBSan, without
-  # LibTorch (its own build in build-sanitize/; several minutes).
+  # LibTorch (its own build in build-sanitize/, with the fuzzers: 5 min alone on 2 cores, -O0).
+  # The highest COST, so CTest starts it first: with the fuzzers after it, it is the longest chain.
   add_test(NAME sanitizers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize ${CMAKE_BINARY_DIR}/../build-sanitize)
-  set_tests_properties(sanitizers PROPERTIES LABELS slow TIMEOUT 2400)
-  # Bounded fuzzing of the scenario and configuration loaders (30 s each; clang, build-fuzz/). Most of
-  # its time is the clang build beside the sanitizer build: 1270 s on a slower 2-core machine (809 s before).
-  add_test(NAME fuzz COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz 30)
-  set_tests_properties(fuzz PROPERTIES LABELS slow TIMEOUT 2400 SKIP_RETURN_CODE 77)
+  set_tests_properties(sanitizers PROPERTIES LABELS slow TIMEOUT 2400 COST 3000)
+  # Bounded fuzzing of the loaders and readers (30 s each) in the sanitizer build, after it.
+  add_test(NAME fuzz COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz 30 1 ${CMAKE_BINARY_DIR}/../build-sanitize)
+  set_tests_properties(fuzz PROPERTIES LABELS slow TIMEOUT 1800 SKIP_RETURN_CODE 77 DEPENDS sanitizers COST 400)
 endif()
 # SUMO: the export's files, calibrate against the stored SUMO runs, and (where SUMO is installed) a real SUMO run.
 add_test(NAME sumo_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> export)
