@@ -70,7 +70,8 @@ if(INTERPLAY_NEURAL)
   add_test(NAME experiment_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/slurm.sh $<TARGET_FILE:interplay>)
   set_tests_properties(experiment_slurm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   # The simulator, planner, parsers and commands again under AddressSanitizer + UBSan, without
-  # LibTorch (its own build in build-sanitize/, with the fuzzers: 5 min alone on 2 cores, -O0).
+  # LibTorch (its own build in build-sanitize/, with the fuzzers: 7 min alone on 2 cores at -O0, 12 min in CI
+  # beside the RL tests).
   # The highest COST, so CTest starts it first: with the fuzzers after it, it is the longest chain.
   add_test(NAME sanitizers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize ${CMAKE_BINARY_DIR}/../build-sanitize)
   set_tests_properties(sanitizers PROPERTIES LABELS slow TIMEOUT 2400 COST 3000)
