@@ -30,7 +30,7 @@ if(INTERPLAY_NEURAL)
   interplay_test(test_learn learn/main.cpp learn/test_learn.cpp learn/test_rl.cpp learn/test_driving.cpp)
   target_include_directories(test_learn PRIVATE ${PROJECT_SOURCE_DIR}/learn/src)
   target_link_libraries(test_learn PRIVATE ${TORCH_LIBRARIES})
-  # The RL algorithms learning classic control (3-8 min each on one core): slow. One CTest test per
+  # The RL algorithms learning classic control (0.5 to 10 min each on one core): slow. One CTest test per
   # case, so that CTest -j2 can run them beside the sanitizer build. A case passes only if doctest
   # ran exactly it and it passed (a filter that matched nothing would exit 0).
   add_executable(test_rl_learning learn/main.cpp learn/test_rl_learning.cpp)
@@ -70,7 +70,7 @@ if(INTERPLAY_NEURAL)
   add_test(NAME experiment_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/slurm.sh $<TARGET_FILE:interplay>)
   set_tests_properties(experiment_slurm PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
   # The simulator, planner, parsers and commands again under AddressSanitizer + UBSan, without
-  # LibTorch (its own build in build-sanitize/, with the fuzzers: 7 min alone on 2 cores at -O0, 12 min in CI
+  # LibTorch (its own build in build-sanitize/, with the fuzzers: 7 min alone on 2 cores at -O0, 12 min in a fresh-clone .ci/run
   # beside the RL tests).
   # The highest COST, so CTest starts it first: with the fuzzers after it, it is the longest chain.
   add_test(NAME sanitizers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/sanitize ${CMAKE_BINARY_DIR}/../build-sanitize)
