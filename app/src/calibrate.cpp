@@ -33,6 +33,8 @@ void TrafficStats::add(const std::vector<TrafficSample>& run, double step_s, dou
   // Per instant (samples are in time order), per road lane, cars sorted by position.
   const long every = std::max(1L, std::lround(sample_every_s / step_s));
   std::map<std::string, double> min_accel, last_speed;
+  std::map<std::string, std::string> first_lane, last_road_lane;
+  std::map<std::string, Event> strongest;
   std::map<std::string, double> standing;
   std::set<std::string> entered_connector;
   std::size_t a = 0;
@@ -48,9 +50,14 @@ void TrafficStats::add(const std::vector<TrafficSample>& run, double step_s, dou
       if (const auto last = last_speed.find(s.vehicle); last != last_speed.end()) {
         const double acc = (s.speed_mps - last->second) / step_s;
         auto [it, fresh] = min_accel.emplace(s.vehicle, acc);
-        if (!fresh) it->second = std::min(it->second, acc);
+        if (fresh || acc < it->second) {
+          it->second = acc;
+          strongest[s.vehicle] = {runs, s.vehicle, s.lane, s.t, s.pos_m, last->second, acc};
+        }
       }
       last_speed[s.vehicle] = s.speed_mps;
+      first_lane.emplace(s.vehicle, s.lane);
+      if (!s.connector) last_road_lane[s.vehicle] = s.lane;
       if (s.connector) {
         entered_connector.insert(s.vehicle);
         if (s.speed_mps < 0.1) standing[s.vehicle] += step_s;
@@ -76,9 +83,15 @@ void TrafficStats::add(const std::vector<TrafficSample>& run, double step_s, dou
   for (const auto& [id, m] : min_accel) {
     ++cars;
     cars_braking_4_5 += m <= -4.5;
+    auto& mv = movements[first_lane[id] + ">" + last_road_lane[id]];
+    ++mv.cars;
+    mv.braking_4_5 += m <= -4.5;
+    mv.braking_8 += m <= -8.0;
+    if (m <= -8.0) emergencies.push_back(strongest[id]);
     cars_braking_8 += m <= -8.0;
   }
   for (const std::string& id : entered_connector) junction_standing_s.push_back(standing.count(id) ? standing[id] : 0.0);
+  ++runs;
 }
 
 nlohmann::json TrafficStats::summary() const {
@@ -94,6 +107,8 @@ nlohmann::json TrafficStats::summary() const {
   j["speed_p90_mps"] = percentile(speeds_mps, 0.9);
   j["hard_braking_4_5_share"] = cars ? static_cast<double>(cars_braking_4_5) / static_cast<double>(cars) : 0.0;
   j["hard_braking_8_share"] = cars ? static_cast<double>(cars_braking_8) / static_cast<double>(cars) : 0.0;
+  j["movements"] = nlohmann::json::object();
+  for (const auto& [m, n] : movements) j["movements"][m] = {{"cars", n.cars}, {"hard_braking", n.braking_4_5}, {"emergency_braking", n.braking_8}};
   j["junction_cars"] = junction_standing_s.size();
   j["junction_standing_mean_s"] = junction_standing_s.empty() ? 0.0 : [&] {
     double s = 0.0;
@@ -104,7 +119,7 @@ nlohmann::json TrafficStats::summary() const {
 }
 
 std::vector<TrafficSample> interplay_traffic(const std::shared_ptr<const sim::Scenario>& sc, std::uint64_t seed, double duration_s,
-                                             const sim::WorldOptions& options) {
+                                             const sim::WorldOptions& options, long* traffic_collisions) {
   sim::World w(sc, seed, options);
   std::vector<TrafficSample> out;
   const long steps = std::lround(duration_s / sc->simulation.step_s);
@@ -117,6 +132,7 @@ std::vector<TrafficSample> interplay_traffic(const std::shared_ptr<const sim::Sc
       out.push_back({t, std::to_string(a.id), l.name, l.is_connector(), a.s_m, a.speed_mps, a.accel_mps2, a.length_m});
     }
   }
+  if (traffic_collisions) *traffic_collisions = w.counters().traffic_collisions;
   return out;
 }
 
@@ -175,7 +191,7 @@ std::shared_ptr<const sim::Scenario> empty_of(const sim::Scenario& sc) {
 }
 
 // The sweeps' reacting car: a traffic driver with the scenario's mean values (IDM+, the free-road
-// law and ACC coolness as traffic has them), noise-free, wanting `v0`.
+// law, ACC coolness and the braking law as traffic has them), noise-free, wanting `v0`.
 sim::IdmDriver sweep_driver(const sim::Scenario& sc, double v0) {
   const sim::IdmParams& p = sc.traffic.driver.idm;
   sim::IdmDriver d;
@@ -189,6 +205,8 @@ sim::IdmDriver sweep_driver(const sim::Scenario& sc, double v0) {
   d.plus = p.plus;
   d.free_road = p.free_road;
   d.coolness = p.coolness;
+  d.brake_onset = p.brake_onset;
+  d.late_braking = p.late_braking;
   return d;
 }
 

@@ -34,6 +34,21 @@ struct TrafficStats {
   long cars = 0;
   long cars_braking_4_5 = 0;       ///< cars whose strongest deceleration reached 4.5 m/s^2
   long cars_braking_8 = 0;         ///< ... 8 m/s^2
+  /// Per movement ("first lane>last road lane" of a car): cars, and of them those counted in
+  /// cars_braking_4_5 and cars_braking_8. SUMO's Krauss brakes at its full decel for every stop and
+  /// every slower lane ahead, so this says which turns and stops the shares are made of.
+  struct Movement {
+    long cars = 0, braking_4_5 = 0, braking_8 = 0;
+  };
+  std::map<std::string, Movement> movements;
+  /// Each car counted in cars_braking_8, at its strongest braking: where to look.
+  struct Event {
+    long flow_set = 0;
+    std::string vehicle, lane;
+    double t = 0.0, pos_m = 0.0, speed_before_mps = 0.0, accel_mps2 = 0.0;
+  };
+  std::vector<Event> emergencies;
+  long runs = 0;  ///< flow sets added so far
   std::vector<double> junction_standing_s;  ///< per car that entered a connector: time standing (< 0.1 m/s) on connectors
 
   void add(const std::vector<TrafficSample>& run, double step_s, double sample_every_s);
@@ -41,8 +56,10 @@ struct TrafficStats {
 };
 
 /// interplay's traffic without an ego for each seed (its drawn flows), `duration_s` long.
+/// `traffic_collisions`, when given, receives the run's traffic-vs-traffic contact pairs.
 std::vector<TrafficSample> interplay_traffic(const std::shared_ptr<const sim::Scenario>& scenario, std::uint64_t seed,
-                                             double duration_s, const sim::WorldOptions& options = {});
+                                             double duration_s, const sim::WorldOptions& options = {},
+                                             long* traffic_collisions = nullptr);
 
 /// Kolmogorov-Smirnov distance between two samples (0: same distribution, 1: disjoint).
 double ks_distance(std::vector<double> a, std::vector<double> b);

@@ -283,7 +283,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     int flows = 20;
     std::uint64_t seed = 0;
     double sample_every_s = 1.0;
-    bool sumo = false;
+    bool sumo = false, movements = false;
     std::string against, out_dir, samples_dir, sumo_files, plots_dir;
     std::vector<std::string> sets;
   };
@@ -294,6 +294,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_option("--seed", o->seed, "first seed (flow set k uses seed + k)")->check(seed_validator());
   cmd->add_option("--sample-every", o->sample_every_s, "seconds between the samples of gaps, headways and speeds")->check(CLI::Range(0.1, 60.0));
   cmd->add_flag("--sumo", o->sumo, "also run the same flows in SUMO (netconvert and sumo on PATH)");
+  cmd->add_flag("--movements", o->movements,
+                "also print each movement's cars and their shares braking at 4.5+ and 8+ m/s^2 (SUMO's beside, where compared): where the hard-braking share comes from");
   cmd->add_option("--against", o->against, "compare with a stored SUMO run (the folder --sumo -o wrote)");
   cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
   cmd->add_option("--sumo-files", o->sumo_files,
@@ -330,15 +332,24 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       auto sc = std::make_shared<const sim::Scenario>(with_traffic_sets(sim::load_scenario(f), o->sets));
       const double duration = sc->ego.start_time_s + sc->simulation.episode_steps * sc->simulation.step_s;
       TrafficStats ours, sumo;
-      for (int k = 0; k < o->flows; ++k)
-        ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration, world_options), sc->simulation.step_s,
+      long collisions = 0;
+      for (int k = 0; k < o->flows; ++k) {
+        long c = 0;
+        ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration, world_options, &c), sc->simulation.step_s,
                  o->sample_every_s);
+        collisions += c;
+      }
       nlohmann::json entry{{"scenario", sc->name}, {"duration_s", duration}, {"interplay", ours.summary()}};
+      entry["interplay"]["traffic_collisions"] = collisions;
       if (!o->samples_dir.empty()) {
         sim::make_folder(o->samples_dir);
-        const nlohmann::json mine{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"summary", entry["interplay"]},
+        nlohmann::json mine{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"summary", entry["interplay"]},
                                   {"gaps_m", thin(ours.gaps_m, 2000)}, {"headways_s", thin(ours.headways_s, 2000)},
-                                  {"speeds_mps", thin(ours.speeds_mps, 2000)}};
+                                  {"speeds_mps", thin(ours.speeds_mps, 2000)}, {"emergency_braking", nlohmann::json::array()}};
+        for (const TrafficStats::Event& e : ours.emergencies)
+          mine["emergency_braking"].push_back({{"flow_set", e.flow_set}, {"seed", o->seed + static_cast<std::uint64_t>(e.flow_set)}, {"vehicle", e.vehicle},
+                                                {"t_s", e.t}, {"lane", e.lane}, {"pos_m", e.pos_m}, {"speed_before_mps", e.speed_before_mps},
+                                                {"accel_mps2", e.accel_mps2}});
         write_file((fs::path(o->samples_dir) / ("interplay-" + sc->name + ".json")).string(), mine.dump(1) + "\n");
       }
       nlohmann::json sumo_summary;
@@ -434,7 +445,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       t.setf(std::ios::fixed);
       t.precision(2);
       const nlohmann::json& s = entry["interplay"];
-      t << sc->name << ": " << o->flows << " flow sets x " << duration << " s, no ego\n";
+      t << sc->name << ": " << o->flows << " flow sets x " << duration << " s, no ego; interplay's traffic-vs-traffic collisions "
+        << collisions << "\n";
       if (have_sumo) {
         entry["sumo"] = sumo_summary;
         entry["comparison"] = compare(entry["interplay"], sumo_summary, ours, sumo);
@@ -461,6 +473,30 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           << 100.0 * s["hard_braking_4_5_share"].get<double>() << " %, at 8+: " << 100.0 * s["hard_braking_8_share"].get<double>()
           << " %; junction: " << s["junction_cars"].get<long>() << " cars, mean standing " << s["junction_standing_mean_s"].get<double>()
           << " s\n";
+      }
+      if (o->movements) {
+        // Per movement: which turns and stops the hard-braking share is made of.
+        const nlohmann::json none = nlohmann::json::object();
+        const nlohmann::json& mine = s.contains("movements") ? s["movements"] : none;
+        const nlohmann::json& theirs = have_sumo && sumo_summary.contains("movements") ? sumo_summary["movements"] : none;
+        std::set<std::string> names;
+        for (const auto& [k, v] : mine.items()) names.insert(k);
+        for (const auto& [k, v] : theirs.items()) names.insert(k);
+        t << "  movement (first lane>last road lane)              cars  4.5+   8+" << (have_sumo ? "  | SUMO cars  4.5+   8+" : "") << "\n";
+        const auto cells = [](const nlohmann::json& m, const std::string& k) {
+          char b[64];
+          if (!m.contains(k)) return std::string("    -     -    -");
+          const double n = m[k]["cars"].get<double>();
+          std::snprintf(b, sizeof b, "%5.0f %4.0f%% %3.0f%%", n, 100.0 * m[k]["hard_braking"].get<double>() / n,
+                        100.0 * m[k]["emergency_braking"].get<double>() / n);
+          return std::string(b);
+        };
+        for (const std::string& k : names) {
+          char line[256];
+          std::snprintf(line, sizeof line, "  %-46s %s%s%s\n", k.c_str(), cells(mine, k).c_str(), have_sumo ? "  |    " : "",
+                        have_sumo ? cells(theirs, k).c_str() : "");
+          t << line;
+        }
       }
       // The scripted sweeps: interplay's, and SUMO's where it ran them.
       entry["sweeps"] = nlohmann::json::array();
