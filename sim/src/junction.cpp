@@ -24,7 +24,24 @@ bool foe_blocks(const ZoneWindow& me, const ZoneWindow& foe, bool merge, double 
 
 bool must_commit(double v, double b, double room) { return v * v > 2.0 * b * std::max(room, 0.0) || room < 0.5; }
 
+double late_approach(const IdmDriver& d, double v, double v_target, double room) {
+  // At the point (a stop lands on it to the millimetre): stay, instead of creeping the last
+  // centimetres in jumps (the cars queued behind would never stand).
+  if (v_target <= 0.0 && room < 0.1 && v < 0.1) return -v / kCapStep_s;
+  const double r = std::max(room, 0.01);
+  const double need = (v_target * v_target - v * v) / (2.0 * r);
+  if (v > v_target && need <= -d.brake_onset * d.b_mps2) return need;
+  // Krauss's free speed: the fastest speed w after this step from which braking at b still
+  // reaches the target at the point. With the ballistic step the car covers (v + w) dt / 2, so
+  // w^2 - v_target^2 <= 2 b (room - (v + w) dt / 2), solved for w.
+  const double bdt = d.b_mps2 * kCapStep_s;
+  const double c = v_target * v_target + 2.0 * d.b_mps2 * r - bdt * v;
+  const double w = c > 0.0 ? 0.5 * (-bdt + std::sqrt(bdt * bdt + 4.0 * c)) : 0.0;
+  return (w - v) / kCapStep_s;
+}
+
 double stop_at_point(const IdmDriver& d, double v, double room) {
+  if (d.late_braking) return late_approach(d, v, 0.0, room);
   const double a_idm = idm_stop_at(d, v, room);
   if (v <= 0.0) return a_idm;
   return std::max(a_idm, -v * v / (2.0 * std::max(room, 0.01)));

@@ -75,9 +75,11 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
         break;
       }
       const double lim = std::min(g->lane(next).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap);
-      if (v.v > lim && offset > 0.1) {
+      if (d.late_braking && offset > 0.1) {
+        a = std::min(a, late_approach(d, v.v, lim, offset));
+      } else if (v.v > lim && offset > 0.1) {
         const double need = (lim * lim - v.v * v.v) / (2.0 * offset);
-        if (need < -0.5 * d.b_mps2) a = std::min(a, need);
+        if (need < -d.brake_onset * d.b_mps2) a = std::min(a, need);
       }
       offset += g->lane(next).length_m();
       L = next;
@@ -88,6 +90,27 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
   double dist = 0.0;
   const LaneId conn = approaching_connector(v, &dist);
   if (conn != kNoLane) {
+    const double room = dist - kStopLineBuffer_m;
+    // SUMO's cautious approach to a minor link (MSVehicle::planMoveInternal): until a car is within
+    // the foe visibility of the line it cannot know the junction is clear, so it arrives no faster
+    // than lets it stop once it sees (Krauss's safe stop speed over the visibility distance, then
+    // full acceleration to the line), braking as late as its onset allows. A car that can no
+    // longer slow to that speed goes on; one that is slowing does not commit before it sees.
+    bool cautious = false;
+    if (v.drv.foe_visibility > 0.0 && v.committed != conn && room > v.drv.foe_visibility && yields_on(conn)) {
+      const double vis = v.drv.foe_visibility, bt = d.b_mps2 * v.drv.tau;
+      const double v_see = -bt + std::sqrt(bt * bt + 2.0 * d.b_mps2 * vis);
+      const double v_arrive = std::sqrt(v_see * v_see + 2.0 * d.a_max_mps2 * vis);
+      // SUMO aims the arrival speed at the line; its stepwise free speed brakes earlier than the
+      // continuous law, and its cars are down to it about the visibility distance before the line
+      // (fcd-output), so the target is put there. The small margin keeps a car braking at exactly
+      // b inside the rule.
+      const double to_vis = room - vis;
+      if (v.v * v.v - v_arrive * v_arrive <= 2.2 * d.b_mps2 * to_vis) {
+        cautious = true;
+        a = std::min(a, late_approach(d, v.v, v_arrive, to_vis));
+      }
+    }
     bool go = v.committed == conn;
     if (!go) {
       go = may_enter(v, vi, conn, dist);
@@ -96,10 +119,10 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
       // more passes it): from then on it goes, so a window that closes late never asks for an
       // emergency stop and nobody is stranded in the box. While a comfortable stop is possible
       // the decision is revised every step.
-      if (go && commit && must_commit(v.v, d.b_mps2, dist - kStopLineBuffer_m)) v.committed = conn;
+      if (go && commit && !cautious && must_commit(v.v, d.b_mps2, room)) v.committed = conn;
     }
     if (!go) {
-      a = std::min(a, stop_at_point(d, v.v, std::max(dist - kStopLineBuffer_m, 0.01)));
+      a = std::min(a, stop_at_point(d, v.v, std::max(room, 0.01)));
       out.yielding = true;
     }
     const double zone = box_foe_gap(v, vi, conn, dist);

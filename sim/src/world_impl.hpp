@@ -53,6 +53,8 @@ struct Driver {
   double politeness = 0.3, threshold = 0.2, safe_decel = 4.0, bias = 0.15, mandatory_factor = 2.0;
   double lc_period = 1.0, lc_duration = 3.0, lc_hold = 3.0;
   double gap_s = 1.0, critical_gap_s = 0.0;
+  double foe_visibility = 0.0;
+  double tau = 1.0;  // the Krauss tau it stands for (its safe stop speed in the cautious approach)
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;
 };
@@ -196,6 +198,8 @@ struct World::Impl {
   LaneId approaching_connector(const Vehicle& v, double* dist) const;
   // Gap acceptance (SUMO-style time windows): may `me` enter connector C, dist_to_line ahead?
   bool may_enter(const Vehicle& me, int self, LaneId C, double dist_to_line) const;
+  // Whether a car on connector C may have to give way to someone (SUMO: a link without priority).
+  bool yields_on(LaneId C) const;
   // When a car reaches a point `dist` ahead (earliest: accelerating up to its lane's limit).
   double arrival(const Vehicle& v, double dist) const;
   // Cars already in the junction go first (as in SUMO): a car on a crossing connector that reaches

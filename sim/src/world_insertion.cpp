@@ -19,6 +19,8 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.idm.plus = p.idm.plus;
   d.idm.free_road = p.idm.free_road;
   d.idm.coolness = p.idm.coolness;
+  d.idm.brake_onset = p.idm.brake_onset;
+  d.idm.late_braking = p.idm.late_braking;
   d.sigma = p.idm.dawdle_sigma.sample(rng);
   d.politeness = p.mobil.politeness.sample(rng);
   d.threshold = p.mobil.threshold_mps2.sample(rng);
@@ -30,6 +32,8 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.lc_hold = p.lane_change.hold_s;
   d.gap_s = p.junction.gap_s.sample(rng);
   d.critical_gap_s = p.junction.critical_gap_s.sample(rng);
+  d.foe_visibility = p.junction.foe_visibility_m;
+  d.tau = p.idm.sumo_tau_s;
   if (flow) {
     if (flow->speed_cap_mps) d.speed_cap = *flow->speed_cap_mps;
     d.lane_changes = flow->lane_changes;
@@ -168,11 +172,8 @@ void World::Impl::spawn_flows() {
     // to yield at.
     double to_line = 0.0;
     const LaneId conn = approaching_connector(v, &to_line);
-    if (conn != kNoLane) {
-      bool may_yield = false;
-      for (const ConflictView& cv : conflicts[static_cast<std::size_t>(conn)]) may_yield |= cv.rel != Rel::kPriority;
-      if (may_yield) speed = std::min(speed, std::sqrt(2.0 * v.drv.idm.b_mps2 * std::max(to_line - kStopLineBuffer_m, 0.0)));
-    }
+    if (conn != kNoLane && yields_on(conn))
+      speed = std::min(speed, std::sqrt(2.0 * v.drv.idm.b_mps2 * std::max(to_line - kStopLineBuffer_m, 0.0)));
     // SUMO's departSpeed="max" (as SMARTS writes its flows): the fastest speed that is safe by the
     // car's own car-following model. For an IDM car Krauss's safe speed is too fast (IDM then
     // brakes at b and beyond right after insertion: 30-50 % of cars, SUMO 0 %), so the car enters

@@ -99,6 +99,34 @@ gap = lambda d: next(s for s in d["scenarios"] if s["scenario"] == "overtake")["
 assert gap(b) > gap(a) + 1.0, (gap(a), gap(b))  # the column follows at 1.5 s instead of 0.95 s (18.1 -> 19.6 m)
 print("ok   calibrate --set traffic.driver...")
 PY
+    # Per movement, where the hard braking comes from, beside SUMO's: the intersection's turning
+    # cars all brake at 4.5 m/s^2 in SUMO (its decel, for the turn's lower speed), and with
+    # Krauss's late braking interplay's do too; with IDM's gentle braking for the turn none of the
+    # right turners from the east does. --samples lists each car that braked at 8+.
+    S="--flows 4 --against $root/calibration $root/scenarios/intersection.yaml"
+    "$bin" calibrate $S --movements >"$tmp/m.txt"
+    grep -q "movement (first lane>last road lane)" "$tmp/m.txt" || { echo "no movements table"; exit 1; }
+    grep -q "interplay's traffic-vs-traffic collisions 0" "$tmp/m.txt" || { echo "no collision count"; exit 1; }
+    "$bin" calibrate $S --json --samples "$tmp/smp" >"$tmp/m0.json"
+    "$bin" calibrate $S --json --set traffic.driver.idm.late_braking=true --set traffic.driver.idm.brake_onset=1 \
+      --set traffic.driver.junction.foe_visibility_m=4.5 >"$tmp/m1.json"
+    python3 - "$tmp/m0.json" "$tmp/m1.json" "$tmp/smp/interplay-intersection.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f))["scenarios"][0] for f in sys.argv[1:3])
+samples = json.load(open(sys.argv[3]))
+right = "from_east/0>to_north/0"
+for side in (a["sumo"], b["interplay"]):
+    m = side["movements"][right]
+    assert m["cars"] > 0 and m["hard_braking"] == m["cars"], m
+assert a["interplay"]["movements"][right]["hard_braking"] == 0, a["interplay"]["movements"][right]
+assert b["interplay"]["hard_braking_4_5_share"] > a["interplay"]["hard_braking_4_5_share"] + 0.3
+assert a["interplay"]["traffic_collisions"] == 0 and b["interplay"]["traffic_collisions"] == 0
+cars8 = round(a["interplay"]["hard_braking_8_share"] * a["interplay"]["cars"])
+assert len(samples["emergency_braking"]) == cars8, (len(samples["emergency_braking"]), cars8)
+for e in samples["emergency_braking"]:
+    assert e["accel_mps2"] <= -8.0 and e["lane"] and 0 <= e["seed"] < 4, e
+print("ok   calibrate movements, collisions, emergency list; Krauss's braking turns like SUMO's")
+PY
     ;;
   sumo)
     if ! command -v sumo >/dev/null || ! command -v netconvert >/dev/null; then

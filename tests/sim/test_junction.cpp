@@ -2,6 +2,7 @@
 // hand-computed cases; test_reactive.cpp and test_world.cpp check them inside a world.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "interplay/sim/junction.hpp"
@@ -76,6 +77,49 @@ TEST_CASE("stop_at_point: IDM's stop, never harder than the deceleration the dis
   CHECK(s <= 23.0);
   CHECK(s > 21.0);
   CHECK(worst > -6.0);
+}
+
+TEST_CASE("late_approach: Krauss's braking, late and at the deceleration needed, never too fast to brake at b") {
+  IdmDriver d;
+  d.b_mps2 = 4.5;
+  d.brake_onset = 1.0;
+  d.late_braking = true;
+  // 14 m/s toward a stop 40 m ahead needs 196 / 80 = 2.45 m/s^2: no braking yet, and it may not
+  // speed up past what still lets it brake at b (the free speed).
+  const double far = late_approach(d, 14.0, 0.0, 40.0);
+  CHECK(far > 0.0);
+  const double w = 14.0 + far * 0.1;  // the speed after the step
+  CHECK(w * w <= 2.0 * 4.5 * (40.0 - 0.5 * (14.0 + w) * 0.1) + 1e-6);
+  // 20 m ahead it needs 4.9 m/s^2 >= b: that deceleration.
+  CHECK(late_approach(d, 14.0, 0.0, 20.0) == doctest::Approx(-196.0 / 40.0));
+  // A slower limit (a turn at 8 m/s) 10 m ahead: (64 - 196) / 20 = -6.6.
+  CHECK(late_approach(d, 14.0, 8.0, 10.0) == doctest::Approx((64.0 - 196.0) / 20.0));
+  // With onset 0.5 the same car brakes as soon as the need reaches b/2.
+  IdmDriver early = d;
+  early.brake_onset = 0.5;
+  CHECK(late_approach(early, 14.0, 0.0, 40.0) == doctest::Approx(-196.0 / 80.0));
+  // Standing at the point it stays (no creeping in jumps); 5 cm short and slow it stops there.
+  CHECK(late_approach(d, 0.0, 0.0, 0.0) == 0.0);
+  CHECK(late_approach(d, 0.05, 0.0, 0.05) == doctest::Approx(-0.5));
+  // Integrated at 0.1 s from 14 m/s and 60 m out: cruises, then brakes at about b and stops at
+  // the point, never past it, never harder than the first need plus rounding.
+  double s = 0.0, v = 14.0, worst = 0.0, first_brake_room = -1.0;
+  for (int k = 0; k < 300 && !(v == 0.0 && s > 50.0); ++k) {
+    const double a = std::min(late_approach(d, v, 0.0, 60.0 - s), 0.0);  // cruising at 14 until then
+    if (a < 0.0 && first_brake_room < 0.0) first_brake_room = 60.0 - s;
+    worst = std::min(worst, a);
+    const LongitudinalState x = integrate(UpdateScheme::kBallistic, {s, v}, a, 0.1);
+    s = x.position_m;
+    v = x.speed_mps;
+  }
+  CHECK(v == 0.0);
+  CHECK(s <= 60.0 + 1e-2);  // rounding of the last step
+  CHECK(s > 59.9);
+  CHECK(first_brake_room < 196.0 / (2.0 * 4.5) + 2.0);  // late: within a step of the last moment
+  CHECK(worst < -4.4);
+  CHECK(worst > -5.0);
+  // With late_braking, stop_at_point is this law toward speed 0.
+  CHECK(stop_at_point(d, 14.0, 20.0) == doctest::Approx(late_approach(d, 14.0, 0.0, 20.0)));
 }
 
 TEST_CASE("lane change execution: quintic offset, its pace at low speed, the mandatory safe deceleration") {

@@ -35,6 +35,14 @@ struct IdmDriver {
   /// needs - a leader that is faster or pulling away, a car that just cut in or was inserted
   /// close - the command blends toward CAH. 0: plain IDM; 0.99 the book's value.
   double coolness = 0.0;
+  /// Braking for a slower limit ahead starts when the deceleration it needs reaches this share of
+  /// b (1: as late as Krauss).
+  double brake_onset = 0.5;
+  /// Stops (a line, a conflict zone, a dead end) and slower limits ahead: false, IDM's stop (early
+  /// and gentle, capped at the deceleration the distance needs) and braking at brake_onset b for a
+  /// limit; true, Krauss's: nothing until the deceleration needed reaches brake_onset b, then that
+  /// deceleration, and never faster than still lets the car brake for them at b.
+  bool late_braking = false;
 };
 
 /// Time integration of one step.

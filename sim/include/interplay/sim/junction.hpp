@@ -31,6 +31,12 @@ bool must_commit(double v_mps, double b_mps2, double room_m);
 /// standing virtual leader there), but never harder than the constant deceleration v^2 / (2 room)
 /// that stops the car at the point. IDM's own stop brakes early and, from speed, far beyond b, and
 /// holds the car s0 short; SUMO's Krauss brakes toward the point with the deceleration needed.
+/// With d.late_braking, Krauss's stop instead: late_approach to speed 0.
 double stop_at_point(const IdmDriver& d, double v_mps, double room_m);
+
+/// Krauss's braking for a lower speed `v_target_mps` (0: a stop) `room_m` ahead: nothing until the
+/// constant deceleration needed reaches d.brake_onset b, then that deceleration; and never faster
+/// next step than still lets the car brake to the target at b.
+double late_approach(const IdmDriver& d, double v_mps, double v_target_mps, double room_m);
 
 }  // namespace interplay::sim

@@ -31,6 +31,14 @@ struct IdmParams {
   bool plus = true;  ///< IDM+ (min of the free and interaction terms) instead of IDM's sum
   FreeRoad free_road = FreeRoad::kCapped;  ///< free-road law: IDM's smooth approach or a hard cap at v0
   double coolness = 0.99;  ///< ACC model's coolness c (IDM blended with CAH); 0 = plain IDM
+  /// Braking for a slower limit ahead (a turn, a minor link's cautious approach) starts once the
+  /// constant deceleration it needs reaches this share of b. Krauss brakes as late as its decel
+  /// allows (1): SUMO's turning cars all reach 4.5 m/s^2.
+  double brake_onset = 0.5;
+  /// Stops (lines, conflict zones, dead ends) and slower limits ahead braked for as Krauss does:
+  /// late, at the deceleration needed once that reaches brake_onset b, and never faster than
+  /// still lets the car brake for them at b (Krauss's free speed); false: IDM's early, gentle stop.
+  bool late_braking = false;
 
   template <class V>
   void visit(V& v) {
@@ -47,6 +55,10 @@ struct IdmParams {
              "free-road law: smooth = IDM's a_max (1 - (v/v0)^delta); capped = a_max up to v0 (Krauss's law, delta -> inf)");
     v.field("coolness", coolness, 0.0, 1.0, "",
             "ACC model (Treiber & Kesting 2013): where IDM over-brakes for a faster or accelerating leader, blend toward the constant-acceleration heuristic; 0 = plain IDM");
+    v.field("brake_onset", brake_onset, 0.1, 1.0, "",
+            "braking for a slower limit ahead (a turn, a minor link's cautious approach) starts when the deceleration it needs reaches this share of b (Krauss: 1, as late as possible)");
+    v.field("late_braking", late_braking,
+            "stops and slower limits ahead braked for as Krauss does (nothing until the deceleration needed reaches brake_onset b, never faster than still lets the car brake at b); false: IDM's early, gentle stop");
     v.field("dawdle_sigma", dawdle_sigma, 0.0, 1.0, "",
             "driver imperfection like Krauss's sigma: each step the acceleration drops by sigma a_max U(0,1); 0 = noise-free");
   }
@@ -91,10 +103,16 @@ struct JunctionParams {
   /// the window (0: SUMO's windows only; the HCM's 4-7 s critical gaps left minor-road queues far
   /// longer than SUMO's on the same flows).
   Distribution critical_gap_s = Distribution::constant(0.0);
+  /// SUMO's foe visibility on a minor link (4.5 m unless the network says otherwise): a car that
+  /// must yield to someone on its connector and is farther from the line than this arrives no
+  /// faster than it could stop from once it sees the foes (MSVehicle's cautious approach). 0: off.
+  double foe_visibility_m = 0.0;
 
   template <class V>
   void visit(V& v) {
     v.field("gap_s", gap_s, 0.0, 10.0, "s", "safety gap kept after a priority foe leaves a conflict zone");
+    v.field("foe_visibility_m", foe_visibility_m, 0.0, 100.0, "m",
+            "a car yielding on its connector approaches its line no faster than lets it stop once within this distance (SUMO's minor-link visibility, 4.5 m); 0 = off");
     v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s", "least time an approaching priority foe may be away when a car goes ahead of it, besides the window (0 = SUMO's windows only)");
   }
 };
