@@ -67,7 +67,7 @@ struct WorldOptions {
     v.field("lookahead_m", lookahead_m, 10.0, 2000.0, "m", "leaders are searched this far along the route");
     v.field("junction_range_m", junction_range_m, 5.0, 1000.0, "m", "foes approaching a conflict are considered this far out");
     v.field("sumo_foe_horizon", sumo_foe_horizon,
-            "an approaching foe counts only within its SUMO look-ahead of its line (v dt + v^2/(2b) + tau v, about 37 m at 13.89 m/s: SUMO's cars announce their approach to links within it), as well as within junction_range_m");
+            "an approaching foe counts only within its SUMO look-ahead of its line (v dt + v^2/(2b) + tau v, about 37 m at 13.89 m/s: SUMO's cars announce their approach to links within it), as well as within junction_range_m; experimental: 5 traffic collisions in 1000 intersection flow sets");
     v.field("collisions", collisions, "run the collision checks every step");
   }
 };
