@@ -37,6 +37,10 @@ double late_approach(const IdmDriver& d, double v, double v_target, double room)
   const double bdt = d.b_mps2 * kCapStep_s;
   const double c = v_target * v_target + 2.0 * d.b_mps2 * r - bdt * v;
   const double w = c > 0.0 ? 0.5 * (-bdt + std::sqrt(bdt * bdt + 4.0 * c)) : 0.0;
+  // A car at or below the target needs no braking for it: near the point the bound above would
+  // brake it anyway (it cannot pass the point within the step at the target), and every car at
+  // its limit braked 0.4 s before each lane end.
+  if (v <= v_target) return std::max((w - v) / kCapStep_s, 0.0);
   return (w - v) / kCapStep_s;
 }
 

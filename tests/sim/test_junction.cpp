@@ -118,6 +118,10 @@ TEST_CASE("late_approach: Krauss's braking, late and at the deceleration needed,
   CHECK(first_brake_room < 196.0 / (2.0 * 4.5) + 2.0);  // late: within a step of the last moment
   CHECK(worst < -4.4);
   CHECK(worst > -5.0);
+  // At its target speed a car is not braked for it, however close the point (it was, 0.4 s
+  // before every lane end: the bound assumed it must not pass the point within the step).
+  CHECK(late_approach(d, 13.89, 13.89, 0.2) >= 0.0);
+  CHECK(late_approach(d, 13.0, 13.89, 0.2) >= 0.0);
   // With late_braking, stop_at_point is this law toward speed 0.
   CHECK(stop_at_point(d, 14.0, 20.0) == doctest::Approx(late_approach(d, 14.0, 0.0, 20.0)));
 }
