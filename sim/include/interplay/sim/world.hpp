@@ -54,7 +54,7 @@ struct WorldOptions {
   /// v' dt + v'^2 / (2 b) + tau v' with v' = v + a dt (MSVehicle::planMoveInternal announces its
   /// approach to the links within that; at 13.89 m/s about 37 m), and within junction_range_m.
   /// Not safe alone: priority cars here give way to a car in the box only while they can still
-  /// stop, and with this 5 of 1000 intersection flow sets had a traffic collision.
+  /// stop, and with this 1000 intersection flow sets gave 5 traffic-vs-traffic collisions.
   bool sumo_foe_horizon = false;
   bool collisions = true;       ///< run the collision checks each step
 
