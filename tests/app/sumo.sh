@@ -107,7 +107,24 @@ PY
     "$bin" calibrate $S --movements >"$tmp/m.txt"
     grep -q "movement (first lane>last road lane)" "$tmp/m.txt" || { echo "no movements table"; exit 1; }
     grep -q "interplay's traffic-vs-traffic collisions 0" "$tmp/m.txt" || { echo "no collision count"; exit 1; }
-    "$bin" calibrate $S --json --samples "$tmp/smp" >"$tmp/m0.json"
+    "$bin" calibrate $S --json --samples "$tmp/smp" --trajectories "$tmp/traj" >"$tmp/m0.json"
+    # --trajectories: every car every step per flow set; the cars counted are the cars in them.
+    python3 - "$tmp/m0.json" "$tmp/traj" <<'PY'
+import csv, json, os, sys
+a = json.load(open(sys.argv[1]))["scenarios"][0]["interplay"]
+files = sorted(os.listdir(sys.argv[2]))
+assert files == [f"intersection-{k}.csv" for k in range(4)], files
+cars, steps = 0, set()
+for f in files:
+    rows = list(csv.DictReader(open(os.path.join(sys.argv[2], f))))
+    assert list(rows[0]) == ["time_s", "vehicle", "lane", "connector", "pos_m", "speed_mps", "accel_mps2"], list(rows[0])
+    cars += len({r["vehicle"] for r in rows})
+    steps |= {r["time_s"] for r in rows}
+    assert all(float(r["speed_mps"]) >= 0.0 for r in rows)
+assert cars == a["cars"], (cars, a["cars"])
+assert len(steps) > 800, len(steps)  # 0.1 s steps over 84 s
+print("ok   calibrate --trajectories")
+PY
     "$bin" calibrate $S --json --set traffic.driver.idm.late_braking=true --set traffic.driver.idm.brake_onset=1 \
       --set traffic.driver.junction.foe_visibility_m=4.5 >"$tmp/m1.json"
     python3 - "$tmp/m0.json" "$tmp/m1.json" "$tmp/smp/interplay-intersection.json" <<'PY'

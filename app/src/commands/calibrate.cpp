@@ -284,7 +284,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     std::uint64_t seed = 0;
     double sample_every_s = 1.0;
     bool sumo = false, movements = false;
-    std::string against, out_dir, samples_dir, sumo_files, plots_dir;
+    std::string against, out_dir, samples_dir, sumo_files, plots_dir, trajectories_dir;
     std::vector<std::string> sets;
   };
   auto o = std::make_shared<Opts>();
@@ -310,6 +310,9 @@ void add_calibrate(CLI::App& cli, Commands& c) {
                   "distributions over each other");
   cmd->add_option("--samples", o->samples_dir,
                   "folder for interplay's own statistics and samples (interplay-SCENARIO.json, the layout of a stored SUMO run)");
+  cmd->add_option("--trajectories", o->trajectories_dir,
+                  "folder for interplay's traffic per flow set, every car every step (SCENARIO-SEED.csv: time_s, vehicle, lane, "
+                  "connector, pos_m, speed_mps, accel_mps2), the counterpart of SUMO's fcd-output under --sumo-files");
   c.add(cmd, [o, &out = c.out] {
     if (o->sumo && !o->against.empty()) throw std::runtime_error("--sumo and --against: choose one");
     if (!o->sumo_files.empty() && !o->sumo) throw std::runtime_error("--sumo-files needs --sumo");
@@ -335,8 +338,20 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       long collisions = 0;
       for (int k = 0; k < o->flows; ++k) {
         long c = 0;
-        ours.add(interplay_traffic(sc, o->seed + static_cast<std::uint64_t>(k), duration, world_options, &c), sc->simulation.step_s,
-                 o->sample_every_s);
+        const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(k);
+        const std::vector<TrafficSample> run = interplay_traffic(sc, seed, duration, world_options, &c);
+        if (!o->trajectories_dir.empty()) {
+          sim::make_folder(o->trajectories_dir);
+          std::string csv = "time_s,vehicle,lane,connector,pos_m,speed_mps,accel_mps2\n";
+          char line[256];
+          for (const TrafficSample& s : run) {
+            std::snprintf(line, sizeof line, "%.2f,%s,%s,%d,%.4f,%.4f,%.4f\n", s.t, s.vehicle.c_str(), s.lane.c_str(), s.connector ? 1 : 0,
+                          s.pos_m, s.speed_mps, s.accel_mps2);
+            csv += line;
+          }
+          write_file((fs::path(o->trajectories_dir) / (sc->name + "-" + std::to_string(seed) + ".csv")).string(), csv);
+        }
+        ours.add(run, sc->simulation.step_s, o->sample_every_s);
         collisions += c;
       }
       nlohmann::json entry{{"scenario", sc->name}, {"duration_s", duration}, {"interplay", ours.summary()}};
