@@ -44,6 +44,16 @@ double late_approach(const IdmDriver& d, double v, double v_target, double room)
   return (w - v) / kCapStep_s;
 }
 
+double krauss_safe_stop_speed(double gap, double b, double h, double dt) {
+  if (gap < 0.0) return 0.0;
+  // The staircase of an Euler stop: n full steps of b dt, the last partial step and the
+  // headway at the speed reached.
+  const double q = b * dt;
+  const double n = std::floor(0.5 - (h - 0.5 * std::sqrt(dt * dt + 4.0 * (dt * (2.0 * gap / q - h) + h * h))) / dt);
+  const double d = 0.5 * n * (n - 1.0) * q * dt + n * q * h;
+  return n * q + (gap - d) / (n * dt + h);
+}
+
 double stop_at_point(const IdmDriver& d, double v, double room) {
   if (d.late_braking) return late_approach(d, v, 0.0, room);
   const double a_idm = idm_stop_at(d, v, room);

@@ -92,23 +92,22 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
   if (conn != kNoLane) {
     const double room = dist - kStopLineBuffer_m;
     // SUMO's cautious approach to a minor link (MSVehicle::planMoveInternal): until a car is within
-    // the foe visibility of the line it cannot know the junction is clear, so it arrives no faster
-    // than lets it stop once it sees (Krauss's safe stop speed over the visibility distance, then
-    // full acceleration to the line), braking as late as its onset allows. A car that can no
-    // longer slow to that speed goes on; one that is slowing does not commit before it sees.
+    // the foe visibility of the line it cannot know the junction is clear, so it slows to the
+    // speed from which it could still stop once it sees (maximumSafeStopSpeed over the visibility
+    // distance with headway 0, SUMO's Euler staircase), braking as late as its onset allows, and
+    // accelerates again from there. A car that can no longer slow to that speed goes on; one that
+    // is slowing does not commit before it sees.
     bool cautious = false;
     if (v.drv.foe_visibility > 0.0 && v.committed != conn && room > v.drv.foe_visibility && yields_on(conn)) {
-      const double vis = v.drv.foe_visibility, bt = d.b_mps2 * v.drv.tau;
-      const double v_see = -bt + std::sqrt(bt * bt + 2.0 * d.b_mps2 * vis);
-      const double v_arrive = std::sqrt(v_see * v_see + 2.0 * d.a_max_mps2 * vis);
-      // SUMO aims the arrival speed at the line; its stepwise free speed brakes earlier than the
-      // continuous law, and its cars are down to it about the visibility distance before the line
-      // (fcd-output), so the target is put there. The small margin keeps a car braking at exactly
-      // b inside the rule.
+      const double vis = v.drv.foe_visibility;
+      const double v_see = krauss_safe_stop_speed(vis, d.b_mps2, 0.0, sc->simulation.step_s);
+      // SUMO aims the speed at the visibility point: its cars are down to it there (fcd-output:
+      // 6.8-7.0 m/s 3.8-4.6 m before the line at b 4.5, then accelerating). The small margin
+      // keeps a car braking at exactly b inside the rule.
       const double to_vis = room - vis;
-      if (v.v * v.v - v_arrive * v_arrive <= 2.2 * d.b_mps2 * to_vis) {
+      if (v.v * v.v - v_see * v_see <= 2.2 * d.b_mps2 * to_vis) {
         cautious = true;
-        a = std::min(a, late_approach(d, v.v, v_arrive, to_vis));
+        a = std::min(a, late_approach(d, v.v, v_see, to_vis));
       }
     }
     bool go = v.committed == conn;

@@ -53,10 +53,6 @@ bool World::Impl::may_enter(const Vehicle& me, int self, LaneId C, double dist_t
         const double dist = lp - x.s;
         if (dist > opt.junction_range_m) continue;
         const Vehicle& f = veh[static_cast<std::size_t>(x.vi)];
-        if (opt.sumo_foe_horizon) {
-          const double vn = f.v + f.drv.idm.a_max_mps2 * sc->simulation.step_s;
-          if (dist > vn * sc->simulation.step_s + vn * vn / (2.0 * f.drv.idm.b_mps2) + f.drv.tau * vn) continue;
-        }
         if (f.lane != p) continue;  // only its old lane during a lane change
         if (route_next(f) != cv.foe) continue;
         if (blocked_by(x.vi, dist)) return false;

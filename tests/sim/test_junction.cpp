@@ -126,6 +126,29 @@ TEST_CASE("late_approach: Krauss's braking, late and at the deceleration needed,
   CHECK(stop_at_point(d, 14.0, 20.0) == doctest::Approx(late_approach(d, 14.0, 0.0, 20.0)));
 }
 
+TEST_CASE("krauss_safe_stop_speed: SUMO's Euler staircase, braking at b in steps of dt after the headway") {
+  // SUMO's braking distance for the Euler update (MSCFModel::brakeGap): n = floor(v / (b dt))
+  // whole steps of b dt, then the headway at v.
+  const auto brake_gap = [](double v, double b, double h, double dt) {
+    const double q = b * dt;
+    const double n = std::floor(v / q);
+    return dt * (n * v - q * n * (n + 1.0) / 2.0) + v * h;
+  };
+  // The cautious approach's value: 4.5 m of visibility at b 4.5, headway 0 (6.59 m/s; the
+  // continuous sqrt(2 b d) would be 6.36, and with SMARTS's tau of 1 s it is 3.39).
+  CHECK(krauss_safe_stop_speed(4.5, 4.5, 0.0, 0.1) == doctest::Approx(6.5893).epsilon(1e-4));
+  CHECK(krauss_safe_stop_speed(4.5, 4.5, 1.0, 0.1) == doctest::Approx(3.3882).epsilon(1e-4));
+  for (const double gap : {0.3, 4.5, 20.0, 55.0})
+    for (const double h : {0.0, 1.0}) {
+      CAPTURE(gap);
+      CAPTURE(h);
+      const double v = krauss_safe_stop_speed(gap, 4.5, h, 0.1);
+      CHECK(brake_gap(v, 4.5, h, 0.1) == doctest::Approx(gap));  // the fastest that still stops within it
+      CHECK(brake_gap(v + 0.01, 4.5, h, 0.1) > gap);
+    }
+  CHECK(krauss_safe_stop_speed(-1.0, 4.5, 0.0, 0.1) == 0.0);
+}
+
 TEST_CASE("lane change execution: quintic offset, its pace at low speed, the mandatory safe deceleration") {
   CHECK(lane_change_offset(3.2, 0.0) == doctest::Approx(3.2));
   CHECK(lane_change_offset(3.2, 0.5) == doctest::Approx(1.6));

@@ -448,10 +448,10 @@ TEST_CASE("cautious approach (SUMO's minor-link visibility): slow to the speed t
     }
     REQUIRE(speed_at_visibility >= 0.0);
     if (visibility > 0.0) {
-      // Krauss's safe stop speed over 4.5 m at b 4.5, tau 1 s is 3.29 m/s; from there at full
-      // acceleration (2.6) the line is reached at sqrt(3.29^2 + 2 * 2.6 * 4.5) = 5.85 m/s.
-      CHECK(speed_at_visibility <= 5.85 + 0.3);
-      CHECK(speed_at_visibility > 4.5);
+      // SUMO's safe stop speed over the 4.5 m with headway 0 (its Euler staircase at b 4.5) is
+      // 6.59 m/s: the car is down to it at the visibility point, then accelerates.
+      CHECK(speed_at_visibility <= 6.59 + 0.3);
+      CHECK(speed_at_visibility > 6.0);
       CHECK(strongest < -4.4);  // it braked as late as it could, at b
       CHECK(strongest > -5.0);
     } else {
@@ -459,34 +459,5 @@ TEST_CASE("cautious approach (SUMO's minor-link visibility): slow to the speed t
     }
     CHECK(max_on_connector > 7.0);  // nothing came: it went on
     CHECK(w.counters().traffic_collisions == 0);
-  }
-}
-
-TEST_CASE("sumo_foe_horizon: an approaching priority car counts only within its SUMO look-ahead of its line") {
-  const auto sc = cautious_intersection(0.0);
-  const LaneId minor = *sc->graph.find_lane("from_south/0"), minor_to = *sc->graph.find_lane("to_north/0");
-  const LaneId major = *sc->graph.find_lane("from_east/0"), major_to = *sc->graph.find_lane("to_west/0");
-  const double major_len = sc->graph.lane(major).length_m();
-  REQUIRE(major_len > 38.5);
-  for (const bool horizon : {false, true}) {
-    CAPTURE(horizon);
-    WorldOptions opt;
-    opt.sumo_foe_horizon = horizon;
-    World w(sc, 3, opt);
-    // The minor car stands at its stop point (0.5 m before the line); the priority car is 38.5 m from its own line at 13.89 m/s:
-    // 2.8 s away, within the 80 m range, just beyond SUMO's look-ahead (14.15 dt + 14.15^2 / 9 +
-    // 14.15 = 37.8 m with v' = 13.89 + 2.6 dt).
-    // The priority car first, so the world's lane occupancy holds it when the minor car decides
-    // (add_vehicle does not re-index; a step does): one step of 1.39 m later it is 38.5 m out.
-    w.add_vehicle(major, sc->graph.shortest_route(major, major_to), major_len - 38.5 - 13.89 * 0.1, 13.89, krauss_braking(13.89));
-    w.step();
-    const AgentId waiting = w.add_vehicle(minor, sc->graph.shortest_route(minor, minor_to), sc->graph.lane(minor).length_m() - 0.5,
-                                          0.0, krauss_braking(13.89));
-    w.step();
-    const double v = agent_of(w, waiting).speed_mps;
-    if (horizon)
-      CHECK(v > 0.1);  // SUMO's minor car sees no approaching foe yet and goes
-    else
-      CHECK(v == 0.0);  // it waits for the car 2.8 s away
   }
 }

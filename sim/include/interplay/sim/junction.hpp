@@ -39,4 +39,10 @@ double stop_at_point(const IdmDriver& d, double v_mps, double room_m);
 /// next step than still lets the car brake to the target at b.
 double late_approach(const IdmDriver& d, double v_mps, double v_target_mps, double room_m);
 
+/// SUMO's safe stop speed for Krauss with the Euler update (MSCFModel::maximumSafeStopSpeedEuler):
+/// the fastest speed from which braking at `b_mps2` in steps of `dt_s`, after `headway_s` at that
+/// speed, stops within `gap_m`. SUMO's cautious approach to a minor link calls it with headway 0
+/// over the foe visibility distance (4.5 m at b 4.5, dt 0.1: 6.59 m/s).
+double krauss_safe_stop_speed(double gap_m, double b_mps2, double headway_s, double dt_s);
+
 }  // namespace interplay::sim

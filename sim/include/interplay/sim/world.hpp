@@ -50,12 +50,6 @@ struct WorldOptions {
   EgoLane ego_lane = EgoLane::kCentre;
   double lookahead_m = 150.0;   ///< leaders are searched this far along the route
   double junction_range_m = 80.0;  ///< foes approaching a conflict are considered this far out
-  /// Whether an approaching foe counts only once it is within its own SUMO look-ahead of its line,
-  /// v' dt + v'^2 / (2 b) + tau v' with v' = v + a dt (MSVehicle::planMoveInternal announces its
-  /// approach to the links within that; at 13.89 m/s about 37 m), and within junction_range_m.
-  /// Not safe alone: priority cars here give way to a car in the box only while they can still
-  /// stop, and with this 1000 intersection flow sets gave 5 traffic-vs-traffic collisions.
-  bool sumo_foe_horizon = false;
   bool collisions = true;       ///< run the collision checks each step
 
   template <class V>
@@ -66,8 +60,6 @@ struct WorldOptions {
              "the ego's lane as traffic sees it: centre (under its centre; the shipped models') or front (its front bumper's, as traffic cars)");
     v.field("lookahead_m", lookahead_m, 10.0, 2000.0, "m", "leaders are searched this far along the route");
     v.field("junction_range_m", junction_range_m, 5.0, 1000.0, "m", "foes approaching a conflict are considered this far out");
-    v.field("sumo_foe_horizon", sumo_foe_horizon,
-            "an approaching foe counts only within its SUMO look-ahead of its line (v dt + v^2/(2b) + tau v, about 37 m at 13.89 m/s: SUMO's cars announce their approach to links within it), as well as within junction_range_m; experimental: 5 traffic collisions in 1000 intersection flow sets");
     v.field("collisions", collisions, "run the collision checks every step");
   }
 };
