@@ -28,6 +28,19 @@ void World::Impl::build_tables() {
       conflicts[static_cast<std::size_t>(me)].push_back(v);
     }
   }
+  // SUMO's internal junctions: a connector that has priority somewhere before the first zone
+  // where it gives way (netconvert builds them for left turns from a major road) gets a waiting
+  // point 1 m before that zone; one that gives way from its first zone (a minor road's) waits at
+  // its line.
+  box_wait.assign(lanes.size(), -1.0);
+  for (const Lane& l : lanes) {
+    double first_yield = kInf, first_priority = kInf;
+    for (const ConflictView& cv : conflicts[static_cast<std::size_t>(l.id)])
+      (cv.rel == Rel::kPriority ? first_priority : first_yield) =
+          std::min(cv.rel == Rel::kPriority ? first_priority : first_yield, cv.my_begin);
+    if (first_yield < kInf && first_priority < first_yield && first_yield - kBoxWaitMargin_m > 0.5)
+      box_wait[static_cast<std::size_t>(l.id)] = first_yield - kBoxWaitMargin_m;
+  }
   reach.assign(lanes.size(), std::vector<char>(lanes.size(), 0));
   for (const Lane& from : lanes) {
     std::vector<LaneId> stack{from.id};
@@ -113,6 +126,7 @@ void World::Impl::advance(Vehicle& v, int vi, double a, double dt) {
       v.yaw_offset = 0.0;
     }
     if (v.committed != kNoLane && v.lane != v.committed && !g->lane(v.lane).is_connector()) v.committed = kNoLane;
+    if (!g->lane(v.lane).is_connector()) v.past_wait = false;  // out of the junction
   }
 }
 

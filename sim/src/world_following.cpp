@@ -112,7 +112,10 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
     }
     bool go = v.committed == conn;
     if (!go) {
-      go = may_enter(v, vi, conn, dist);
+      // With an in-box waiting point only the zones before it are decided here (none: SUMO's
+      // link with an internal junction is open at its line), the rest from there.
+      const double wait = wait_point(v, conn);
+      go = may_enter(v, vi, conn, dist, wait > 0.0 ? wait : kInf);
       // A decision to go becomes final once the car could no longer stop comfortably before the
       // line (or is at it), wherever that is (SUMO: a vehicle that cannot brake for a link any
       // more passes it): from then on it goes, so a window that closes late never asks for an
@@ -124,9 +127,31 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
       a = std::min(a, stop_at_point(d, v.v, std::max(room, 0.01)));
       out.yielding = true;
     }
+    // The waiting point inside is a stop ahead from the approach on (SUMO plans its stop at the
+    // internal junction's link as at any other), so the car arrives there slow enough; the
+    // decision to pass it can be final before the line.
+    const double wait = wait_point(v, conn);
+    if (go && wait > 0.0 && !v.past_wait) {
+      const double to_wait = dist + wait;
+      const bool go_on = may_enter(v, vi, conn, dist);
+      if (go_on && commit && !cautious && must_commit(v.v, d.b_mps2, to_wait)) v.past_wait = true;
+      if (!go_on) a = std::min(a, stop_at_point(d, v.v, to_wait));
+    }
     const double zone = box_foe_gap(v, vi, conn, dist);
     if (zone < kInf) a = std::min(a, stop_at_point(d, v.v, std::max(zone, 0.01)));
   } else if (lane.is_connector()) {
+    // SUMO's internal junction: the gap test at the waiting point inside, revised every step
+    // while a comfortable stop before it is possible, then final.
+    const double wait = wait_point(v, v.lane);
+    if (wait > 0.0 && !v.past_wait) {
+      const double room = wait - v.s;
+      const bool go = may_enter(v, vi, v.lane, -v.s);
+      if (go && commit && must_commit(v.v, d.b_mps2, room)) v.past_wait = true;
+      if (!go) {
+        a = std::min(a, stop_at_point(d, v.v, std::max(room, 0.01)));
+        out.yielding = true;
+      }
+    }
     const double zone = box_foe_gap(v, vi, v.lane, -v.s);
     if (zone < kInf) a = std::min(a, stop_at_point(d, v.v, std::max(zone, 0.01)));
   }

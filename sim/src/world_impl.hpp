@@ -29,6 +29,7 @@ inline constexpr double kDivergeOverlap_m = 10.0;  // cars this far into a sibli
 inline constexpr double kMergeRange_m = 40.0;      // zipper merging is considered this close to a merge
 inline constexpr double kMergeMinGap_m = 0.1;     // the least gap to a car merging in ahead on another connector
 inline constexpr double kStopLineBuffer_m = 0.5;   // yielding cars stop this far before the line
+inline constexpr double kBoxWaitMargin_m = 1.0;    // in-box waiting: this far before the first zone it yields at
 inline constexpr double kLookback_m = 100.0;       // followers are searched this far back
 inline constexpr double kMergeRoom_m = 8.0;         // a car waiting to merge stops this far before its lane's end
 inline constexpr double kLaneChangeMinGap_m = 2.0;  // bumper-to-bumper room a lane change needs on both sides
@@ -54,6 +55,7 @@ struct Driver {
   double lc_period = 1.0, lc_duration = 3.0, lc_hold = 3.0;
   double gap_s = 1.0, critical_gap_s = 0.0;
   double foe_visibility = 0.0;
+  bool wait_in_box = false;
   double tau = 1.0;  // the Krauss tau it stands for (its safe stop speed in the cautious approach)
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;
@@ -83,6 +85,8 @@ struct Vehicle {
   double hold_until = -kInf, next_decision = 0.0;
   // Junction: the connector this car has committed to enter.
   LaneId committed = kNoLane;
+  // On a connector with an in-box waiting point (wait_in_box): decided to go on past it.
+  bool past_wait = false;
   bool yielding = false;
   Pose2 pose;
   double yaw_offset = 0.0;
@@ -136,6 +140,9 @@ struct World::Impl {
   std::vector<std::vector<Occ>> occ;
   std::vector<char> placed_primary, placed_secondary;  // scratch of rebuild_occupancy()
   std::vector<std::vector<ConflictView>> conflicts;  // per lane
+  // Per connector: where a wait_in_box car waits inside the junction (front position on the
+  // connector), or -1 where it waits at its line (build_tables).
+  std::vector<double> box_wait;
   std::vector<std::vector<char>> reach;              // reach[a][b]: b reachable from a
   AgentId next_id = 0;
   int ego_vi = -1;
@@ -197,7 +204,10 @@ struct World::Impl {
   // Distance from v's front to the start of the next connector on its route, and that connector.
   LaneId approaching_connector(const Vehicle& v, double* dist) const;
   // Gap acceptance (SUMO-style time windows): may `me` enter connector C, dist_to_line ahead?
-  bool may_enter(const Vehicle& me, int self, LaneId C, double dist_to_line) const;
+  // Only conflicts whose zone on C begins before `zones_before` count (an in-box waiting point).
+  bool may_enter(const Vehicle& me, int self, LaneId C, double dist_to_line, double zones_before = kInf) const;
+  // Where `v` waits inside connector C (front position on it), or -1: at its line.
+  double wait_point(const Vehicle& v, LaneId C) const;
   // Whether a car on connector C may have to give way to someone (SUMO: a link without priority).
   bool yields_on(LaneId C) const;
   // When a car reaches a point `dist` ahead (earliest: accelerating up to its lane's limit).

@@ -19,13 +19,18 @@ bool World::Impl::yields_on(LaneId C) const {
   return false;
 }
 
-bool World::Impl::may_enter(const Vehicle& me, int self, LaneId C, double dist_to_line) const {
+double World::Impl::wait_point(const Vehicle& v, LaneId C) const {
+  return v.drv.wait_in_box ? box_wait[static_cast<std::size_t>(C)] : -1.0;
+}
+
+bool World::Impl::may_enter(const Vehicle& me, int self, LaneId C, double dist_to_line, double zones_before) const {
   const Lane& conn = g->lane(C);
   const double my_v = std::max(me.v, 0.0);
   const double a = me.drv.idm.a_max_mps2;
   const double vmax = conn.speed_limit_mps;
   for (const ConflictView& cv : conflicts[static_cast<std::size_t>(C)]) {
     if (cv.rel == Rel::kPriority) continue;  // cars in the box are handled by box_foe_gap()
+    if (cv.my_begin >= zones_before) continue;  // taken at the waiting point inside
     const double my_arrive = time_to_cover(dist_to_line + cv.my_begin, my_v, a, vmax);
     const double my_leave = time_to_cover(dist_to_line + cv.my_end + me.length, my_v, a, vmax);
     auto blocked_by = [&](int vi, double dist_to_foe_line) {
@@ -69,6 +74,7 @@ double World::Impl::arrival(const Vehicle& v, double dist) const {
 
 double World::Impl::box_foe_gap(const Vehicle& me, int self, LaneId C, double dist_to_conn_start) const {
   double gap = kInf;
+  const double my_wait = wait_point(me, C);
   for (const ConflictView& cv : conflicts[static_cast<std::size_t>(C)]) {
     if (cv.kind != Conflict::Kind::kCrossing) continue;
     const double to_zone = dist_to_conn_start + cv.my_begin;
@@ -90,9 +96,16 @@ double World::Impl::box_foe_gap(const Vehicle& me, int self, LaneId C, double di
     // `along`: the foe's front relative to the start of its connector (negative: approaching).
     const auto consider = [&](int vi, double along) {
       const Vehicle& f = veh[static_cast<std::size_t>(vi)];
+      // A car waiting at its in-box waiting point for this zone's traffic (SUMO's internal
+      // junction: it yields there) is not ahead of me in it until it decides to go on.
+      const double f_wait = wait_point(f, cv.foe);
+      if (f_wait > 0.0 && !f.past_wait && cv.foe_begin >= f_wait && along <= f_wait + 0.1) return;
       const double to_end = cv.foe_end + f.length - along;
       if (to_end <= 0.0) return;  // it has cleared the zone
-      const double f_leave = to_end / std::max(f.v, 1.0);
+      // A car that took its gap at an in-box waiting point leaves as that test assumed, at full
+      // acceleration from where it stood (to_end / v would have it stand there for good).
+      const double f_leave = f.past_wait ? time_to_cover(to_end, f.v, f.drv.idm.a_max_mps2, std::max(f.v, g->lane(cv.foe).speed_limit_mps))
+                                         : to_end / std::max(f.v, 1.0);
       if (f_leave + 0.5 < my_arrive) return;  // gone before I get there
       if (dist_to_conn_start > 0.0) {
         // I have not entered the junction: a car in it goes first if I can still stop (one
@@ -100,9 +113,12 @@ double World::Impl::box_foe_gap(const Vehicle& me, int self, LaneId C, double di
         const double decel = along >= 0.0 ? me.drv.idm.emergency_mps2 : me.drv.idm.b_mps2;
         if (me.v * me.v > 2.0 * decel * std::max(to_zone - 1.0, 0.01)) return;
       } else {
-        // Both in the junction: first come, first served (ties to the lower id).
+        // Both in the junction: first come, first served (ties to the lower id). Not for me while
+        // I am to wait inside this zone (my waiting point lies in it): I would stand in it, not
+        // pass, so a car already in the junction that needs it goes first.
+        const bool wait_in_zone = my_wait > 0.0 && !me.past_wait && cv.my_begin < my_wait;
         const double f_arrive = arrival(f, cv.foe_begin - along);
-        if (f_arrive > my_arrive || (f_arrive == my_arrive && f.id > me.id)) return;
+        if (!wait_in_zone && (f_arrive > my_arrive || (f_arrive == my_arrive && f.id > me.id))) return;
       }
       gap = std::min(gap, to_zone - 1.0);
     };

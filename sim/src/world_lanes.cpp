@@ -105,6 +105,9 @@ Leader World::Impl::leader_of(const Vehicle& me, int self, LaneId lane, double s
           for (const Occ& x : occ[static_cast<std::size_t>(p)]) {
             if (x.vi == self) continue;
             const Vehicle& u = veh[static_cast<std::size_t>(x.vi)];
+            // A car waiting at its in-box waiting point yields there: it is not merging ahead yet.
+            const double u_wait = wait_point(u, p);
+            if (u_wait > 0.0 && !u.past_wait && x.s <= u_wait + 0.1) continue;
             const double their_remaining = lane_len(p) - x.s;
             // A car merging in ahead on another connector is no physical overlap: a "gap" below
             // zero only says it is first to the merge point, so it counts as just ahead (IDM's

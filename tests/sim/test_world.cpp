@@ -428,6 +428,94 @@ IdmDriver krauss_braking(double v0) {
 
 }  // namespace
 
+TEST_CASE("wait_in_box (SUMO's internal junction): a major-road left turner waits inside the box, not at its line") {
+  for (const bool in_box : {false, true}) {
+    CAPTURE(in_box);
+    Scenario base = load("intersection");
+    base.traffic.flows.clear();
+    base.traffic.selection.min_flows = 0;
+    base.traffic.selection.max_flows = 0;
+    base.traffic.driver.junction.wait_in_box = in_box;
+    const auto sc = std::make_shared<const Scenario>(std::move(base));
+    const auto& g = sc->graph;
+    const LaneId from = *g.find_lane("from_west/1"), to = *g.find_lane("to_north/0");
+    const LaneId conn = *g.find_lane("centre:from_west/1>to_north/0");
+    const LaneId oncoming = *g.find_lane("from_east/1"), oncoming_to = *g.find_lane("to_west/1");
+    // The left turn gives way to the oncoming inner lane from 5.0 m in (and has priority over the
+    // minor roads before that): its waiting point is 4.0 m in, where SUMO's is 3.71 m.
+    World w(sc, 3);
+    // The oncoming car (10 m/s) reaches the shared zone 4.5 s from now and leaves it at 5.5 s; the
+    // left turner is at its line after about 2.5 s and would need until past 5 s to clear the zone
+    // from there: it must let it pass.
+    const AgentId turner = w.add_vehicle(from, g.shortest_route(from, to), g.lane(from).length_m() - 20.0, 8.0, krauss_braking(13.89));
+    const AgentId straight = w.add_vehicle(oncoming, g.shortest_route(oncoming, oncoming_to), g.lane(oncoming).length_m() - 40.0, 10.0,
+                                           krauss_braking(10.0));
+    bool stood = false, reached = false;
+    LaneId stood_lane = kNoLane;
+    double stood_s = 0.0, strongest = 0.0, last_speed = 8.0;
+    for (int k = 0; k < 150; ++k) {
+      w.step();
+      const auto a = w.agent(turner);
+      if (!a) break;
+      strongest = std::min(strongest, (a->speed_mps - last_speed) / 0.1);
+      last_speed = a->speed_mps;
+      if (!stood && a->speed_mps < 0.05) {
+        stood = true;
+        stood_lane = a->lane;
+        stood_s = a->s_m;
+        CHECK(w.agent(straight).has_value());  // it stands while the oncoming car is still there
+      }
+      reached |= a->lane == to;
+    }
+    REQUIRE(stood);
+    if (in_box) {
+      CHECK(stood_lane == conn);
+      CHECK(stood_s == doctest::Approx(4.0).epsilon(0.03));
+    } else {
+      CHECK(stood_lane == from);
+      CHECK(stood_s == doctest::Approx(g.lane(from).length_m() - 0.5).epsilon(0.001));
+    }
+    CHECK(strongest > -4.6);  // the stop inside was planned from the approach on, at b at most
+    CHECK(reached);  // and went once it had passed
+    CHECK(w.counters().traffic_collisions == 0);
+  }
+}
+
+TEST_CASE("wait_in_box: a car already in the junction goes first through a zone the waiting point lies in") {
+  // The major-road left turn from the east waits 4.0 m in, inside the zone it shares with the
+  // minor road's left turn from the north (3.4-7.6 m on it). A minor car already in the box
+  // crossing that zone goes first: the major car stops before the zone, not at its waiting point
+  // (it had claimed the zone by first come and then stood in it, and the minor car stood in the
+  // box behind it: 2 collisions from behind in 1000 flow sets).
+  Scenario base = load("intersection");
+  base.traffic.flows.clear();
+  base.traffic.selection.min_flows = 0;
+  base.traffic.selection.max_flows = 0;
+  base.traffic.driver.junction.wait_in_box = true;
+  const auto sc = std::make_shared<const Scenario>(std::move(base));
+  const auto& g = sc->graph;
+  const LaneId minor_conn = *g.find_lane("centre:from_north/0>to_east/1"), minor_to = *g.find_lane("to_east/1");
+  const LaneId major = *g.find_lane("from_east/1"), major_to = *g.find_lane("to_south/0");
+  const LaneId major_conn = *g.find_lane("centre:from_east/1>to_south/0");
+  World w(sc, 3);
+  const AgentId minor = w.add_vehicle(minor_conn, g.shortest_route(minor_conn, minor_to), 1.0, 2.7, krauss_braking(13.89));
+  const AgentId turner = w.add_vehicle(major, g.shortest_route(major, major_to), g.lane(major).length_m() - 2.0, 6.3, krauss_braking(13.89));
+  double furthest_while_minor_in_zone = -1.0, minor_slowest = 99.0;
+  for (int k = 0; k < 100; ++k) {
+    w.step();
+    const auto m = w.agent(minor);
+    const auto t = w.agent(turner);
+    if (!t) break;  // gone: through the junction
+    if (m && m->lane == minor_conn) {
+      minor_slowest = std::min(minor_slowest, m->speed_mps);
+      if (m->s_m < 13.6 + 5.0 && t->lane == major_conn) furthest_while_minor_in_zone = std::max(furthest_while_minor_in_zone, t->s_m);
+    }
+  }
+  CHECK(furthest_while_minor_in_zone < 3.4);  // it held before the shared zone
+  CHECK(minor_slowest > 1.0);                  // the minor car was not stopped in the box
+  CHECK(w.counters().traffic_collisions == 0);
+}
+
 TEST_CASE("cautious approach (SUMO's minor-link visibility): slow to the speed that can still stop once it sees, then go") {
   for (const double visibility : {0.0, 4.5}) {
     CAPTURE(visibility);

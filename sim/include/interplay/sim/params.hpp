@@ -107,12 +107,20 @@ struct JunctionParams {
   /// must yield to someone on its connector and is farther from the line than this arrives no
   /// faster than it could stop from once it sees the foes (MSVehicle's cautious approach). 0: off.
   double foe_visibility_m = 0.0;
+  /// SUMO's internal junction (netconvert builds one for each major-road left turn): a car whose
+  /// connector has priority over every zone it reaches before the first one where it must give
+  /// way enters without a gap test and waits inside the junction, 1 m before that zone (SUMO's
+  /// left turners stand 3.71 m into this intersection's box), taking the gap there. false: it
+  /// waits at its line.
+  bool wait_in_box = false;
 
   template <class V>
   void visit(V& v) {
     v.field("gap_s", gap_s, 0.0, 10.0, "s", "safety gap kept after a priority foe leaves a conflict zone");
     v.field("foe_visibility_m", foe_visibility_m, 0.0, 100.0, "m",
             "a car yielding on its connector approaches its line no faster than lets it stop once within this distance (SUMO's minor-link visibility, 4.5 m); 0 = off");
+    v.field("wait_in_box", wait_in_box,
+            "a car whose connector has priority over every zone before the first one where it gives way (a major-road left turn) enters and waits inside the junction, 1 m before that zone (SUMO's internal junction); false = at its line");
     v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s", "least time an approaching priority foe may be away when a car goes ahead of it, besides the window (0 = SUMO's windows only)");
   }
 };
