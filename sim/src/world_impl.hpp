@@ -56,6 +56,7 @@ struct Driver {
   double gap_s = 1.0, critical_gap_s = 0.0;
   double foe_visibility = 0.0;
   bool wait_in_box = false;
+  bool adjacent_approach_only = false;
   double tau = 1.0;  // the Krauss tau it stands for (its safe stop speed in the cautious approach)
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;

@@ -48,9 +48,11 @@ bool World::Impl::may_enter(const Vehicle& me, int self, LaneId C, double dist_t
       return foe_blocks({my_arrive, my_leave}, {arrive, leave}, cv.kind != Conflict::Kind::kCrossing, me.drv.gap_s,
                         me.drv.critical_gap_s);
     };
-    // Foes on the conflicting connector itself...
-    for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)])
-      if (blocked_by(x.vi, -x.s)) return false;
+    // Foes on the conflicting connector itself (with adjacent_approach_only, not for an adjacent
+    // merge: SUMO's foe on the neighbouring lane counts only while it approaches its link)...
+    if (!(me.drv.adjacent_approach_only && cv.kind == Conflict::Kind::kAdjacentMerge))
+      for (const Occ& x : occ[static_cast<std::size_t>(cv.foe)])
+        if (blocked_by(x.vi, -x.s)) return false;
     // ...and approaching it on its entry lane.
     for (LaneId p : g->lane(cv.foe).predecessors) {
       const double lp = lane_len(p);

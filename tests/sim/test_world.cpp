@@ -516,6 +516,44 @@ TEST_CASE("wait_in_box: a car already in the junction goes first through a zone 
   CHECK(w.counters().traffic_collisions == 0);
 }
 
+TEST_CASE("adjacent_approach_only: through traffic on the neighbouring lane counts while it approaches, not once in the box") {
+  // The minor road's right turn into to_east/0 yields to the through traffic of both lanes of the
+  // major road (SUMO's junction logic too: link 7 answers to links 11 and 12). A through car on
+  // the lane beside its target (from_west/1 > to_east/1) already in the box no longer holds it
+  // with the option (a slow one, that would hold it until it cleared the zone); one still
+  // approaching does, either way.
+  for (const bool approach_only : {false, true})
+    for (const bool foe_in_box : {true, false}) {
+      CAPTURE(approach_only);
+      CAPTURE(foe_in_box);
+      Scenario base = load("intersection");
+      base.traffic.flows.clear();
+      base.traffic.selection.min_flows = 0;
+      base.traffic.selection.max_flows = 0;
+      base.traffic.driver.junction.adjacent_approach_only = approach_only;
+      const auto sc = std::make_shared<const Scenario>(std::move(base));
+      const auto& g = sc->graph;
+      const LaneId minor = *g.find_lane("from_south/0"), minor_to = *g.find_lane("to_east/0");
+      const LaneId foe_conn = *g.find_lane("centre:from_west/1>to_east/1"), foe_lane = *g.find_lane("from_west/1");
+      const LaneId foe_to = *g.find_lane("to_east/1");
+      World w(sc, 3);
+      if (foe_in_box)
+        w.add_vehicle(foe_conn, g.shortest_route(foe_conn, foe_to), 1.0, 4.0, krauss_braking(13.89));  // slow: 4.6 s to clear
+      else
+        w.add_vehicle(foe_lane, g.shortest_route(foe_lane, foe_to), g.lane(foe_lane).length_m() - 20.0, 13.89, krauss_braking(13.89));
+      w.step();  // the occupancy index holds the foe when the minor car first decides
+      const AgentId car = w.add_vehicle(minor, g.shortest_route(minor, minor_to), g.lane(minor).length_m() - 0.5, 0.0, krauss_braking(13.89));
+      for (int k = 0; k < 3; ++k) w.step();
+      const double v = agent_of(w, car).speed_mps;
+      if (approach_only && foe_in_box)
+        CHECK(v > 0.3);  // it goes beside the car in the box
+      else
+        CHECK(v < 0.05);  // it waits for it
+      for (int k = 0; k < 100; ++k) w.step();
+      CHECK(w.counters().traffic_collisions == 0);
+    }
+}
+
 TEST_CASE("cautious approach (SUMO's minor-link visibility): slow to the speed that can still stop once it sees, then go") {
   for (const double visibility : {0.0, 4.5}) {
     CAPTURE(visibility);

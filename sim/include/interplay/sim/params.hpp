@@ -113,6 +113,12 @@ struct JunctionParams {
   /// left turners stand 3.71 m into this intersection's box), taking the gap there. false: it
   /// waits at its line.
   bool wait_in_box = false;
+  /// SUMO's link foes: a car entering a multi-lane priority road yields to its through traffic on
+  /// the neighbouring lane (an adjacent merge; SUMO's junction logic has the same foes), but only
+  /// while that traffic approaches its line: a car past its link is no longer announced there,
+  /// and on its parallel internal lane it is no link leader. false: also while it is in the
+  /// junction, until it has cleared the zone.
+  bool adjacent_approach_only = false;
 
   template <class V>
   void visit(V& v) {
@@ -121,6 +127,8 @@ struct JunctionParams {
             "a car yielding on its connector approaches its line no faster than lets it stop once within this distance (SUMO's minor-link visibility, 4.5 m); 0 = off");
     v.field("wait_in_box", wait_in_box,
             "a car whose connector has priority over every zone before the first one where it gives way (a major-road left turn) enters and waits inside the junction, 1 m before that zone (SUMO's internal junction); false = at its line");
+    v.field("adjacent_approach_only", adjacent_approach_only,
+            "a car entering a multi-lane priority road yields to through traffic on the neighbouring lane only while that traffic approaches its line, not once it is in the junction (SUMO's link foes); false = until it has cleared the zone");
     v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s", "least time an approaching priority foe may be away when a car goes ahead of it, besides the window (0 = SUMO's windows only)");
   }
 };
