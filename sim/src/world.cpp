@@ -35,9 +35,10 @@ void World::Impl::build_tables() {
   box_wait.assign(lanes.size(), -1.0);
   for (const Lane& l : lanes) {
     double first_yield = kInf, first_priority = kInf;
-    for (const ConflictView& cv : conflicts[static_cast<std::size_t>(l.id)])
-      (cv.rel == Rel::kPriority ? first_priority : first_yield) =
-          std::min(cv.rel == Rel::kPriority ? first_priority : first_yield, cv.my_begin);
+    for (const ConflictView& cv : conflicts[static_cast<std::size_t>(l.id)]) {
+      double& first = cv.rel == Rel::kPriority ? first_priority : first_yield;
+      first = std::min(first, cv.my_begin);
+    }
     if (first_yield < kInf && first_priority < first_yield && first_yield - kBoxWaitMargin_m > 0.5)
       box_wait[static_cast<std::size_t>(l.id)] = first_yield - kBoxWaitMargin_m;
   }

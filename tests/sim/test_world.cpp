@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <cstdlib>
 #include <sstream>
@@ -406,15 +407,19 @@ TEST_CASE("ego entry as SMARTS's: take over a car in the window, wait while one 
 
 namespace {
 
-// The intersection without flows, its traffic drivers with `visibility` (SUMO's foe visibility on
-// minor links) and Krauss's late braking.
-std::shared_ptr<const Scenario> cautious_intersection(double visibility) {
+// The intersection without flows, its traffic drivers' junction values set by `junction`.
+std::shared_ptr<const Scenario> quiet_intersection(const std::function<void(JunctionParams&)>& junction) {
   Scenario sc = load("intersection");
   sc.traffic.flows.clear();
   sc.traffic.selection.min_flows = 0;
   sc.traffic.selection.max_flows = 0;
-  sc.traffic.driver.junction.foe_visibility_m = visibility;
+  junction(sc.traffic.driver.junction);
   return std::make_shared<const Scenario>(std::move(sc));
+}
+
+// ... with `visibility` (SUMO's foe visibility on minor links).
+std::shared_ptr<const Scenario> cautious_intersection(double visibility) {
+  return quiet_intersection([&](JunctionParams& j) { j.foe_visibility_m = visibility; });
 }
 
 IdmDriver krauss_braking(double v0) {
@@ -431,12 +436,7 @@ IdmDriver krauss_braking(double v0) {
 TEST_CASE("wait_in_box (SUMO's internal junction): a major-road left turner waits inside the box, not at its line") {
   for (const bool in_box : {false, true}) {
     CAPTURE(in_box);
-    Scenario base = load("intersection");
-    base.traffic.flows.clear();
-    base.traffic.selection.min_flows = 0;
-    base.traffic.selection.max_flows = 0;
-    base.traffic.driver.junction.wait_in_box = in_box;
-    const auto sc = std::make_shared<const Scenario>(std::move(base));
+    const auto sc = quiet_intersection([&](JunctionParams& j) { j.wait_in_box = in_box; });
     const auto& g = sc->graph;
     const LaneId from = *g.find_lane("from_west/1"), to = *g.find_lane("to_north/0");
     const LaneId conn = *g.find_lane("centre:from_west/1>to_north/0");
@@ -487,12 +487,7 @@ TEST_CASE("wait_in_box: a car already in the junction goes first through a zone 
   // crossing that zone goes first: the major car stops before the zone, not at its waiting point
   // (it had claimed the zone by first come and then stood in it, and the minor car stood in the
   // box behind it: 2 collisions from behind in 1000 flow sets).
-  Scenario base = load("intersection");
-  base.traffic.flows.clear();
-  base.traffic.selection.min_flows = 0;
-  base.traffic.selection.max_flows = 0;
-  base.traffic.driver.junction.wait_in_box = true;
-  const auto sc = std::make_shared<const Scenario>(std::move(base));
+  const auto sc = quiet_intersection([](JunctionParams& j) { j.wait_in_box = true; });
   const auto& g = sc->graph;
   const LaneId minor_conn = *g.find_lane("centre:from_north/0>to_east/1"), minor_to = *g.find_lane("to_east/1");
   const LaneId major = *g.find_lane("from_east/1"), major_to = *g.find_lane("to_south/0");
@@ -526,12 +521,7 @@ TEST_CASE("adjacent_approach_only: through traffic on the neighbouring lane coun
     for (const bool foe_in_box : {true, false}) {
       CAPTURE(approach_only);
       CAPTURE(foe_in_box);
-      Scenario base = load("intersection");
-      base.traffic.flows.clear();
-      base.traffic.selection.min_flows = 0;
-      base.traffic.selection.max_flows = 0;
-      base.traffic.driver.junction.adjacent_approach_only = approach_only;
-      const auto sc = std::make_shared<const Scenario>(std::move(base));
+      const auto sc = quiet_intersection([&](JunctionParams& j) { j.adjacent_approach_only = approach_only; });
       const auto& g = sc->graph;
       const LaneId minor = *g.find_lane("from_south/0"), minor_to = *g.find_lane("to_east/0");
       const LaneId foe_conn = *g.find_lane("centre:from_west/1>to_east/1"), foe_lane = *g.find_lane("from_west/1");
