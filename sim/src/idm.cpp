@@ -25,7 +25,10 @@ double idm_free_acceleration(const IdmDriver& d, double v) {
 }
 
 double idm_desired_gap(const IdmDriver& d, double v, double dv) {
-  return d.s0_m + std::max(0.0, v * d.T_s + v * dv / (2.0 * std::sqrt(d.a_max_mps2 * d.b_mps2)));
+  // Krauss's release: the leader's braking distance exceeds the follower's by (v_l^2 - v^2) / (2 b).
+  const double dynamic = d.krauss_release && dv < 0.0 ? dv * (2.0 * v - dv) / (2.0 * d.b_mps2)
+                                                      : v * dv / (2.0 * std::sqrt(d.a_max_mps2 * d.b_mps2));
+  return d.s0_m + std::max(0.0, v * d.T_s + dynamic);
 }
 
 double idm_acceleration(const IdmDriver& d, double v, double gap_m, double dv) {

@@ -54,6 +54,14 @@ double krauss_safe_stop_speed(double gap, double b, double h, double dt) {
   return n * q + (gap - d) / (n * dt + h);
 }
 
+double krauss_safe_follow_speed(double net_gap, double v_lead, double b_lead, double b, double h, double dt) {
+  // The leader's braking distance on the Euler staircase (MSCFModel::brakeGapEuler, headway 0).
+  const double q = std::max(b, b_lead) * dt;
+  const double steps = std::floor(v_lead / q);
+  const double lead_brake = dt * (steps * v_lead - q * steps * (steps + 1.0) / 2.0);
+  return krauss_safe_stop_speed(net_gap + lead_brake, b, h, dt);
+}
+
 double stop_at_point(const IdmDriver& d, double v, double room) {
   if (d.late_braking) return late_approach(d, v, 0.0, room);
   const double a_idm = idm_stop_at(d, v, room);

@@ -57,6 +57,7 @@ struct Driver {
   double foe_visibility = 0.0;
   bool wait_in_box = false;
   bool adjacent_approach_only = false;
+  bool krauss_insertion = false;  // SUMO's insertion at Krauss's safe speed (IdmParams::krauss_insertion)
   double tau = 1.0;  // the Krauss tau it stands for (its safe stop speed in the cautious approach)
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;
@@ -234,7 +235,8 @@ struct World::Impl {
   // Room at the start of `lane` for a car of `length`: false when the gap is under `min_gap`
   // (SUMO refuses an insertion that violates the car's minGap and keeps the car in its queue);
   // else the gap to the rearmost car (infinite when none) and that car's speed.
-  bool entry_free(LaneId lane, double length, double min_gap, double* gap_out, double* leader_speed, double* leader_accel) const;
+  bool entry_free(LaneId lane, double length, double min_gap, double* gap_out, double* leader_speed, double* leader_accel,
+                  double* leader_b) const;
   void spawn_flows();
 
   // ---------------------------------------------------------------- motion, collisions (world.cpp)

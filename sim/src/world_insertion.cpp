@@ -21,6 +21,8 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.idm.coolness = p.idm.coolness;
   d.idm.brake_onset = p.idm.brake_onset;
   d.idm.late_braking = p.idm.late_braking;
+  d.idm.krauss_release = p.idm.krauss_release;
+  d.krauss_insertion = p.idm.krauss_insertion;
   d.sigma = p.idm.dawdle_sigma.sample(rng);
   d.politeness = p.mobil.politeness.sample(rng);
   d.threshold = p.mobil.threshold_mps2.sample(rng);
@@ -97,27 +99,31 @@ void World::Impl::draw_flows() {
   }
 }
 
-bool World::Impl::entry_free(LaneId lane, double length, double min_gap, double* gap_out, double* leader_speed, double* leader_accel) const {
+bool World::Impl::entry_free(LaneId lane, double length, double min_gap, double* gap_out, double* leader_speed, double* leader_accel,
+                             double* leader_b) const {
   const auto& o = occ[static_cast<std::size_t>(lane)];
   // The rearmost car on the lane (or the first car reaching into it).
-  double rear = kInf, rear_speed = 0.0, rear_accel = 0.0;
+  double rear = kInf, rear_speed = 0.0, rear_accel = 0.0, rear_b = 0.0;
   for (const Occ& x : o) {
     const Vehicle& u = veh[static_cast<std::size_t>(x.vi)];
     if (x.s - u.length < rear) {
       rear = x.s - u.length;
       rear_speed = u.v;
       rear_accel = u.a;
+      rear_b = u.drv.idm.b_mps2;
     }
   }
   *gap_out = kInf;
   *leader_speed = 0.0;
   *leader_accel = 0.0;
+  *leader_b = 0.0;
   if (rear == kInf) return true;
   const double gap = rear - length;
   if (gap < min_gap) return false;
   *gap_out = gap;
   *leader_speed = rear_speed;
   *leader_accel = rear_accel;
+  *leader_b = rear_b;
   return true;
 }
 
@@ -150,8 +156,8 @@ void World::Impl::spawn_flows() {
     // departSpeed="max" is the car's own maximum on the lane: the limit times its speed factor
     // (SUMO's speedFactor), within its flow's cap.
     double speed = std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap);
-    double gap = kInf, leader_speed = 0.0, leader_accel = 0.0;
-    if (!entry_free(entry, length, v.drv.idm.s0_m, &gap, &leader_speed, &leader_accel)) continue;
+    double gap = kInf, leader_speed = 0.0, leader_accel = 0.0, leader_b = 0.0;
+    if (!entry_free(entry, length, v.drv.idm.s0_m, &gap, &leader_speed, &leader_accel, &leader_b)) continue;
     v.length = length;
     v.width = sc->traffic.vehicle.width_m;
     v.coll_length = sc->traffic.vehicle.collision_length_m;
@@ -168,6 +174,7 @@ void World::Impl::spawn_flows() {
         gap = far.gap;
         leader_speed = far.v;
         leader_accel = veh[static_cast<std::size_t>(far.vi)].a;
+        leader_b = veh[static_cast<std::size_t>(far.vi)].drv.idm.b_mps2;
       }
     }
     // SUMO inserts no faster than lets the car stop at its decel before a junction it may have
@@ -183,7 +190,14 @@ void World::Impl::spawn_flows() {
     // enters no slower than its leader (it waits in the queue until it can): a car inserted
     // slower than an IDM leader lags behind it while both accelerate and keeps the extra gap for
     // good (the overtake's column: gaps 4 m beyond s*), where a Krauss car closes up from below.
-    if (gap < kInf && gap > 0.0) {
+    if (v.drv.krauss_insertion && gap < kInf) {
+      // SUMO's insertion of a Krauss car (MSCFModel::insertionFollowSpeed): the safe following
+      // speed over the gap beyond the min gap, with its tau. SUMO refuses an insertion inside the
+      // min gap (entry_free checks the entry lane; a leader farther along is checked here).
+      if (gap < v.drv.idm.s0_m) continue;
+      speed = std::min(speed, krauss_safe_follow_speed(gap - v.drv.idm.s0_m, leader_speed, leader_b, v.drv.idm.b_mps2,
+                                                       v.drv.tau, dt));
+    } else if (gap < kInf && gap > 0.0) {
       IdmDriver d = v.drv.idm;
       d.v0_mps = std::max(0.1, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));
       const double cap = std::min(speed, d.v0_mps);

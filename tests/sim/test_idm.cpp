@@ -157,3 +157,44 @@ TEST_CASE("ACC (IDM + constant-acceleration heuristic): calmer than IDM for a le
   d.coolness = 0.0;
   CHECK(idm_acceleration(d, 5.0, 3.0, -3.0, 1.0) == doctest::Approx(idm));
 }
+
+TEST_CASE("Krauss's release: behind a faster leader the dynamic term is the braking-distance difference") {
+  IdmDriver d = driver(10.0);
+  d.plus = true;
+  d.T_s = 1.0;
+  d.s0_m = 3.79;
+  d.krauss_release = true;
+  // v 6, leader 10 (dv -4): s* = 3.79 + max(0, 6 + (36 - 100) / 9) = 3.79 (the clamp); IDM's term
+  // -24 / (2 sqrt(11.7)) = -3.508 leaves 3.79 + 2.492.
+  CHECK(idm_desired_gap(d, 6.0, -4.0) == doctest::Approx(3.79).epsilon(kExact));
+  CHECK(idm_desired_gap(d, 9.0, -1.0) == doctest::Approx(3.79 + 9.0 - 19.0 / 9.0).epsilon(kExact));
+  // Closing in (dv > 0) and stops are IDM's.
+  IdmDriver plain = d;
+  plain.krauss_release = false;
+  CHECK(idm_desired_gap(d, 8.0, 2.0) == idm_desired_gap(plain, 8.0, 2.0));
+  CHECK(idm_stop_at(d, 8.0, 30.0) == idm_stop_at(plain, 8.0, 30.0));
+  CHECK(idm_desired_gap(plain, 6.0, -4.0) == doctest::Approx(3.79 + 6.0 - 24.0 / (2.0 * std::sqrt(2.6 * 4.5))).epsilon(kExact));
+  // A car at 6.5 m/s 4.2 m behind a leader at 10 (SUMO's insertion behind the overtake's column):
+  // with the release it accelerates and settles at s0 + v T without braking or falling back
+  // beyond it; IDM's term makes it brake and keep a wider gap for good (both capped at 10).
+  const auto follow = [](const IdmDriver& dr) {
+    double x = 0.0, v = 6.5, xl = 4.2, lowest = 0.0;
+    for (int k = 0; k < 400; ++k) {
+      const double a = idm_acceleration(dr, v, xl - x, v - 10.0);
+      lowest = std::min(lowest, a);
+      const auto next = integrate(UpdateScheme::kBallistic, {x, v}, a, 0.1);
+      x = next.position_m;
+      v = std::min(next.speed_mps, 10.0);
+      xl += 1.0;
+    }
+    return std::pair{xl - x, lowest};
+  };
+  d.free_road = FreeRoad::kCapped;
+  plain.free_road = FreeRoad::kCapped;
+  const auto [gap_release, lowest_release] = follow(d);
+  const auto [gap_idm, lowest_idm] = follow(plain);
+  CHECK(gap_release == doctest::Approx(3.79 + 10.0).epsilon(0.01));
+  CHECK(lowest_release >= 0.0);
+  CHECK(gap_idm > 3.79 + 10.0 + 0.5);
+  CHECK(lowest_idm < -1.0);
+}

@@ -149,6 +149,23 @@ TEST_CASE("krauss_safe_stop_speed: SUMO's Euler staircase, braking at b in steps
   CHECK(krauss_safe_stop_speed(-1.0, 4.5, 0.0, 0.1) == 0.0);
 }
 
+TEST_CASE("krauss_safe_follow_speed: SUMO's insertion speed, the stop speed over the gap plus the leader's braking distance") {
+  // Behind a standing leader it is the safe stop speed over the gap.
+  CHECK(krauss_safe_follow_speed(4.5, 0.0, 4.5, 4.5, 1.0, 0.1) == krauss_safe_stop_speed(4.5, 4.5, 1.0, 0.1));
+  // A leader at 10 m/s brakes at 4.5 in 22 whole steps of 0.45: 0.1 (22 10 - 0.45 22 23 / 2) = 10.615 m.
+  CHECK(krauss_safe_follow_speed(0.41, 10.0, 4.5, 4.5, 1.0, 0.1) == doctest::Approx(krauss_safe_stop_speed(0.41 + 10.615, 4.5, 1.0, 0.1)));
+  // The overtake's column (min gap 3.79, tau 1): inserted 4.2 m behind a car at 10 m/s, SUMO's
+  // car enters at 6.5 m/s or so, well below its leader; at s0 + tau v (13.79 m) at about 10.
+  const double slow = krauss_safe_follow_speed(4.2 - 3.79, 10.0, 4.5, 4.5, 1.0, 0.1);
+  CHECK(slow > 6.0);
+  CHECK(slow < 7.0);
+  CHECK(krauss_safe_follow_speed(10.0, 10.0, 4.5, 4.5, 1.0, 0.1) == doctest::Approx(10.0).epsilon(0.03));
+  // The leader's braking counts at max(b, its b) (the conservative one): a leader that can brake
+  // harder stops shorter; one said to brake more gently counts at the follower's b.
+  CHECK(krauss_safe_follow_speed(2.0, 10.0, 9.0, 4.5, 1.0, 0.1) < krauss_safe_follow_speed(2.0, 10.0, 4.5, 4.5, 1.0, 0.1));
+  CHECK(krauss_safe_follow_speed(2.0, 10.0, 2.0, 4.5, 1.0, 0.1) == krauss_safe_follow_speed(2.0, 10.0, 4.5, 4.5, 1.0, 0.1));
+}
+
 TEST_CASE("lane change execution: quintic offset, its pace at low speed, the mandatory safe deceleration") {
   CHECK(lane_change_offset(3.2, 0.0) == doctest::Approx(3.2));
   CHECK(lane_change_offset(3.2, 0.5) == doctest::Approx(1.6));

@@ -43,6 +43,12 @@ struct IdmDriver {
   /// limit; true, Krauss's: nothing until the deceleration needed reaches brake_onset b, then that
   /// deceleration, and never faster than still lets the car brake for them at b.
   bool late_braking = false;
+  /// Behind a faster leader (dv < 0) the desired gap's dynamic term is Krauss's (v^2 - v_l^2) / (2 b),
+  /// the difference of the two braking distances at b, instead of IDM's v dv / (2 sqrt(a_max b)).
+  /// IDM's term is small there, so a car close behind a leader that pulls away brakes (down to s*
+  /// ~ s0 + v T) and falls back far beyond s0 + v T, where a Krauss car accelerates and closes up
+  /// from below. Approaching a slower leader or a stop (dv >= 0) is IDM's as before.
+  bool krauss_release = false;
 };
 
 /// Time integration of one step.
@@ -60,7 +66,8 @@ double idm_free_acceleration(const IdmDriver& d, double v_mps);
 /// (the simulator's step; a value type cannot know the step, and every scenario runs at 0.1 s).
 inline constexpr double kCapStep_s = 0.1;
 
-/// The desired gap s* = s0 + max(0, v T + v dv / (2 sqrt(a_max b))).
+/// The desired gap s* = s0 + max(0, v T + v dv / (2 sqrt(a_max b))); with d.krauss_release and
+/// dv < 0, s0 + max(0, v T + (v^2 - v_l^2) / (2 b)).
 double idm_desired_gap(const IdmDriver& d, double v_mps, double dv_mps);
 
 /// IDM with a leader: free term - a_max (s*/s)^2, floored at -emergency. gap_m is bumper to

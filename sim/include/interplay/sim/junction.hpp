@@ -45,4 +45,10 @@ double late_approach(const IdmDriver& d, double v_mps, double v_target_mps, doub
 /// over the foe visibility distance (4.5 m at b 4.5, dt 0.1: 6.59 m/s).
 double krauss_safe_stop_speed(double gap_m, double b_mps2, double headway_s, double dt_s);
 
+/// SUMO's safe following speed for Krauss with the Euler update (MSCFModel::maximumSafeFollowSpeed,
+/// as its insertion calls it): the safe stop speed over the gap beyond the min gap (`net_gap_m`)
+/// plus the leader's Euler braking distance at max(b, its b), after `headway_s` (tau).
+double krauss_safe_follow_speed(double net_gap_m, double v_lead_mps, double b_lead_mps2, double b_mps2, double headway_s,
+                                double dt_s);
+
 }  // namespace interplay::sim

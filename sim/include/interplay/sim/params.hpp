@@ -39,6 +39,15 @@ struct IdmParams {
   /// late, at the deceleration needed once that reaches brake_onset b, and never faster than
   /// still lets the car brake for them at b (Krauss's free speed); false: IDM's early, gentle stop.
   bool late_braking = false;
+  /// Behind a faster leader, the desired gap's dynamic term as Krauss's (the difference of the two
+  /// braking distances at b): a car close behind a leader pulling away accelerates and closes up
+  /// from below, as SUMO's does, instead of braking and falling back (IdmDriver::krauss_release).
+  bool krauss_release = false;
+  /// Insertion as SUMO's departSpeed="max" for a Krauss car: as soon as the gap reaches s0, at
+  /// Krauss's safe following speed for the car's tau (sumo_tau_s), slower than its leader where
+  /// the gap needs it; false: the fastest speed at which the IDM command asks for no more than b/2,
+  /// never slower than the leader. Meant with krauss_release, which lets such a car close up.
+  bool krauss_insertion = false;
 
   template <class V>
   void visit(V& v) {
@@ -59,6 +68,10 @@ struct IdmParams {
             "braking for a slower limit ahead (a turn, a minor link's cautious approach) starts when the deceleration it needs reaches this share of b (Krauss: 1, as late as possible)");
     v.field("late_braking", late_braking,
             "stops and slower limits ahead braked for as Krauss does (nothing until the deceleration needed reaches brake_onset b, never faster than still lets the car brake at b); false: IDM's early, gentle stop");
+    v.field("krauss_release", krauss_release,
+            "behind a faster leader the desired gap's dynamic term is Krauss's (v^2 - v_lead^2) / (2 b) instead of IDM's v dv / (2 sqrt(a b)): a car close behind a leader pulling away closes up from below instead of falling back");
+    v.field("krauss_insertion", krauss_insertion,
+            "insert as SUMO does a Krauss car (departSpeed max): once the gap reaches s0, at Krauss's safe following speed for sumo_tau_s, slower than the leader if need be; false: the fastest speed with an IDM command of -b/2 or more, never slower than the leader");
     v.field("dawdle_sigma", dawdle_sigma, 0.0, 1.0, "",
             "driver imperfection like Krauss's sigma: each step the acceleration drops by sigma a_max U(0,1); 0 = noise-free");
   }
