@@ -134,6 +134,8 @@ expect_error "calibrate --set: out of range" 2 "idm.time_headway_s: expected a n
   "$bin" calibrate --flows 1 --set traffic.driver.idm.time_headway_s=99
 expect_error "calibrate --sumo-files without --sumo" 1 "--sumo-files needs --sumo" \
   "$bin" calibrate --flows 1 --sumo-files "$tmp/sf"
+expect_error "calibrate --against: other flow sets than the stored run's" 1 "sumo-overtake.json: SUMO ran flow sets 0 to 99 (\"flows\": 100, \"seed\": 0), this run 0 to 4: run with --flows 100 --seed 0" \
+  "$bin" calibrate "$scenario" --flows 5 --against "$(dirname "$0")/../../calibration"
 expect_error "bench-merge: unknown outcome" 1 'outcome.json: episodes[0].outcome: expected reached_goal, collision, off_road or timeout, got "flew"' \
   "$bin" bench-merge "$tmp/outcome.json" "$tmp/s1/bench.json" -o "$tmp/m1"
 expect_error "bench-merge: negative time" 1 "time.json: episodes[0].time_s: expected steps x a step" \

@@ -280,7 +280,7 @@ sim::WorldOptions world_sets(const std::vector<std::string>& sets) {
 void add_calibrate(CLI::App& cli, Commands& c) {
   struct Opts {
     std::vector<std::string> files;
-    int flows = 20;
+    int flows = 100;
     std::uint64_t seed = 0;
     double sample_every_s = 1.0;
     bool sumo = false, movements = false;
@@ -423,6 +423,16 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           throw std::runtime_error(p.string() + ": no stored SUMO run for " + sc->name + " (write one with calibrate --sumo -o DIR)");
         const nlohmann::json stored = predictor::read_json_file(p);
         try {
+          // A stored run compares only with the same flow sets: other seeds are other traffic.
+          const int stored_flows = stored.at("flows").get<int>();
+          const std::uint64_t stored_seed = stored.at("seed").get<std::uint64_t>();
+          if (stored_flows != o->flows || stored_seed != o->seed)
+            throw std::runtime_error(p.string() + ": SUMO ran flow sets " + std::to_string(stored_seed) + " to " +
+                                     std::to_string(stored_seed + static_cast<std::uint64_t>(stored_flows) - 1) + " (\"flows\": " +
+                                     std::to_string(stored_flows) + ", \"seed\": " + std::to_string(stored_seed) + "), this run " +
+                                     std::to_string(o->seed) + " to " + std::to_string(o->seed + static_cast<std::uint64_t>(o->flows) - 1) +
+                                     ": run with --flows " + std::to_string(stored_flows) + " --seed " + std::to_string(stored_seed) +
+                                     ", or store SUMO's run of these with --sumo -o DIR");
           sumo_summary = stored.at("summary");
           sumo.gaps_m = stored.at("gaps_m").get<std::vector<double>>();
           sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();
