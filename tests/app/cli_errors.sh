@@ -136,6 +136,8 @@ expect_error "calibrate --sumo-files without --sumo" 1 "--sumo-files needs --sum
   "$bin" calibrate --flows 1 --sumo-files "$tmp/sf"
 expect_error "calibrate --against: other flow sets than the stored run's" 1 "sumo-overtake.json: SUMO ran flow sets 0 to 99 (\"flows\": 100, \"seed\": 0), this run 0 to 4: run with --flows 100 --seed 0" \
   "$bin" calibrate "$scenario" --flows 5 --against "$(dirname "$0")/../../calibration"
+expect_error "calibrate --against: a --set that changes SUMO's input" 1 "sumo-overtake.json: SUMO ran other input than this run would give it" \
+  "$bin" calibrate "$scenario" --against "$(dirname "$0")/../../calibration" --set traffic.driver.idm.min_gap_m=3
 expect_error "bench-merge: unknown outcome" 1 'outcome.json: episodes[0].outcome: expected reached_goal, collision, off_road or timeout, got "flew"' \
   "$bin" bench-merge "$tmp/outcome.json" "$tmp/s1/bench.json" -o "$tmp/m1"
 expect_error "bench-merge: negative time" 1 "time.json: episodes[0].time_s: expected steps x a step" \

@@ -14,6 +14,7 @@
 #include "interplay/predictor/json_read.hpp"
 #include "interplay/sim/config.hpp"
 #include "interplay/sim/files.hpp"
+#include "interplay/sim/hash.hpp"
 #include "calibrate.hpp"
 #include "commands.hpp"
 #include "plot.hpp"
@@ -268,6 +269,30 @@ sim::Scenario with_traffic_sets(sim::Scenario sc, const std::vector<std::string>
 
 // `--set world.KEY=VALUE`: the simulator's options (run and bench's `world` section) for every
 // world calibrate runs, the sweeps' included.
+// What SUMO is given for these flow sets: the network, the configuration and every flow set's
+// routes with their vTypes, as one FNV-1a checksum. A stored SUMO run is compared only with a run
+// whose SUMO input is the same: a changed scenario file, or a --set that the export writes (min
+// gap, tau, sigma, accel, decel, speed factor, vehicle size), would make SUMO's side other traffic.
+std::string sumo_input_checksum(const std::shared_ptr<const sim::Scenario>& sc, std::uint64_t first_seed, int flows,
+                                double duration) {
+  std::uint64_t h = sim::kFnvOffset;
+  const auto add = [&h](const std::string& text) { h = sim::fnv1a64(text.data(), text.size(), h); };
+  for (int k = 0; k < flows; ++k) {
+    const sim::World world(sc, first_seed + static_cast<std::uint64_t>(k));
+    const sim::SumoExport x = sim::export_sumo(*sc, world.flows(), sc->name, duration);
+    if (k == 0) {
+      add(x.nodes);
+      add(x.edges);
+      add(x.connections);
+      add(x.config);
+    }
+    add(x.routes);
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
 sim::WorldOptions world_sets(const std::vector<std::string>& sets) {
   sim::WorldOptions w;
   for (const std::string& a : sets)
@@ -413,6 +438,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         have_sumo = true;
         if (!o->out_dir.empty()) {
           nlohmann::json stored{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"sumo", "Eclipse SUMO 1.15 (Debian 12)"},
+                                {"sumo_input", sumo_input_checksum(sc, o->seed, o->flows, duration)},
                                 {"summary", sumo_summary}, {"gaps_m", thin(sumo.gaps_m, 2000)}, {"headways_s", thin(sumo.headways_s, 2000)},
                                 {"speeds_mps", thin(sumo.speeds_mps, 2000)}, {"sweeps", sumo_sweeps}};
           write_file((fs::path(o->out_dir) / ("sumo-" + sc->name + ".json")).string(), stored.dump(1) + "\n");
@@ -433,6 +459,13 @@ void add_calibrate(CLI::App& cli, Commands& c) {
                                      std::to_string(o->seed) + " to " + std::to_string(o->seed + static_cast<std::uint64_t>(o->flows) - 1) +
                                      ": run with --flows " + std::to_string(stored_flows) + " --seed " + std::to_string(stored_seed) +
                                      ", or store SUMO's run of these with --sumo -o DIR");
+          if (!stored.contains("sumo_input"))
+            throw std::runtime_error(p.string() + ": has no \"sumo_input\" checksum (stored before it was recorded): store SUMO's run "
+                                     "again with --sumo -o DIR");
+          if (stored.at("sumo_input").get<std::string>() != sumo_input_checksum(sc, o->seed, o->flows, duration))
+            throw std::runtime_error(p.string() + ": SUMO ran other input than this run would give it (\"sumo_input\" differs): the "
+                                     "scenario file changed, or a --set changes what export-sumo writes (min gap, tau, sigma, accel, "
+                                     "decel, speed factor, vehicle size); store SUMO's run of these with --sumo -o DIR");
           sumo_summary = stored.at("summary");
           sumo.gaps_m = stored.at("gaps_m").get<std::vector<double>>();
           sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();
