@@ -15,6 +15,7 @@
 #include "interplay/sim/scenario.hpp"
 #include "output.hpp"
 #include "stats.hpp"
+#include "traffic_sets.hpp"
 
 namespace interplay::app {
 
@@ -81,7 +82,7 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
   r.config = cfg;
   std::vector<std::shared_ptr<const sim::Scenario>> scenarios;
   for (const std::string& f : cfg.scenario_files) {
-    scenarios.push_back(std::make_shared<const sim::Scenario>(sim::load_scenario(f)));
+    scenarios.push_back(std::make_shared<const sim::Scenario>(with_traffic_sets(sim::load_scenario(f), cfg.traffic_sets)));
     r.scenario_names.push_back(scenarios.back()->name);
   }
   // Jobs in a fixed order; a shard takes every n-th.
@@ -172,7 +173,8 @@ nlohmann::json to_json(const BenchResult& r) {
   RunSettings settings = r.config.settings;
   j["config"] = {{"scenario_files", r.config.scenario_files}, {"methods", r.config.methods},
                  {"seeds", r.config.seeds},                  {"shard", {r.config.shard_index, r.config.shard_count}},
-                 {"settings", nlohmann::json::parse(sim::to_json_text(sim::describe(settings)))}};
+                 {"settings", nlohmann::json::parse(sim::to_json_text(sim::describe(settings)))},
+                 {"traffic_sets", r.config.traffic_sets}};
   j["scenarios"] = r.scenario_names;
   nlohmann::json eps = nlohmann::json::array();
   for (const BenchEpisode& e : r.episodes)
@@ -253,6 +255,11 @@ BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) 
     where = format == "interplay-bench-1" ? "config.replan_every" : "config.settings";
     if (format == "interplay-bench-1") r.config.settings.driving.replan_every = predictor::json_integer<int>(c.at("replan_every"));  // the rest was the defaults
     else sim::from_json_text(sim::describe(r.config.settings), c.at("settings").dump(), source + " (settings)");
+    // Results from before traffic values could be set have none.
+    where = "config.traffic_sets";
+    if (c.contains("traffic_sets")) r.config.traffic_sets = c.at("traffic_sets").get<std::vector<std::string>>();
+    for (const std::string& a : r.config.traffic_sets)
+      if (!is_traffic_assignment(a)) throw std::runtime_error("expected traffic.KEY=VALUE assignments, got \"" + a + "\"");
     where = "scenarios";
     r.scenario_names = j.at("scenarios").get<std::vector<std::string>>();
     where.clear();
@@ -301,7 +308,7 @@ BenchResult merge_bench(const std::vector<BenchResult>& parts) {
     const BenchResult& p = parts[k];
     RunSettings a = p.config.settings, b = r.config.settings;
     if (p.config.methods != r.config.methods || p.config.seeds != r.config.seeds || p.scenario_names != r.scenario_names ||
-        sim::to_json_text(sim::describe(a)) != sim::to_json_text(sim::describe(b)))
+        p.config.traffic_sets != r.config.traffic_sets || sim::to_json_text(sim::describe(a)) != sim::to_json_text(sim::describe(b)))
       throw std::runtime_error("bench-merge: part " + std::to_string(k + 1) + " is from a different benchmark configuration");
     for (const BenchEpisode& e : p.episodes) {
       if (!seen.insert({e.scenario, e.method, e.seed}).second)

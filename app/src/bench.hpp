@@ -21,6 +21,9 @@ struct BenchConfig {
   int workers = 0;                           ///< 0: every core
   int shard_index = 0, shard_count = 1;      ///< this process runs jobs j with j % count == index
   RunSettings settings;                      ///< world, execution, planner (the same for every method)
+  /// `--set traffic.driver.KEY=VALUE` / `traffic.vehicle.KEY=VALUE`, applied to every scenario
+  /// after its file (traffic_sets.hpp); recorded in bench.json, config.yaml and bench.md.
+  std::vector<std::string> traffic_sets;
 };
 
 struct BenchEpisode {

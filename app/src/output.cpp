@@ -1,5 +1,7 @@
+#include "interplay/sim/config_error.hpp"
 #include "interplay/sim/files.hpp"
 #include "output.hpp"
+#include "traffic_sets.hpp"
 
 #include <unistd.h>
 
@@ -27,8 +29,16 @@ bool Output::progress() const { return !json && isatty(2); }
 
 void ConfigOptions::add_to(CLI::App* cmd) {
   cmd->add_option("--config", file_, "YAML file of configuration keys (interplay config --dump lists them)");
-  cmd->add_option("--set", sets_, "KEY.PATH=VALUE, applied after --config and the flags (repeatable)")
-      ->allow_extra_args(false);  // one KEY=VALUE per --set: what follows may be the scenario file
+  set_option_ = cmd->add_option("--set", sets_, "KEY.PATH=VALUE, applied after --config and the flags (repeatable)")
+                    ->allow_extra_args(false);  // one KEY=VALUE per --set: what follows may be the scenario file
+}
+
+void ConfigOptions::take_traffic_sets() {
+  take_traffic_ = true;
+  if (set_option_)
+    set_option_->description("KEY.PATH=VALUE, applied after --config and the flags (repeatable); traffic.driver.KEY=VALUE or "
+                             "traffic.vehicle.KEY=VALUE: a traffic value for every scenario and its flows, after the files "
+                             "(interplay validate SCENARIO --params lists them)");
 }
 
 void ConfigOptions::alias(CLI::App* cmd, const std::string& flag, const std::string& key, const std::string& help) {
@@ -53,7 +63,22 @@ void ConfigOptions::apply(const sim::Schema& schema) const {
   if (!file_.empty()) sim::load_yaml_file(schema, file_);
   for (const auto& a : aliases_)
     if (a->option->count() > 0) sim::apply_assignment(schema, a->key + "=" + (a->fixed.empty() ? a->value : a->fixed), a->flag);
-  for (const auto& s : sets_) sim::apply_assignment(schema, s, "--set");
+  for (const auto& s : sets_) {
+    if (is_traffic_assignment(s)) {
+      if (take_traffic_) continue;  // the command's own (traffic_sets())
+      throw sim::ConfigError({"--set", 0, s.substr(0, s.find('='))},
+                             "this command takes no traffic values (bench and calibrate do; or write it in the scenario file's traffic section)");
+    }
+    sim::apply_assignment(schema, s, "--set");
+  }
+}
+
+std::vector<std::string> ConfigOptions::traffic_sets() const {
+  std::vector<std::string> out;
+  if (take_traffic_)
+    for (const auto& s : sets_)
+      if (is_traffic_assignment(s)) out.push_back(s);
+  return out;
 }
 
 void write_file(const std::string& file, const std::string& text) {

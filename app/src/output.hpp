@@ -43,6 +43,10 @@ class ConfigOptions {
   /// ConfigError naming the file/flag and the key.
   void apply(const sim::Schema& schema) const;
   bool has_file() const { return !file_.empty(); }
+  /// For commands that take traffic values too (bench): apply() leaves the --set traffic.*
+  /// assignments to the command, which gets them from traffic_sets() (traffic_sets.hpp).
+  void take_traffic_sets();
+  std::vector<std::string> traffic_sets() const;
 
  private:
   struct Alias {
@@ -53,6 +57,8 @@ class ConfigOptions {
   std::string file_;
   std::vector<std::string> sets_;
   std::vector<std::unique_ptr<Alias>> aliases_;
+  bool take_traffic_ = false;
+  CLI::Option* set_option_ = nullptr;
 };
 
 /// A YAML flow list of double-quoted strings, e.g. ["a.yaml", "b \"c\".yaml"], for a

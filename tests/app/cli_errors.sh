@@ -111,6 +111,12 @@ expect_error "bench: a --seeds range backwards" 1 'bad range "5-3": expected LO-
 expect_error "bench: --shard 1/2x" 1 'expected i/n with 0 <= i < n <= 100000, got "1/2x"' "$bin" bench --predictor cvtr --shard 1/2x
 expect_error "bench: --shard 0/1/5" 1 'got "0/1/5"' "$bin" bench --predictor cvtr --shard 0/1/5
 expect_error "bench: --shard 2/2" 1 'got "2/2"' "$bin" bench --predictor cvtr --shard 2/2
+expect_error "run: a traffic value" 2 "--set: traffic.driver.idm.krauss_release: this command takes no traffic values (bench and calibrate do" \
+  "$bin" run "$scenario" --set traffic.driver.idm.krauss_release=true
+expect_error "bench: a traffic value neither driver nor vehicle" 1 "--set traffic.flows=1: expected traffic.driver.KEY=VALUE or traffic.vehicle.KEY=VALUE" \
+  "$bin" bench --predictor cvtr --seeds 0 --set traffic.flows=1
+expect_error "bench: an unknown driver key" 2 "idm.krauss_relase: unknown key" \
+  "$bin" bench --predictor cvtr --seeds 0 --set traffic.driver.idm.krauss_relase=true
 # bench-merge checks every stored episode against its own file's configuration and shard.
 "$bin" bench --predictor cvtr --seeds 0-1 --shard 0/2 -o "$tmp/s0" >/dev/null 2>&1
 "$bin" bench --predictor cvtr --seeds 0-1 --shard 1/2 -o "$tmp/s1" >/dev/null 2>&1

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "interplay/sim/scenario.hpp"
 #include "png.hpp"
@@ -145,4 +146,51 @@ TEST_CASE("bench: the same table for 1 and 2 workers, and shards merge exactly")
   const std::string t = app::table_markdown(one);
   CHECK(t.find("w/ CVTR") != std::string::npos);
   CHECK(t.find("overtake success") != std::string::npos);
+}
+
+TEST_CASE("bench: traffic values set on the command line drive as the scenario file saying so, and are kept with the result") {
+  const fs::path src = fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "overtake.yaml";
+  app::BenchConfig cfg;
+  cfg.scenario_files = {src.string()};
+  cfg.seeds = {0, 1, 2};
+  cfg.workers = 1;
+  const app::BenchResult plain = app::run_bench(cfg);
+  cfg.traffic_sets = {"traffic.driver.idm.time_headway_s=1.5"};
+  const app::BenchResult set = app::run_bench(cfg);
+  // A copy of the file with the value in its traffic section (the column's own driver section
+  // keeps only its min gap, so the default reaches it).
+  std::ifstream in(src);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string anchor = "traffic:\n";
+  REQUIRE(text.find(anchor) != std::string::npos);
+  text.insert(text.find(anchor) + anchor.size(), "  driver: {idm: {time_headway_s: 1.5}}\n");
+  const fs::path copy = fs::temp_directory_path() / "interplay-test-bench-traffic-sets.yaml";
+  std::ofstream(copy) << text;
+  app::BenchConfig file_cfg = cfg;
+  file_cfg.scenario_files = {copy.string()};
+  file_cfg.traffic_sets.clear();
+  const app::BenchResult file = app::run_bench(file_cfg);
+  fs::remove(copy);
+  REQUIRE(set.episodes.size() == 3);
+  bool differs = false;
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(set.episodes[k].log_hash == file.episodes[k].log_hash);
+    differs = differs || set.episodes[k].log_hash != plain.episodes[k].log_hash;
+  }
+  CHECK(differs);  // the value reached the traffic
+  // Kept through bench.json; shards merge only with the same values.
+  const app::BenchResult back = app::bench_from_json(app::to_json(set), "set");
+  CHECK(back.config.traffic_sets == cfg.traffic_sets);
+  std::vector<app::BenchResult> parts;
+  for (int i = 0; i < 2; ++i) {
+    app::BenchConfig s = cfg;
+    s.shard_index = i;
+    s.shard_count = 2;
+    if (i == 1) s.traffic_sets.clear();
+    parts.push_back(app::bench_from_json(app::to_json(app::run_bench(s)), "shard"));
+  }
+  CHECK_THROWS_WITH(app::merge_bench(parts), doctest::Contains("different benchmark configuration"));
+  nlohmann::json bad = app::to_json(set);
+  bad["config"]["traffic_sets"] = {"replan_every=3"};
+  CHECK_THROWS_WITH(app::bench_from_json(bad, "bad.json"), doctest::Contains("bad.json: config.traffic_sets: expected traffic.KEY=VALUE"));
 }

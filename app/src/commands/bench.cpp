@@ -21,15 +21,26 @@ int write_bench(const BenchResult& result, const std::string& out_dir, const Out
   if (!out_dir.empty()) {
     sim::make_folder(out_dir);
     const std::filesystem::path d(out_dir);
-    write_file((d / "bench.md").string(), table_markdown(result));
+    // Traffic values set on the command line change what every scenario file says: they are part
+    // of the result's description.
+    std::string traffic_md, traffic_yaml;
+    for (const std::string& a : result.config.traffic_sets) {
+      traffic_md += (traffic_md.empty() ? "" : ", ") + ("`" + a + "`");
+      traffic_yaml += "#   --set " + a + "\n";
+    }
+    write_file((d / "bench.md").string(),
+               table_markdown(result) + (traffic_md.empty() ? "" : "\nTraffic set on the command line, in every scenario: " + traffic_md + "\n"));
     write_file((d / "episodes.csv").string(), episodes_csv(result));
     write_file((d / "bench.json").string(), to_json(result).dump(2) + "\n");
     RunSettings settings = result.config.settings;
     write_file((d / "config.yaml").string(),
-               "# merged configuration of this benchmark\n" + sim::dump_yaml(sim::describe(settings), true));
+               "# merged configuration of this benchmark\n" +
+                   (traffic_yaml.empty() ? "" : "# traffic values set on the command line (not keys of this file; give them as --set again):\n" + traffic_yaml) +
+                   sim::dump_yaml(sim::describe(settings), true));
   }
   out.emit(to_json(result), [&] {
     std::printf("%s", table_markdown(result).c_str());
+    for (const std::string& a : result.config.traffic_sets) std::printf("traffic: --set %s (every scenario)\n", a.c_str());
     std::map<std::string, int> failures;
     for (const auto& e : result.episodes)
       if (e.outcome != "reached_goal") ++failures[e.scenario + ": " + e.outcome];
@@ -64,10 +75,12 @@ void add_bench(CLI::App& cli, Commands& c) {
   cmd->add_option("--shard", o->shard, "run only shard i of n (i/n); combine with bench-merge");
   cmd->add_option("-o,--out", o->out_dir, "folder for bench.md, episodes.csv, bench.json, config.yaml");
   o->config.add_to(cmd);
+  o->config.take_traffic_sets();
   o->config.alias(cmd, "--replan-every", "replan_every", "steps between plans");
   c.add(cmd, [o, &out = c.out] {
     BenchConfig cfg = o->cfg;
     o->config.apply(sim::describe(cfg.settings));
+    cfg.traffic_sets = o->config.traffic_sets();
     if (cfg.scenario_files.empty()) cfg.scenario_files = paper_scenarios();
     // Methods in the order given: cvtr, then one neural method per model; by default the paper's
     // comparison, CVTR and the shipped model.

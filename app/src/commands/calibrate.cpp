@@ -20,6 +20,7 @@
 #include "plot.hpp"
 #include "process.hpp"
 #include "traci.hpp"
+#include "traffic_sets.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "interplay/sim/sumo_export.hpp"
 #include "interplay/sim/world.hpp"
@@ -246,29 +247,15 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
   return j;
 }
 
-// `--set traffic.driver.KEY=VALUE` / `traffic.vehicle.KEY=VALUE` on a loaded scenario: the
-// traffic's defaults and every flow's driver (a flow's own value in the file is overridden too:
-// the assignment comes after the files).
-sim::Scenario with_traffic_sets(sim::Scenario sc, const std::vector<std::string>& sets) {
-  for (const std::string& a : sets) {
-    const std::string driver = "traffic.driver.", vehicle = "traffic.vehicle.";
-    if (a.rfind("world.", 0) == 0) continue;  // world_sets()
-    if (a.rfind(driver, 0) == 0) {
-      sim::apply_assignment(sim::describe(sc.traffic.driver), a.substr(driver.size()), "--set " + a);
-      for (sim::FlowSpec& fl : sc.traffic.flows) sim::apply_assignment(sim::describe(fl.driver), a.substr(driver.size()), "--set " + a);
-    } else if (a.rfind(vehicle, 0) == 0) {
-      sim::apply_assignment(sim::describe(sc.traffic.vehicle), a.substr(vehicle.size()), "--set " + a);
-    } else {
+// calibrate's --set: traffic (traffic_sets.hpp) and world values, nothing else.
+void check_calibrate_sets(const std::vector<std::string>& sets) {
+  for (const std::string& a : sets)
+    if (!is_traffic_assignment(a) && a.rfind("world.", 0) != 0)
       throw std::runtime_error("--set " + a + ": calibrate sets traffic and world values only: expected traffic.driver.KEY=VALUE, "
                                "traffic.vehicle.KEY=VALUE (interplay validate SCENARIO --params lists them) or world.KEY=VALUE "
                                "(interplay config run)");
-    }
-  }
-  return sc;
 }
 
-// `--set world.KEY=VALUE`: the simulator's options (run and bench's `world` section) for every
-// world calibrate runs, the sweeps' included.
 // What SUMO is given for these flow sets: the network, the configuration and every flow set's
 // routes with their vTypes, as one FNV-1a checksum. A stored SUMO run is compared only with a run
 // whose SUMO input is the same: a changed scenario file, or a --set that the export writes (min
@@ -293,6 +280,8 @@ std::string sumo_input_checksum(const std::shared_ptr<const sim::Scenario>& sc, 
   return hex;
 }
 
+// `--set world.KEY=VALUE`: the simulator's options (run and bench's `world` section) for every
+// world calibrate runs, the sweeps' included.
 sim::WorldOptions world_sets(const std::vector<std::string>& sets) {
   sim::WorldOptions w;
   for (const std::string& a : sets)
@@ -349,6 +338,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         throw std::runtime_error("--sumo needs sumo and netconvert on PATH (Debian: apt-get install sumo)");
     }
     const std::vector<std::string> files = o->files.empty() ? paper_scenarios() : o->files;
+    check_calibrate_sets(o->sets);
     const sim::WorldOptions world_options = world_sets(o->sets);
     nlohmann::json doc;
     doc["flows"] = o->flows;
