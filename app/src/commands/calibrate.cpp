@@ -304,7 +304,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("calibrate", "traffic statistics without an ego over many drawn flow sets, beside SUMO's on the same flows");
   shipped_data(cmd->add_option("scenarios", o->files, "scenario files (default: the three paper scenarios)"));
-  cmd->add_option("--flows", o->flows, "flow sets (seeds) per scenario")->check(CLI::Range(1, 100000));
+  cmd->add_option("--flows", o->flows, "flow sets (seeds) per scenario (default 100: flow sets 0-99, as the stored runs in calibration/)")->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", o->seed, "first seed (flow set k uses seed + k)")->check(seed_validator());
   cmd->add_option("--sample-every", o->sample_every_s, "seconds between the samples of gaps, headways and speeds")->check(CLI::Range(0.1, 60.0));
   cmd->add_flag("--sumo", o->sumo, "also run the same flows in SUMO (netconvert and sumo on PATH)");
