@@ -12,6 +12,7 @@
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/episode.hpp"
 #include "interplay/sim/fcd.hpp"
+#include "interplay/sim/junction.hpp"
 #include "interplay/sim/observation.hpp"
 #include "test_util.hpp"
 
@@ -99,6 +100,70 @@ TEST_CASE("flows: even spacing inserts at the rate; random spacing is a Bernoull
   CHECK(r.counters().spawned < 200 + 45);
   CHECK(off_second > r.counters().spawned / 2);
   CHECK(r.counters().traffic_collisions == 0);
+}
+
+TEST_CASE("krauss_insertion with krauss_release: a queued car enters at s0 below its leader's speed and closes up from below") {
+  // A column capped at 10 m/s whose cars are due every 0.5 s: each waits in the queue for the
+  // car ahead. SMARTS's overtake column: min gap 3.79 m, tau 1 s; noise-free so the numbers are exact.
+  const std::string flow =
+      "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 7200, spacing: even, speed_cap_mps: 10.0, lane_changes: false,\n"
+      "       driver: {idm: {min_gap_m: 3.79, dawdle_sigma: 0.0, desired_speed_factor: 1.0, time_headway_s: 1.0";
+  struct Entry {
+    double speed, gap, leader_speed;
+  };
+  const auto run = [&](bool krauss, std::vector<Entry>* entries, double* min_accel, std::vector<double>* gaps_at_end) {
+    const std::string opts = krauss ? ", krauss_release: true, krauss_insertion: true" : "";
+    World w(road_scenario(1, 600, flow + opts + "}}}\n"), 4);
+    long seen = 0;
+    *min_accel = 0.0;
+    for (int k = 0; k < 600; ++k) {
+      w.step();
+      const std::vector<AgentState> cars = w.agents();
+      for (const AgentState& c : cars) *min_accel = std::min(*min_accel, c.accel_mps2);
+      if (w.counters().spawned > seen) {
+        seen = w.counters().spawned;
+        const AgentState& fresh = cars.back();
+        const AgentState* ahead = nullptr;  // the nearest car in front
+        for (const AgentState& c : cars)
+          if (c.id != fresh.id && c.s_m > fresh.s_m && (!ahead || c.s_m < ahead->s_m)) ahead = &c;
+        if (ahead) entries->push_back({fresh.speed_mps, ahead->s_m - 5.0 - fresh.s_m, ahead->speed_mps});
+      }
+    }
+    std::vector<AgentState> cars = w.agents();
+    std::sort(cars.begin(), cars.end(), [](const AgentState& x, const AgentState& y) { return x.s_m < y.s_m; });
+    for (std::size_t i = 0; i + 1 < cars.size(); ++i)
+      if (cars[i].s_m > 300.0) gaps_at_end->push_back(cars[i + 1].s_m - 5.0 - cars[i].s_m);
+    CHECK(w.counters().traffic_collisions == 0);
+  };
+  std::vector<Entry> krauss, plain;
+  std::vector<double> krauss_gaps, plain_gaps;
+  double krauss_min = 0.0, plain_min = 0.0;
+  run(true, &krauss, &krauss_min, &krauss_gaps);
+  run(false, &plain, &plain_min, &plain_gaps);
+  REQUIRE(krauss.size() > 10);
+  REQUIRE(plain.size() > 10);
+  REQUIRE(!krauss_gaps.empty());
+  for (const Entry& e : krauss) {
+    CAPTURE(e.gap);
+    CHECK(e.gap >= 3.79);
+    CHECK(e.gap < 3.79 + 1.1);  // the first step the leader's rear is s0 ahead (it moves up to 1 m a step)
+    CHECK(e.speed == doctest::Approx(krauss_safe_follow_speed(e.gap - 3.79, e.leader_speed, 4.5, 4.5, 1.0, 0.1)));
+    CHECK(e.speed < e.leader_speed);
+  }
+  for (const Entry& e : plain) CHECK(e.speed >= e.leader_speed - 1e-9);  // it waited until it could enter at its leader's speed
+  CHECK(krauss_min > -0.5);  // closing up from below without braking
+  // Downstream the column keeps close to Krauss's s0 + tau v, 13.79 m at 10 m/s (a car closing up
+  // behind a leader that still accelerates ends up to 0.6 m wider: 13.79-14.40 m here), closer
+  // than without the options (14.16-15.27 m).
+  REQUIRE(plain_gaps.size() >= 5);
+  double krauss_mean = 0.0, plain_mean = 0.0;
+  for (const double g : krauss_gaps) {
+    CHECK(g > 13.79 - 0.05);
+    CHECK(g < 14.5);
+    krauss_mean += g / static_cast<double>(krauss_gaps.size());
+  }
+  for (const double g : plain_gaps) plain_mean += g / static_cast<double>(plain_gaps.size());
+  CHECK(krauss_mean < plain_mean - 0.5);
 }
 
 TEST_CASE("flow selection: every subset of 1-4 of the 14 intersection routes equally likely") {
