@@ -138,11 +138,13 @@ void World::Impl::step() {
   std::vector<double> acc(veh.size(), 0.0);
   std::vector<LaneId> change(veh.size(), kNoLane);
   std::vector<char> change_mandatory(veh.size(), 0);
+  std::vector<char> on_safe(veh.size(), 0);
   for (int i = 0; i < static_cast<int>(veh.size()); ++i) {
     Vehicle& v = veh[static_cast<std::size_t>(i)];
     if (!v.active || v.ego) continue;
     const Plan p = drive(i, true);
     acc[static_cast<std::size_t>(i)] = p.a;
+    on_safe[static_cast<std::size_t>(i)] = p.on_safe_speed;
     v.yielding = p.yielding;
     if (t >= v.next_decision) {
       v.next_decision += v.drv.lc_period;
@@ -165,7 +167,10 @@ void World::Impl::step() {
     // followers ~15 % beyond s* (calibrate: overtake column gaps 16 m where SUMO keeps 13.8 m).
     if (v.drv.sigma > 0.0) {
       const double noise = v.drv.sigma * v.drv.idm.a_max_mps2 * v.noise.uniform();
-      a = std::max(std::min(a, idm_free_acceleration(idm_on(v, v.lane), v.v) - noise), -v.drv.idm.emergency_mps2);
+      // A car accelerating to Krauss's safe speed (krauss_safe_speed's floor) dawdles there as
+      // Krauss's does: it regains the safe speed in the next step, so the noise does not pile up.
+      if (on_safe[static_cast<std::size_t>(i)]) a = std::max(a - noise, -v.drv.idm.emergency_mps2);
+      else a = std::max(std::min(a, idm_free_acceleration(idm_on(v, v.lane), v.v) - noise), -v.drv.idm.emergency_mps2);
     }
     advance(v, i, a, dt);
   }

@@ -11,10 +11,30 @@ IdmDriver World::Impl::idm_on(const Vehicle& v, LaneId lane) const {
   return d;
 }
 
-double World::Impl::follow_accel(const Vehicle& v, LaneId lane, const Leader& l) const {
+double World::Impl::follow_accel(const Vehicle& v, LaneId lane, const Leader& l, bool* on_safe_speed) const {
   const IdmDriver d = idm_on(v, lane);
   if (l.vi < 0 || l.gap > opt.lookahead_m) return idm_free_acceleration(d, v.v);
-  const double a = idm_acceleration(d, v.v, l.gap, v.v - l.v, veh[static_cast<std::size_t>(l.vi)].a);
+  const Vehicle& leader = veh[static_cast<std::size_t>(l.vi)];
+  double a = idm_acceleration(d, v.v, l.gap, v.v - l.v, leader.a);
+  if (v.drv.krauss_safe_speed) {
+    // SUMO's Krauss car drives at min(v + a dt, its safe following speed). As a cap, that safe
+    // speed holds IDM+ back where IDM+ would close in faster (floored at -b: IDM's own command
+    // handles emergencies, and a car closing in on a standing one approaches s0 geometrically, as
+    // Krauss's does). As a floor behind a faster leader, it lets the car accelerate up to it (no
+    // faster than the free-road term) where IDM's interaction term relaxes toward s* only gently:
+    // IDM lags the moving safe speed by 0.2-0.5 m/s after an insertion close behind, falls back
+    // and reaches s0 + v T 3 s early (the overtake's column).
+    const double dt = sc->simulation.step_s;
+    const double safe = krauss_safe_follow_speed(l.gap - d.s0_m, l.v, leader.drv.idm.b_mps2, d.b_mps2, v.drv.tau, dt);
+    a = std::min(a, std::max((safe - v.v) / dt, -d.b_mps2));
+    if (l.v > v.v) {
+      const double up = std::min(idm_free_acceleration(d, v.v), (safe - v.v) / dt);
+      if (up > a) {
+        a = up;
+        if (on_safe_speed) *on_safe_speed = true;
+      }
+    }
+  }
   // Behind a standing car, stop at s0 (Krauss's minGap is a hard floor): IDM approaches s0 only
   // asymptotically and, in 0.1 s steps, settled up to 0.15 m inside it.
   if (l.v < kStandingSpeed_mps && v.v > 0.0 && l.gap > d.s0_m) return std::min(a, -v.v * v.v / (2.0 * (l.gap - d.s0_m)));
@@ -27,7 +47,9 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
   const IdmDriver d = idm_on(v, v.lane);
   Plan out;
   const Leader lead = leader_of(v, vi, v.lane, v.s, opt.lookahead_m);
-  double a = follow_accel(v, v.lane, lead);
+  bool on_safe = false;
+  double a = follow_accel(v, v.lane, lead, &on_safe);
+  const double a_follow = a;
   // During a lane change, the old lane's leader while the body is still there.
   double s_old = 0;
   const LaneId old_lane = v.lc_from != kNoLane ? secondary_lane(v, &s_old) : kNoLane;
@@ -156,6 +178,7 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
     if (zone < kInf) a = std::min(a, stop_at_point(d, v.v, std::max(zone, 0.01)));
   }
   out.a = std::max(a, -d.emergency_mps2);
+  out.on_safe_speed = on_safe && out.a == a_follow;
   return out;
 }
 

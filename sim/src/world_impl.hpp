@@ -58,6 +58,7 @@ struct Driver {
   bool wait_in_box = false;
   bool adjacent_approach_only = false;
   bool krauss_insertion = false;  // SUMO's insertion at Krauss's safe speed (IdmParams::krauss_insertion)
+  bool krauss_safe_speed = false;  // following capped at Krauss's safe speed (IdmParams::krauss_safe_speed)
   double tau = 1.0;  // the Krauss tau it stands for (its safe stop speed in the cautious approach)
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;
@@ -193,11 +194,12 @@ struct World::Impl {
   struct Plan {
     double a = 0.0;
     bool yielding = false;
+    bool on_safe_speed = false;  // the command is Krauss's safe speed (IdmParams::krauss_safe_speed)
   };
 
   // IDM with the car's desired speed on `lane`.
   IdmDriver idm_on(const Vehicle& v, LaneId lane) const;
-  double follow_accel(const Vehicle& v, LaneId lane, const Leader& l) const;
+  double follow_accel(const Vehicle& v, LaneId lane, const Leader& l, bool* on_safe_speed = nullptr) const;
   // The acceleration of car `vi` from all constraints (and its junction decision).
   Plan drive(int vi, bool commit, bool lane_change_started = false);
 

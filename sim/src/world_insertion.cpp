@@ -23,6 +23,7 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.idm.late_braking = p.idm.late_braking;
   d.idm.krauss_release = p.idm.krauss_release;
   d.krauss_insertion = p.idm.krauss_insertion;
+  d.krauss_safe_speed = p.idm.krauss_safe_speed;
   d.sigma = p.idm.dawdle_sigma.sample(rng);
   d.politeness = p.mobil.politeness.sample(rng);
   d.threshold = p.mobil.threshold_mps2.sample(rng);

@@ -166,6 +166,88 @@ TEST_CASE("krauss_insertion with krauss_release: a queued car enters at s0 below
   CHECK(krauss_mean < plain_mean - 0.5);
 }
 
+TEST_CASE("krauss_safe_speed: close behind a leader pulling away, a car rides Krauss's safe speed and closes up as slowly") {
+  // SMARTS's overtake column: min gap 3.79 m, tau 1 s, cars capped at 10 m/s. The follower starts
+  // 4.2 m behind at SUMO's insertion speed (6.63 m/s), noise-free (add_vehicle).
+  const double s0 = 3.79, lead_s = 200.0, gap0 = 4.2, dt = 0.1;
+  IdmDriver d = idm(10.0);
+  d.plus = true;
+  d.free_road = FreeRoad::kCapped;
+  d.coolness = 0.99;
+  d.krauss_release = true;
+  d.T_s = 1.0;
+  d.s0_m = s0;
+  const double v_in = krauss_safe_follow_speed(gap0 - s0, 10.0, 4.5, 4.5, 1.0, dt);
+  struct Run {
+    double to_13_6 = -1.0;  // seconds until the gap reaches 13.6 m
+    double min_accel = 0.0;
+    double worst_krauss = 0.0;  // largest |v - min(v_prev + a dt, safe speed)|
+    double end_gap = 0.0;
+  };
+  const auto run = [&](bool safe_speed) {
+    const std::string drv = std::string("traffic:\n  flows: []\n  driver: {idm: {krauss_safe_speed: ") + (safe_speed ? "true" : "false") + "}}\n";
+    World w(road_scenario(1, 600, drv), 5);
+    const AgentId lead = w.add_vehicle(0, {}, lead_s, 10.0, d);
+    const AgentId car = w.add_vehicle(0, {}, lead_s - 5.0 - gap0, v_in, d);
+    Run r;
+    for (int k = 0; k < 200; ++k) {
+      const AgentState l0 = agent_of(w, lead), c0 = agent_of(w, car);
+      const double safe = krauss_safe_follow_speed(l0.s_m - 5.0 - c0.s_m - s0, l0.speed_mps, 4.5, 4.5, 1.0, dt);
+      w.step();
+      const AgentState l = agent_of(w, lead), c = agent_of(w, car);
+      r.min_accel = std::min(r.min_accel, c.accel_mps2);
+      r.worst_krauss = std::max(r.worst_krauss, std::abs(c.speed_mps - std::min(c0.speed_mps + 2.6 * dt, safe)));
+      r.end_gap = l.s_m - 5.0 - c.s_m;
+      if (r.to_13_6 < 0 && r.end_gap >= 13.6) r.to_13_6 = (k + 1) * dt;
+    }
+    CHECK(w.counters().traffic_collisions == 0);
+    return r;
+  };
+  const Run krauss = run(true), plain = run(false);
+  // With the option every step is Krauss's v' = min(v + a dt, safe speed), no braking, and the gap
+  // relaxes to s0 + tau v with Krauss's time constant v / b + tau: 13.6 m after 11.8 s.
+  CHECK(krauss.worst_krauss < 1e-9);
+  CHECK(krauss.min_accel > -1e-9);
+  CHECK(krauss.to_13_6 > 10.0);
+  CHECK(krauss.end_gap == doctest::Approx(13.79).epsilon(0.005));
+  // IDM's command alone lags the rising safe speed (by up to 0.23 m/s), falls back and gets there
+  // 3.5 s earlier (8.3 s).
+  CHECK(plain.worst_krauss > 0.1);
+  CHECK(plain.to_13_6 > 0.0);
+  CHECK(plain.to_13_6 < krauss.to_13_6 - 2.0);
+}
+
+TEST_CASE("krauss_safe_speed with driver noise: a column dawdles on its safe speed as Krauss's does, without the noise piling up") {
+  // The overtake's column with SMARTS's sigma 0.5: every car at its cap or on its safe speed.
+  // Krauss's car regains its safe speed the step after it dawdled, so the column keeps about
+  // minGap + tau v (SUMO: median 13.9 m); IDM's interaction term would regain it only gently.
+  const std::string flow =
+      "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 7200, spacing: even, speed_cap_mps: 10.0, lane_changes: false,\n"
+      "       driver: {idm: {min_gap_m: 3.79, dawdle_sigma: 0.5, desired_speed_factor: 1.0, time_headway_s: 1.0,"
+      " krauss_release: true, krauss_insertion: true, krauss_safe_speed: true}}}\n";
+  World w(road_scenario(1, 1200, flow), 6);
+  std::vector<double> gaps;
+  for (int k = 0; k < 1200; ++k) {
+    w.step();
+    if (k % 10 != 0 || k < 300) continue;
+    std::vector<AgentState> cars = w.agents();
+    std::sort(cars.begin(), cars.end(), [](const AgentState& x, const AgentState& y) { return x.s_m < y.s_m; });
+    for (std::size_t i = 0; i + 1 < cars.size(); ++i)
+      if (cars[i].s_m > 400.0) gaps.push_back(cars[i + 1].s_m - 5.0 - cars[i].s_m);
+  }
+  REQUIRE(gaps.size() > 100);
+  std::sort(gaps.begin(), gaps.end());
+  const double median = gaps[gaps.size() / 2];
+  // 13.90 m (p10 13.84, p90 14.01). Riding the safe speed without dawdling, cars sit on minGap + tau v
+  // behind dawdling leaders (the overtake's median 13.74 m); the noise piling up on IDM's term
+  // would hold them ~15 % beyond it (~15.9 m).
+  CHECK(median > 13.85);
+  CHECK(median < 14.1);
+  CHECK(gaps[gaps.size() / 10] > 13.79 - 0.1);
+  CHECK(gaps[gaps.size() * 9 / 10] < 14.5);
+  CHECK(w.counters().traffic_collisions == 0);
+}
+
 TEST_CASE("flow selection: every subset of 1-4 of the 14 intersection routes equally likely") {
   const auto sc = std::make_shared<const Scenario>(load("intersection"));
   std::map<std::size_t, int> sizes;

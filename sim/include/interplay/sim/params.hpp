@@ -48,6 +48,13 @@ struct IdmParams {
   /// the gap needs it; false: the fastest speed at which the IDM command asks for no more than b/2,
   /// never slower than the leader. Meant with krauss_release, which lets such a car close up.
   bool krauss_insertion = false;
+  /// Krauss's safe following speed (SUMO's, for sumo_tau_s) bounds the following command both
+  /// ways: never faster than it (braking for it at b at most), and behind a faster leader up to
+  /// it (no faster than the free-road term), dawdling there as Krauss does. IDM's interaction
+  /// term relaxes toward s* too gently behind a leader pulling away: a car inserted close behind
+  /// lags the rising safe speed, falls back and reaches s0 + v T ~3 s early; with this it closes
+  /// up as SUMO's car does. Meant with krauss_release and krauss_insertion.
+  bool krauss_safe_speed = false;
 
   template <class V>
   void visit(V& v) {
@@ -72,6 +79,8 @@ struct IdmParams {
             "behind a faster leader the desired gap's dynamic term is Krauss's (v^2 - v_lead^2) / (2 b) instead of IDM's v dv / (2 sqrt(a b)): a car close behind a leader pulling away closes up from below instead of falling back");
     v.field("krauss_insertion", krauss_insertion,
             "insert as SUMO does a Krauss car (departSpeed max): once the gap reaches s0, at Krauss's safe following speed for sumo_tau_s, slower than the leader if need be; false: the fastest speed with an IDM command of -b/2 or more, never slower than the leader");
+    v.field("krauss_safe_speed", krauss_safe_speed,
+            "Krauss's safe following speed for sumo_tau_s bounds the following command: never faster (braking for it at b at most) and, behind a faster leader, up to it (dawdling there as Krauss does): a car close behind a leader pulling away closes up as SUMO's does; false: IDM's command alone");
     v.field("dawdle_sigma", dawdle_sigma, 0.0, 1.0, "",
             "driver imperfection like Krauss's sigma: each step the acceleration drops by sigma a_max U(0,1); 0 = noise-free");
   }
