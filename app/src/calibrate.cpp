@@ -29,7 +29,19 @@ double share_below(const std::vector<double>& v, double x) {
 
 }  // namespace
 
-void TrafficStats::add(const std::vector<TrafficSample>& run, double step_s, double sample_every_s) {
+namespace {
+double fcd_precision(double x) { return std::round(x * 100.0) / 100.0; }
+}  // namespace
+
+void TrafficStats::add(const std::vector<TrafficSample>& samples, double step_s, double sample_every_s) {
+  // Both sides are read at the resolution of SUMO's fcd-output (2 decimals, its default
+  // precision), so their distributions compare alike: SUMO's car closing in on a standing one
+  // approaches its min gap geometrically and reads as standing at it once within 5 mm.
+  std::vector<TrafficSample> run = samples;
+  for (TrafficSample& s : run) {
+    s.pos_m = fcd_precision(s.pos_m);
+    s.speed_mps = fcd_precision(s.speed_mps);
+  }
   // Per instant (samples are in time order), per road lane, cars sorted by position.
   const long every = std::max(1L, std::lround(sample_every_s / step_s));
   std::map<std::string, double> min_accel, last_speed;

@@ -51,6 +51,8 @@ struct TrafficStats {
   long runs = 0;  ///< flow sets added so far
   std::vector<double> junction_standing_s;  ///< per car that entered a connector: time standing (< 0.1 m/s) on connectors
 
+  /// One flow set's samples, read at SUMO's fcd-output precision (positions and speeds to
+  /// 2 decimals) whichever side they come from.
   void add(const std::vector<TrafficSample>& run, double step_s, double sample_every_s);
   nlohmann::json summary() const;
 };

@@ -59,3 +59,24 @@ TEST_CASE("world.ego_lane: front makes priority cars see a car entering the box 
   // Far from the junction nothing changes.
   CHECK(at(*front, -2.75).min_accel_mps2 == at(*centre, -2.75).min_accel_mps2);
 }
+
+TEST_CASE("calibrate reads both sides at SUMO's fcd precision: a car 2 mm beyond its min gap stands at it") {
+  // Two cars on one lane at one sampled instant: the follower 2.5 + 0.002 m behind the leader's
+  // rear (SUMO's geometric approach to minGap, as fcd-output writes it: 2.50), and one at 2.5 +
+  // 0.006 m (2.51). Speeds are read to 0.01 m/s as well.
+  const auto run = [](double extra) {
+    std::vector<app::TrafficSample> s;
+    s.push_back({1.0, "lead", "r/0", false, 100.0, 0.0, 0.0, 5.0});
+    s.push_back({1.0, "car", "r/0", false, 100.0 - 5.0 - 2.5 - extra, 0.0041, 0.0, 5.0});
+    return s;
+  };
+  app::TrafficStats close, farther;
+  close.add(run(0.002), 0.1, 1.0);
+  farther.add(run(0.006), 0.1, 1.0);
+  REQUIRE(close.gaps_m.size() == 1);
+  REQUIRE(farther.gaps_m.size() == 1);
+  CHECK(close.gaps_m[0] == doctest::Approx(2.5).epsilon(1e-12));
+  CHECK(farther.gaps_m[0] == doctest::Approx(2.51).epsilon(1e-12));
+  CHECK(close.speeds_mps.size() == 2);
+  for (const double v : close.speeds_mps) CHECK(v == 0.0);
+}
