@@ -25,7 +25,14 @@ double World::Impl::follow_accel(const Vehicle& v, LaneId lane, const Leader& l,
     // IDM lags the moving safe speed by 0.2-0.5 m/s after an insertion close behind, falls back
     // and reaches s0 + v T 3 s early (the overtake's column).
     const double dt = sc->simulation.step_s;
-    const double safe = krauss_safe_follow_speed(l.gap - d.s0_m, l.v, leader.drv.idm.b_mps2, d.b_mps2, v.drv.tau, dt);
+    // Far behind, the safe speed is above anything the car can reach in the step, and both bounds
+    // give back the IDM command (or the free-road term) exactly; skip its square root there (a
+    // sixth of perf sim's time). Lower bounds: the leader's Euler braking distance is at least
+    // v_l^2 / (2 b') - v_l dt, and a speed u is safe once the gap covers u tau + u^2 / (2 b).
+    const double u = v.v + d.a_max_mps2 * dt;
+    const double b_lead = std::max(d.b_mps2, leader.drv.idm.b_mps2);
+    const bool far = (l.gap - d.s0_m) + l.v * l.v / (2.0 * b_lead) - l.v * dt >= u * v.drv.tau + u * u / (2.0 * d.b_mps2) + u * dt;
+    const double safe = far ? kInf : krauss_safe_follow_speed(l.gap - d.s0_m, l.v, leader.drv.idm.b_mps2, d.b_mps2, v.drv.tau, dt);
     a = std::min(a, std::max((safe - v.v) / dt, -d.b_mps2));
     if (l.v > v.v) {
       const double up = std::min(idm_free_acceleration(d, v.v), (safe - v.v) / dt);
