@@ -49,8 +49,9 @@ FrenetPerf benchmark_frenet(const Scenario& sc, long queries, std::uint64_t seed
   return r;
 }
 
-SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t seed) {
+SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t seed, const DriverParams& driver) {
   auto sc = std::make_shared<Scenario>();
+  sc->traffic.driver = driver;
   sc->name = "perf-straight";
   const double length = vehicles >= 500 ? 20000.0 : 2000.0;
   RoadSpec road;

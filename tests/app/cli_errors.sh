@@ -138,6 +138,10 @@ expect_error "calibrate --set: unknown driver key" 2 "idm.time_headwy_s: unknown
   "$bin" calibrate --flows 1 --set traffic.driver.idm.time_headwy_s=1
 expect_error "calibrate --set: out of range" 2 "idm.time_headway_s: expected a number in [0.1, 5], got 99" \
   "$bin" calibrate --flows 1 --set traffic.driver.idm.time_headway_s=99
+expect_error "perf sim --set: not a driver value" 2 "perf sim takes traffic.driver.KEY=VALUE only" \
+  "$bin" perf sim --steps 1 --set replan_every=3
+expect_error "perf sim --set: unknown driver key" 2 "idm.krauss_safe_sped: unknown key" \
+  "$bin" perf sim --steps 1 --set traffic.driver.idm.krauss_safe_sped=true
 expect_error "calibrate --sumo-files without --sumo" 1 "--sumo-files needs --sumo" \
   "$bin" calibrate --flows 1 --sumo-files "$tmp/sf"
 expect_error "calibrate --against: other flow sets than the stored run's" 1 "sumo-overtake.json: SUMO ran flow sets 0 to 99 (\"flows\": 100, \"seed\": 0), this run 0 to 4: run with --flows 100 --seed 0" \

@@ -9,6 +9,7 @@
 #include "interplay/planner/candidates.hpp"
 #include "interplay/planner/cost.hpp"
 #include "neural_plugin.hpp"
+#include "interplay/sim/config.hpp"
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/observation.hpp"
 #include "interplay/sim/scenario.hpp"
@@ -191,20 +192,31 @@ void add_perf_sim(CLI::App* perf, Commands& c) {
     std::vector<int> sizes{30, 100, 1000};
     long steps = 6000;
     bool no_collisions = false;
+    std::vector<std::string> sets;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = perf->add_subcommand("sim", "traffic simulation speed (vehicle-updates/s)");
+  cmd->add_option("--set", o->sets,
+                  "traffic.driver.KEY=VALUE (repeatable): a driver value of the benchmark's traffic, e.g. the traffic before the "
+                  "calibration (docs/traffic.md); the cars' IDM values are the benchmark's own");
   cmd->add_option("--vehicles", o->sizes, "vehicle counts")->check(CLI::Range(1, 100000));
   cmd->add_option("--steps", o->steps, "steps")->check(CLI::Range(1L, 10000000L));
   cmd->add_flag("--no-collisions", o->no_collisions, "skip the collision checks");
   c.add(cmd, [o, &out = c.out] {
+    sim::DriverParams driver;
+    const std::string prefix = "traffic.driver.";
+    for (const std::string& a : o->sets) {
+      if (a.rfind(prefix, 0) != 0) throw sim::ConfigError({"--set", 0, a.substr(0, a.find('='))}, "perf sim takes traffic.driver.KEY=VALUE only");
+      sim::apply_assignment(sim::describe(driver), a.substr(prefix.size()), "--set " + a);
+    }
     std::vector<SimPerf> results;
-    for (int n : o->sizes) results.push_back(benchmark_sim(n, o->steps, !o->no_collisions, 2024));
+    for (int n : o->sizes) results.push_back(benchmark_sim(n, o->steps, !o->no_collisions, 2024, driver));
     nlohmann::json arr = nlohmann::json::array();
     for (const auto& p : results) arr.push_back(to_json(p));
-    out.emit({{"benchmark", "sim"}, {"results", arr}}, [&] {
+    out.emit({{"benchmark", "sim"}, {"results", arr}, {"set", o->sets}}, [&] {
       std::printf("traffic: 3-lane straight road, IDM + MOBIL, 0.1 s steps, %ld steps, 1 thread, collision checks %s\n", o->steps,
                   o->no_collisions ? "off" : "on");
+      for (const std::string& a : o->sets) std::printf("traffic: --set %s\n", a.c_str());
       for (const auto& p : results)
         std::printf("  N = %5d on %5.0f m: %9.0f steps/s  %6.2f M vehicle-updates/s  (%.0f ns each)  lane changes %ld, collisions %ld\n",
                     p.vehicles, p.road_length_m, p.steps_per_s, p.vehicle_updates_per_s / 1e6, p.ns_per_vehicle_update,

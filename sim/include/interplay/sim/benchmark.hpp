@@ -6,6 +6,8 @@
 
 #include "interplay/sim/scenario.hpp"
 
+#include "interplay/sim/params.hpp"
+
 namespace interplay::sim {
 
 struct FrenetPerf {
@@ -34,6 +36,7 @@ struct SimPerf {
 
 /// The traffic benchmark: a 3-lane straight road (2 km, or 20 km from 500 vehicles on) with a
 /// periodic boundary (the end leads to the start), IDM + MOBIL at 0.1 s, `vehicles` cars, `steps`
-/// steps on one thread.
-SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t seed);
+/// steps on one thread. `driver` is the traffic's driver values beyond the cars' own IDM values
+/// (the scenario defaults' `traffic.driver`: junction, lane-change and Krauss options).
+SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t seed, const DriverParams& driver = {});
 }  // namespace interplay::sim
