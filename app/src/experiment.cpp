@@ -23,6 +23,7 @@
 #include "output.hpp"
 #include "plot.hpp"
 #include "process.hpp"
+#include "traffic_sets.hpp"
 #include "training_runs.hpp"
 
 namespace interplay::app {
@@ -99,6 +100,20 @@ void check_method_inputs(const ExperimentConfig& c) {
   }
 }
 
+void check_traffic_sets(const ExperimentConfig& c) {
+  if (c.traffic_sets.empty()) return;
+  for (const std::string& a : c.traffic_sets)
+    if (!is_traffic_assignment(a)) throw std::runtime_error("traffic_sets: " + a + ": expected traffic.driver.KEY=VALUE or traffic.vehicle.KEY=VALUE");
+  // Bad keys and values fail here, not in the first bench job.
+  (void)with_traffic_sets(sim::load_scenario(c.scenario_files.front()), c.traffic_sets);
+  for (const MethodInfo& m : kMethods) {
+    const MethodSpec* spec = spec_of(c, m.kind);
+    if (m.kind != Kind::kCvtr && spec && spec->enabled && spec->fixed.empty())
+      throw std::runtime_error(std::string("traffic_sets: apply to benches only, and ") + m.id +
+                               " is trained (training reads the traffic from the scenario files: put the values there, or use a fixed model)");
+  }
+}
+
 }  // namespace
 
 std::pair<double, double> wilson_interval(int k, int n) {
@@ -112,6 +127,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   (void)parse_seed_list(c.test_seeds);  // a bad list fails here
   if (c.scenario_files.empty()) throw std::runtime_error("scenarios: the experiment needs at least one scenario");
   check_method_inputs(c);
+  check_traffic_sets(c);
   ExperimentPlan plan;
   std::vector<ExperimentJob> train, bench, merge;
   for (const MethodInfo& m : kMethods) {
@@ -180,6 +196,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
         bj.args.insert(bj.args.end(), c.scenario_files.begin(), c.scenario_files.end());
         bj.args.insert(bj.args.end(), flags[s].begin(), flags[s].end());
         bj.args.insert(bj.args.end(), {"--seeds", c.test_seeds, "--shard", std::to_string(i) + "/" + std::to_string(c.bench_shards)});
+        for (const std::string& a : c.traffic_sets) bj.args.insert(bj.args.end(), {"--set", a});
         if (c.bench_workers > 0) bj.args.insert(bj.args.end(), {"--workers", std::to_string(c.bench_workers)});
         bj.args.insert(bj.args.end(), {"-o", shard.string()});
         if (!train_ids[s].empty()) bj.after = {train_ids[s]};

@@ -36,6 +36,10 @@ struct ExperimentConfig {
   int bench_shards = 1;             ///< bench jobs per method and seed
   int bench_workers = 0;            ///< each bench job's workers (0: every core)
   bool cvtr = true;                 ///< the CVTR row (nothing to train)
+  /// Traffic values for every bench, as `bench --set traffic.driver.KEY=VALUE` (benches only:
+  /// training reads the traffic from the scenario files). The shipped experiment pins the traffic
+  /// its models were trained in this way.
+  std::vector<std::string> traffic_sets;
   MethodSpec ours, no_interaction, no_exploration, ppo, sac, td3;
 
   template <class V>
@@ -48,6 +52,8 @@ struct ExperimentConfig {
     v.field("bench_shards", bench_shards, 1, 100000, "", "bench jobs per method and seed (for a cluster)");
     v.field("bench_workers", bench_workers, 0, 256, "", "worker threads of each bench job (0: every core)");
     v.field("cvtr", cvtr, "the CVTR row (w/ CVTR: the planner with the kinematic predictor)");
+    v.list("traffic_sets", traffic_sets,
+           "traffic values for every bench, as bench --set traffic.driver.KEY=VALUE (benches only: a trained method is an error)");
     v.section("ours", ours, "the interaction-aware predictor (interplay train)");
     v.section("no_interaction", no_interaction, "the w/o interaction ablation (train --no-interaction)");
     v.section("no_exploration", no_exploration, "the w/o exploration ablation (train --no-exploration)");

@@ -377,7 +377,7 @@ std::string markdown_table(const Schema& schema) {
       case ParamInfo::Kind::kIntegerList: range = range_text(p.lo, p.hi); break;
       case ParamInfo::Kind::kChoice: range = expected_text(p).substr(7); break;
       case ParamInfo::Kind::kBool: range = "true, false"; break;
-      case ParamInfo::Kind::kStringList: range = "files"; break;
+      case ParamInfo::Kind::kStringList: range = "list"; break;
       case ParamInfo::Kind::kString: range = "text"; break;
     }
     std::string doc = p.doc;

@@ -121,3 +121,35 @@ TEST_CASE("folder lock: one holder at a time, released when its holder goes") {
   FolderLock again(dir, "a training");
   CHECK(folder_locked(dir));
 }
+
+TEST_CASE("experiment traffic_sets: every bench job gets them as --set; a trained method or a bad value is an error") {
+  const fs::path out = fresh_dir("interplay_test_traffic_sets");
+  ExperimentConfig c;
+  c.scenario_files = {(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "overtake.yaml").string()};
+  c.ours.fixed = (fs::path(INTERPLAY_SOURCE_DIR) / "models" / "interplay.ipred").string();
+  c.no_interaction.enabled = c.no_exploration.enabled = c.ppo.enabled = c.sac.enabled = c.td3.enabled = false;
+  c.bench_shards = 2;
+  c.traffic_sets = {"traffic.driver.idm.time_headway_s=0.95", "traffic.driver.junction.wait_in_box=false"};
+  const ExperimentPlan plan = plan_experiment(c, out);
+  int benches = 0;
+  for (const ExperimentJob& j : plan.jobs) {
+    const bool bench = j.stage == "bench";
+    benches += bench;
+    std::string args;
+    for (const std::string& a : j.args) args += a + " ";
+    CAPTURE(args);
+    const bool has = args.find("--set traffic.driver.idm.time_headway_s=0.95 --set traffic.driver.junction.wait_in_box=false ") !=
+                     std::string::npos;
+    CHECK(has == bench);
+  }
+  CHECK(benches == 4);  // CVTR and ours, two shards each
+  ExperimentConfig bad = c;
+  bad.traffic_sets = {"traffic.driver.idm.no_such_key=1"};
+  CHECK_THROWS_WITH_AS(plan_experiment(bad, out), doctest::Contains("no_such_key"), std::exception);
+  bad.traffic_sets = {"replan_every=3"};
+  CHECK_THROWS_WITH_AS(plan_experiment(bad, out), doctest::Contains("traffic_sets: replan_every=3"), std::exception);
+  ExperimentConfig trained = c;
+  trained.ours.fixed.clear();
+  trained.training_seeds = {1};
+  CHECK_THROWS_WITH_AS(plan_experiment(trained, out), doctest::Contains("ours is trained"), std::exception);
+}
