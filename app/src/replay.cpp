@@ -208,7 +208,7 @@ const h0=hash();setFrame(Math.floor(maxFrame/2));const h1=hash();setFrame(Math.f
 const run=D.runs[0],p=run.plans.length?run.plans[0]:null;let panel="",expected="";
 if(p){setFrame(p.f);document.getElementById("panel").innerHTML=costTable(run,p,p.chosen>=0?p.chosen:0);panel=document.getElementById("panel").textContent;expected=p.costs[p.chosen>=0?p.chosen:0][7].toFixed(4);}
 const t0=performance.now();for(let k=0;k<50;k++)setFrame(Math.floor(k*maxFrame/49));const draw_ms=(performance.now()-t0)/50;
-const out={errors,draw_ms,frames:maxFrame+1,runs:D.runs.length,plans:run.plans.length,changed:h0!==h1,stable:h1===h2,panel,expected_total:expected,panel_ok:!p||panel.indexOf(expected)>=0};
+const out={errors,draw_ms,frames:maxFrame+1,run_frames:D.runs.map(r=>r.frames.length),runs:D.runs.length,plans:run.plans.length,changed:h0!==h1,stable:h1===h2,panel,expected_total:expected,panel_ok:!p||panel.indexOf(expected)>=0};
 const el=document.getElementById("selftest");el.textContent=JSON.stringify(out);el.style.display="block";document.title="selftest done";}
 </script></body></html>
 )HTML";

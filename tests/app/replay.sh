@@ -32,7 +32,9 @@ if r["errors"]: problems.append(f"script errors {r['errors']}")
 if not r["changed"]: problems.append("stepping did not change the drawn frame")
 if not r["stable"]: problems.append("drawing the same frame twice gave different pictures")
 if not r["panel_ok"]: problems.append(f"the cost panel does not show the log's total {r['expected_total']}: {r['panel']}")
-if r["frames"] != steps + 1: problems.append(f"{r['frames']} frames for an episode of {steps} steps")
+# The page steps through the longest of the runs side by side; the first is this run.
+if r["run_frames"][0] != steps + 1: problems.append(f"{r['run_frames'][0]} frames for an episode of {steps} steps")
+if r["frames"] != max(r["run_frames"]): problems.append(f"{r['frames']} frames for runs of {r['run_frames']} frames")
 if r["runs"] != (2 if compare else 1): problems.append(f"{r['runs']} runs side by side")
 if r["plans"] < 1: problems.append("no planning cycle")
 if problems:
