@@ -3,6 +3,19 @@
 # Every shipped model and policy: ours and both ablations (models/), the RL baselines (models/rl/).
 scenarios: [scenarios/intersection.yaml, scenarios/merge.yaml, scenarios/overtake.yaml]
 test_seeds: "0-49"
+# The traffic every shipped model and table comes from: the defaults before the calibration against
+# SUMO was completed (issue 9; docs/sumo-export.md). Today's defaults are the calibrated traffic, C;
+# these values give the earlier traffic back, episode for episode.
+traffic_sets:
+  - traffic.driver.idm.time_headway_s=0.95
+  - traffic.driver.idm.brake_onset=0.5
+  - traffic.driver.idm.late_braking=false
+  - traffic.driver.idm.krauss_release=false
+  - traffic.driver.idm.krauss_insertion=false
+  - traffic.driver.idm.krauss_safe_speed=false
+  - traffic.driver.junction.foe_visibility_m=0
+  - traffic.driver.junction.adjacent_approach_only=false
+  - traffic.driver.junction.wait_in_box=false
 cvtr: true
 ours: {fixed: models/interplay.ipred}
 no_interaction: {fixed: models/ablations/no_interaction.ipred}

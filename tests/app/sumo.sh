@@ -89,15 +89,16 @@ for side in (ci, ci["sumo"]):
     assert side["points"][-1]["min_accel_mps2"] > first["min_accel_mps2"]
 print("ok   calibrate --against calibration/ (statistics and sweeps)")
 PY
-    # --set changes the traffic of every scenario, flows included, and the document says so.
+    # --set changes the traffic of every scenario, flows included, and the document says so. (IDM's
+    # T without Krauss's safe-speed bound, which follows tau behind a faster leader whatever T is.)
     "$bin" calibrate --against "$root/calibration" --json --set traffic.driver.idm.time_headway_s=1.5 \
-      "$root/scenarios/overtake.yaml" >"$tmp/t.json"
+      --set traffic.driver.idm.krauss_safe_speed=false "$root/scenarios/overtake.yaml" >"$tmp/t.json"
     python3 - "$tmp/c.json" "$tmp/t.json" <<'PY'
 import json, sys
 a, b = (json.load(open(f)) for f in sys.argv[1:])
-assert b["set"] == ["traffic.driver.idm.time_headway_s=1.5"] and a["set"] == []
+assert b["set"] == ["traffic.driver.idm.time_headway_s=1.5", "traffic.driver.idm.krauss_safe_speed=false"] and a["set"] == []
 gap = lambda d: next(s for s in d["scenarios"] if s["scenario"] == "overtake")["interplay"]["gap_median_m"]
-assert gap(b) > gap(a) + 1.0, (gap(a), gap(b))  # the column follows at 1.5 s instead of 0.95 s (flow sets 0-99: 14.2 -> 19.2 m)
+assert gap(b) > gap(a) + 1.0, (gap(a), gap(b))  # the column follows at 1.5 s instead of 1 s (flow sets 0-99: 13.9 -> 18.7 m)
 print("ok   calibrate --set traffic.driver...")
 PY
     # Per movement, where the hard braking comes from, beside SUMO's: the intersection's turning
@@ -108,7 +109,9 @@ PY
     "$bin" calibrate $S --movements >"$tmp/m.txt"
     grep -q "movement (first lane>last road lane)" "$tmp/m.txt" || { echo "no movements table"; exit 1; }
     grep -q "interplay's traffic-vs-traffic collisions 0" "$tmp/m.txt" || { echo "no collision count"; exit 1; }
-    "$bin" calibrate $S --json --samples "$tmp/smp" >"$tmp/m0.json"
+    # m0: IDM's early, gentle braking (the traffic before the calibration); m1: Krauss's (the default).
+    "$bin" calibrate $S --json --samples "$tmp/smp" --set traffic.driver.idm.late_braking=false \
+      --set traffic.driver.idm.brake_onset=0.5 --set traffic.driver.junction.foe_visibility_m=0 >"$tmp/m0.json"
     "$bin" calibrate --flows 4 "$root/scenarios/intersection.yaml" --json --trajectories "$tmp/traj" >"$tmp/tj.json"
     # --trajectories: every car every step per flow set; the cars counted are the cars in them.
     python3 - "$tmp/tj.json" "$tmp/traj" <<'PY'

@@ -112,7 +112,8 @@ TEST_CASE("krauss_insertion with krauss_release: a queued car enters at s0 below
     double speed, gap, leader_speed;
   };
   const auto run = [&](bool krauss, std::vector<Entry>* entries, double* min_accel, std::vector<double>* gaps_at_end) {
-    const std::string opts = krauss ? ", krauss_release: true, krauss_insertion: true" : "";
+    const std::string opts = krauss ? ", krauss_release: true, krauss_insertion: true, krauss_safe_speed: false"
+                                    : ", krauss_release: false, krauss_insertion: false, krauss_safe_speed: false";
     World w(road_scenario(1, 600, flow + opts + "}}}\n"), 4);
     long seen = 0;
     *min_accel = 0.0;

@@ -13,11 +13,10 @@ struct IdmParams {
   Distribution desired_speed_factor = Distribution::normal(1.0, 0.1, 0.8, 1.2);  ///< v0 / lane limit
   Distribution max_accel_mps2 = Distribution::constant(2.6);      ///< a_max, 0.5..5
   Distribution comfort_decel_mps2 = Distribution::constant(4.5);  ///< b, 1..9
-  /// T, calibrated (`interplay calibrate`) against SUMO's Krauss with tau = 1 s: a Krauss car
-  /// closes up from below to tau v at full acceleration, an IDM car relaxes to s0 + v T gently and
-  /// comes out of a transient a little wide. Of 0.9 / 0.95 / 1.0 s, 0.95 s gives the smallest sum
-  /// of gap and headway KS distances over the three scenarios (docs/traffic.md).
-  Distribution time_headway_s = Distribution::constant(0.95);
+  /// T: SUMO's Krauss tau, 1 s, as SMARTS writes it. With Krauss's release, SUMO's insertion and
+  /// the safe-speed bound a car closes up to s0 + v T as a Krauss car closes up to minGap + tau v
+  /// (before them, 0.95 s made up for IDM's wide transients; docs/traffic.md).
+  Distribution time_headway_s = Distribution::constant(1.0);
   /// The Krauss tau this driver stands for: what `export-sumo` writes as the vType's tau (SMARTS
   /// writes 1 s). Not used by interplay's own IDM.
   double sumo_tau_s = 1.0;
@@ -34,27 +33,27 @@ struct IdmParams {
   /// Braking for a slower limit ahead (a turn, a minor link's cautious approach) starts once the
   /// constant deceleration it needs reaches this share of b. Krauss brakes as late as its decel
   /// allows (1): SUMO's turning cars all reach 4.5 m/s^2.
-  double brake_onset = 0.5;
+  double brake_onset = 1.0;
   /// Stops (lines, conflict zones, dead ends) and slower limits ahead braked for as Krauss does:
   /// late, at the deceleration needed once that reaches brake_onset b, and never faster than
   /// still lets the car brake for them at b (Krauss's free speed); false: IDM's early, gentle stop.
-  bool late_braking = false;
+  bool late_braking = true;
   /// Behind a faster leader, the desired gap's dynamic term as Krauss's (the difference of the two
   /// braking distances at b): a car close behind a leader pulling away accelerates and closes up
   /// from below, as SUMO's does, instead of braking and falling back (IdmDriver::krauss_release).
-  bool krauss_release = false;
+  bool krauss_release = true;
   /// Insertion as SUMO's departSpeed="max" for a Krauss car: as soon as the gap reaches s0, at
   /// Krauss's safe following speed for the car's tau (sumo_tau_s), slower than its leader where
   /// the gap needs it; false: the fastest speed at which the IDM command asks for no more than b/2,
   /// never slower than the leader. Meant with krauss_release, which lets such a car close up.
-  bool krauss_insertion = false;
+  bool krauss_insertion = true;
   /// Krauss's safe following speed (SUMO's, for sumo_tau_s) bounds the following command both
   /// ways: never faster than it (braking for it at b at most), and behind a faster leader up to
   /// it (no faster than the free-road term), dawdling there as Krauss does. IDM's interaction
   /// term relaxes toward s* too gently behind a leader pulling away: a car inserted close behind
   /// lags the rising safe speed, falls back and reaches s0 + v T ~3 s early; with this it closes
   /// up as SUMO's car does. Meant with krauss_release and krauss_insertion.
-  bool krauss_safe_speed = false;
+  bool krauss_safe_speed = true;
 
   template <class V>
   void visit(V& v) {
@@ -128,19 +127,19 @@ struct JunctionParams {
   /// SUMO's foe visibility on a minor link (4.5 m unless the network says otherwise): a car that
   /// must yield to someone on its connector and is farther from the line than this arrives no
   /// faster than it could stop from once it sees the foes (MSVehicle's cautious approach). 0: off.
-  double foe_visibility_m = 0.0;
+  double foe_visibility_m = 4.5;
   /// SUMO's internal junction (netconvert builds one for each major-road left turn): a car whose
   /// connector has priority over every zone it reaches before the first one where it must give
   /// way enters without a gap test and waits inside the junction, 1 m before that zone (SUMO's
   /// left turners stand 3.71 m into this intersection's box), taking the gap there. false: it
   /// waits at its line.
-  bool wait_in_box = false;
+  bool wait_in_box = true;
   /// SUMO's link foes: a car entering a multi-lane priority road yields to its through traffic on
   /// the neighbouring lane (an adjacent merge; SUMO's junction logic has the same foes), but only
   /// while that traffic approaches its line: a car past its link is no longer announced there,
   /// and on its parallel internal lane it is no link leader. false: also while it is in the
   /// junction, until it has cleared the zone.
-  bool adjacent_approach_only = false;
+  bool adjacent_approach_only = true;
 
   template <class V>
   void visit(V& v) {
