@@ -26,8 +26,8 @@ double World::Impl::follow_accel(const Vehicle& v, LaneId lane, const Leader& l,
     // and reaches s0 + v T 3 s early (the overtake's column).
     const double dt = sc->simulation.step_s;
     // Far behind, the safe speed is above anything the car can reach in the step, and both bounds
-    // give back the IDM command (or the free-road term) exactly; skip its square root there (a
-    // sixth of perf sim's time). Lower bounds: the leader's Euler braking distance is at least
+    // give back the IDM command (or the free-road term) exactly; skip its square root there (14 %
+    // of perf sim's profile). Lower bounds: the leader's Euler braking distance is at least
     // v_l^2 / (2 b') - v_l dt, and a speed u is safe once the gap covers u tau + u^2 / (2 b).
     const double u = v.v + d.a_max_mps2 * dt;
     const double b_lead = std::max(d.b_mps2, leader.drv.idm.b_mps2);

@@ -58,7 +58,7 @@ struct Driver {
   bool wait_in_box = false;
   bool adjacent_approach_only = false;
   bool krauss_insertion = false;  // SUMO's insertion at Krauss's safe speed (IdmParams::krauss_insertion)
-  bool krauss_safe_speed = false;  // following capped at Krauss's safe speed (IdmParams::krauss_safe_speed)
+  bool krauss_safe_speed = false;  // following bounded by Krauss's safe speed (IdmParams::krauss_safe_speed)
   double tau = 1.0;  // the Krauss tau it stands for (its safe stop speed in the cautious approach)
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;
