@@ -31,6 +31,11 @@ if(INTERPLAY_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# One numerics on every CPU: no contraction of a * b + c into an FMA behind the code's back (GCC's
+# default outside ISO mode, and on wherever -march enables FMA). The kernels fuse explicitly, in the
+# same places on every instruction set; nothing is built with fast-math.
+add_compile_options(-ffp-contract=off -fno-fast-math)
+
 find_program(INTERPLAY_CCACHE ccache)
 if(INTERPLAY_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${INTERPLAY_CCACHE})

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "kernels.hpp"
 #include "torch_model.hpp"
 
 namespace interplay::learn {
@@ -53,6 +54,55 @@ double sum_of_squares(const Tensor& flat) {
   for (double p : partial) total += p;
   return total;
 }
+
+// base^n by squaring, in double: the same bits on every CPU (libm's pow has CPU-specific variants).
+double power(double base, long n) {
+  double result = 1.0, b = base;
+  for (long e = n; e > 0; e >>= 1) {
+    if (e & 1) result *= b;
+    b *= b;
+  }
+  return result;
+}
+
+// The paper's loss: smooth-L1 (β = 1) over the valid targets' coordinates, mean over them. The
+// value is summed in double in order; the gradient is element-wise.
+class MaskedSmoothL1 : public torch::autograd::Function<MaskedSmoothL1> {
+ public:
+  static Tensor forward(torch::autograd::AutogradContext* ctx, Tensor pred, Tensor target, Tensor mask) {
+    const Tensor p = pred.contiguous(), t = target.contiguous(), m = mask.contiguous();
+    const int64_t rows = m.numel();  // (B, 5, 30) targets of 3 coordinates
+    const float *pp = p.data_ptr<float>(), *tp = t.data_ptr<float>(), *mp = m.data_ptr<float>();
+    double sum = 0.0, valid = 0.0;
+    for (int64_t r = 0; r < rows; ++r) {
+      valid += mp[r];
+      if (mp[r] == 0.0f) continue;
+      for (int c = 0; c < 3; ++c) {
+        const double d = std::abs(static_cast<double>(pp[r * 3 + c]) - static_cast<double>(tp[r * 3 + c]));
+        sum += mp[r] * (d < 1.0 ? 0.5 * d * d : d - 0.5);
+      }
+    }
+    const double denom = 3.0 * std::max(valid, 1.0);
+    ctx->save_for_backward({p, t, m});
+    ctx->saved_data["denom"] = denom;
+    return torch::tensor(static_cast<float>(sum / denom));
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx, torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const Tensor &p = saved[0], &t = saved[1], &m = saved[2];
+    const float scale = static_cast<float>(static_cast<double>(grads[0].item<float>()) / ctx->saved_data["denom"].toDouble());
+    Tensor g = torch::empty_like(p);
+    const float *pp = p.data_ptr<float>(), *tp = t.data_ptr<float>(), *mp = m.data_ptr<float>();
+    float* gp = g.data_ptr<float>();
+    for (int64_t r = 0; r < m.numel(); ++r)
+      for (int c = 0; c < 3; ++c) {
+        const float d = pp[r * 3 + c] - tp[r * 3 + c];
+        const float slope = d < -1.0f ? -1.0f : d > 1.0f ? 1.0f : d;
+        gp[r * 3 + c] = slope * mp[r] * scale;
+      }
+    return {g, Tensor(), Tensor()};
+  }
+};
 
 }  // namespace
 
@@ -114,35 +164,67 @@ struct Trainer::Impl {
     }
     const Tensor target = t(b.target, {B, 5, 30, 3});
     const Tensor mask = t(b.mask, {B, 5, 30});
-    const Tensor valid = mask.sum().clamp_min(1.0);
-    const Tensor per = torch::nn::functional::smooth_l1_loss(pred, target, torch::nn::functional::SmoothL1LossFuncOptions().reduction(torch::kNone));
-    const Tensor loss = (per * mask.unsqueeze(-1)).sum() / (valid * 3.0);
+    const Tensor loss = MaskedSmoothL1::apply(pred, target, mask);
     StepStats s;
     {
-      torch::NoGradGuard ng;
-      const Tensor dist = (pred.narrow(-1, 0, 2) - target.narrow(-1, 0, 2)).norm(2, -1);  // (B, 5, 30)
-      s.ade = ((dist * mask).sum() / valid).item<double>();
-      const Tensor last = mask.select(-1, 29);
-      s.fde = ((dist.select(-1, 29) * last).sum() / last.sum().clamp_min(1.0)).item<double>();
+      // Position errors over the valid future steps (ADE) and at the last one (FDE), in double.
+      const Tensor pc = pred.detach().contiguous();
+      const float *pp = pc.data_ptr<float>(), *tp = b.target.data(), *mp = b.mask.data();
+      double ade = 0.0, fde = 0.0, valid = 0.0, last = 0.0;
+      for (std::size_t r = 0; r < b.mask.size(); ++r) {
+        if (mp[r] == 0.0f) continue;
+        const double dx = static_cast<double>(pp[r * 3]) - tp[r * 3], dy = static_cast<double>(pp[r * 3 + 1]) - tp[r * 3 + 1];
+        const double dist = std::sqrt(dx * dx + dy * dy);
+        ade += mp[r] * dist;
+        valid += mp[r];
+        if (r % 30 == 29) {
+          fde += mp[r] * dist;
+          last += mp[r];
+        }
+      }
+      s.ade = ade / std::max(valid, 1.0);
+      s.fde = fde / std::max(last, 1.0);
       s.loss = loss.item<double>();
     }
     if (timing) timing->loss = ms_since(clock);
     return {loss, s};
   }
 
-  // PyTorch's clip_grad_norm_ (coefficient max / (norm + 1e-6), applied when below 1) and Adam.
+  // PyTorch's clip_grad_norm_ (coefficient max / (norm + 1e-6), applied when below 1) and Adam,
+  // on the kernels (one formula per element on every kernel set).
   void update(double lr) {
     torch::NoGradGuard ng;
     const double norm = std::sqrt(sum_of_squares(flat_grad));
     const double coef = params.grad_clip_norm / (norm + 1e-6);
-    if (coef < 1.0) flat_grad.mul_(coef);
+    float* g = flat_grad.data_ptr<float>();
+    const int64_t n = flat_grad.numel();
+    if (coef < 1.0) {
+      const float c = static_cast<float>(coef);
+      at::parallel_for(0, n, 1 << 16, [&](int64_t b, int64_t e) {
+        for (int64_t i = b; i < e; ++i) g[i] *= c;
+      });
+    }
     ++steps;
-    const double bc1 = 1.0 - std::pow(kBeta1, static_cast<double>(steps));
-    const double bc2 = 1.0 - std::pow(kBeta2, static_cast<double>(steps));
-    adam_m.mul_(kBeta1).add_(flat_grad, 1.0 - kBeta1);
-    adam_v.mul_(kBeta2).addcmul_(flat_grad, flat_grad, 1.0 - kBeta2);
-    const Tensor denom = (adam_v.sqrt() / std::sqrt(bc2)).add_(kEps);
-    flat_param.addcdiv_(adam_m, denom, -lr / bc1);
+    predictor::kernels::AdamStep a;
+    a.beta1 = static_cast<float>(kBeta1);
+    a.beta2 = static_cast<float>(kBeta2);
+    a.one_minus_beta1 = static_cast<float>(1.0 - kBeta1);
+    a.one_minus_beta2 = static_cast<float>(1.0 - kBeta2);
+    a.step = static_cast<float>(lr / (1.0 - power(kBeta1, steps)));
+    a.sqrt_bc2 = static_cast<float>(std::sqrt(1.0 - power(kBeta2, steps)));
+    a.eps = static_cast<float>(kEps);
+    float* p = flat_param.data_ptr<float>();
+    float* m = adam_m.data_ptr<float>();
+    float* v = adam_v.data_ptr<float>();
+    at::parallel_for(0, n, 1 << 16, [&](int64_t b, int64_t e) {
+      predictor::kernels::AdamStep part = a;
+      part.n = static_cast<long>(e - b);
+      part.param = p + b;
+      part.grad = g + b;
+      part.m = m + b;
+      part.v = v + b;
+      predictor::kernels::adam(part);
+    });
   }
 };
 
@@ -206,7 +288,7 @@ StepStats Trainer::step(const TrainingBatch& b, StepTiming* timing) {
   loss.backward();
   if (timing) timing->encoder_backward = ms_since(clock);
   // Step decay: lr = lr0 * decay^(steps / every), as PyTorch's StepLR.
-  const double lr = m.params.learning_rate * std::pow(m.params.decay, static_cast<double>(m.steps / m.params.decay_every_steps));
+  const double lr = m.params.learning_rate * power(m.params.decay, m.steps / m.params.decay_every_steps);
   m.update(lr);
   if (timing) timing->optimizer = ms_since(clock);
   predictor::net_of(*m.model)->eval();

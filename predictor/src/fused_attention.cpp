@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "fused_layers.hpp"
 #include "kernels.hpp"
 
 namespace interplay::predictor {
@@ -161,7 +162,108 @@ class HashedDropout : public torch::autograd::Function<HashedDropout> {
   }
 };
 
+// The key-space attention (kernels::KeySpaceAttention). Batch elements are split among threads;
+// the weight gradients are per-head products over all rows (ordered chains), heads among threads.
+class KeySpace : public torch::autograd::Function<KeySpace> {
+ public:
+  static kernels::KeySpaceAttention args(const Tensor& q, const Tensor& keys, const Tensor& valid, const Tensor& wk,
+                                         const Tensor& wv, const Tensor& bv, int64_t heads, double dropout, int64_t seed) {
+    kernels::KeySpaceAttention a;
+    a.batch = q.size(0);
+    a.Lq = q.size(1);
+    a.L = keys.size(1);
+    a.d = q.size(2);
+    a.heads = heads;
+    a.q = q.data_ptr<float>();
+    a.keys = keys.data_ptr<float>();
+    a.valid = valid.data_ptr<bool>();
+    a.wk = wk.data_ptr<float>();
+    a.wv = wv.data_ptr<float>();
+    a.bv = bv.data_ptr<float>();
+    a.scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(a.d / heads)));
+    a.drop = kernels::Dropout{static_cast<float>(dropout), static_cast<std::uint32_t>(seed)};
+    return a;
+  }
+
+  static Tensor forward(AutogradContext* ctx, Tensor q, Tensor keys, Tensor valid, Tensor wk, Tensor wv, Tensor bv, int64_t heads,
+                        double dropout, int64_t seed) {
+    q = q.contiguous();
+    keys = keys.contiguous();
+    valid = valid.to(torch::kBool).contiguous();
+    wk = wk.contiguous();
+    wv = wv.contiguous();
+    bv = bv.contiguous();
+    const long B = q.size(0), Lq = q.size(1), E = q.size(2), L = keys.size(1);
+    TORCH_CHECK(E % heads == 0 && keys.size(0) == B && keys.size(2) == E && valid.size(0) == B && valid.size(1) == L,
+                "key_space_attention: shapes");
+    const auto o = q.options();
+    Tensor alpha = torch::empty({B, Lq, heads, L}, o), qk = torch::empty({B, Lq, heads, E}, o), mixed = torch::empty_like(qk),
+           out = torch::empty({B, Lq, E}, o);
+    kernels::KeySpaceAttention a = args(q, keys, valid, wk, wv, bv, heads, dropout, seed);
+    a.alpha = alpha.data_ptr<float>();
+    a.qk = qk.data_ptr<float>();
+    a.mixed = mixed.data_ptr<float>();
+    a.ctx = out.data_ptr<float>();
+    at::parallel_for(0, B, 8, [&](int64_t b0, int64_t b1) {
+      kernels::KeySpaceAttention part = a;
+      part.b0 = b0;
+      part.b1 = b1;
+      kernels::key_attention_forward(part);
+    });
+    ctx->save_for_backward({q, keys, valid, wk, wv, bv, alpha, qk, mixed});
+    ctx->saved_data["heads"] = heads;
+    ctx->saved_data["dropout"] = dropout;
+    ctx->saved_data["seed"] = seed;
+    return out;
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const auto s = ctx->get_saved_variables();
+    const Tensor &q = s[0], &keys = s[1], &valid = s[2], &wk = s[3], &wv = s[4], &bv = s[5], &alpha = s[6], &qk = s[7], &mixed = s[8];
+    const int64_t heads = ctx->saved_data["heads"].toInt();
+    const Tensor dctx = grads[0].contiguous();
+    const long B = q.size(0), Lq = q.size(1), E = q.size(2), L = keys.size(1), rows = B * Lq, dh = E / heads;
+    Tensor dq = torch::empty_like(q), dkeys = torch::empty_like(keys), dmixed = torch::empty_like(mixed), dqk = torch::empty_like(qk),
+           scratch = torch::empty_like(alpha);
+    kernels::KeySpaceAttention a =
+        args(q, keys, valid, wk, wv, bv, heads, ctx->saved_data["dropout"].toDouble(), ctx->saved_data["seed"].toInt());
+    a.alpha = alpha.data_ptr<float>();
+    a.qk = qk.data_ptr<float>();
+    a.mixed = mixed.data_ptr<float>();
+    a.dctx = dctx.data_ptr<float>();
+    a.dq = dq.data_ptr<float>();
+    a.dkeys = dkeys.data_ptr<float>();
+    a.dmixed = dmixed.data_ptr<float>();
+    a.dqk = dqk.data_ptr<float>();
+    a.scratch = scratch.data_ptr<float>();
+    at::parallel_for(0, B, 8, [&](int64_t b0, int64_t b1) {
+      kernels::KeySpaceAttention part = a;
+      part.b0 = b0;
+      part.b1 = b1;
+      kernels::key_attention_backward(part);
+    });
+    // dW_k,h = Q_hᵀ dqk_h and dW_v,h = dctx_hᵀ mixed_h over all rows.
+    Tensor dwk = torch::empty({E, E}, q.options()), dwv = torch::empty({E, E}, q.options());
+    at::parallel_for(0, 2 * heads, 1, [&](int64_t j0, int64_t j1) {
+      for (int64_t j = j0; j < j1; ++j) {
+        const long h = j % heads;
+        const bool is_k = j < heads;
+        const float* right = (is_k ? dqk : mixed).data_ptr<float>() + h * E;
+        const auto packed = kernels::pack<float>(right, heads * E, rows, E, false);
+        const float* left = (is_k ? q : dctx).data_ptr<float>() + h * dh;
+        kernels::gemm_tn<float>(dh, left, E, packed, (is_k ? dwk : dwv).data_ptr<float>() + h * dh * E, E);
+      }
+    });
+    return {dq, dkeys, Tensor(), dwk, dwv, column_sums(dctx), Tensor(), Tensor(), Tensor()};
+  }
+};
+
 }  // namespace
+
+Tensor key_space_attention(const Tensor& q, const Tensor& keys, const Tensor& valid, const Tensor& w_k, const Tensor& w_v,
+                           const Tensor& b_v, int64_t heads, double dropout, std::uint32_t seed) {
+  return KeySpace::apply(q, keys, valid, w_k, w_v, b_v, heads, dropout, static_cast<int64_t>(seed));
+}
 
 Tensor attention_core(const Tensor& q_src, const Tensor& kv_src, const Tensor& key_padding_mask, int64_t heads,
                       double dropout, std::uint32_t seed) {

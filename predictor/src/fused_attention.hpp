@@ -1,8 +1,8 @@
 #pragma once
-// Multi-head attention's core (scores, key padding, softmax, dropout, weighted values) and inverted
-// dropout as autograd functions with hand-written loops: the model's attention runs over thousands
-// of tiny (1..11 x 3..51) head matrices, where LibTorch's bmm falls back to a loop of per-matrix
-// calls (predictor/ sources only: includes LibTorch).
+// Multi-head attention's core (scores, key padding, softmax, dropout, weighted values), attention in
+// the key space, and inverted dropout as autograd functions over the kernels: the model's attention
+// runs over thousands of tiny (1..11 x 3..51) head matrices, where LibTorch's bmm falls back to a
+// loop of per-matrix calls (predictor/ and learn/ sources only: includes LibTorch).
 
 #include <torch/torch.h>
 
@@ -20,5 +20,15 @@ torch::Tensor attention_core(const torch::Tensor& q_src, const torch::Tensor& kv
 
 /// x · keep / (1 − p) with the keep mask hashed from (seed, element index); identity for p = 0.
 torch::Tensor hashed_dropout(const torch::Tensor& x, double p, std::uint32_t seed);
+
+/// Multi-head attention of projected queries q (B, Lq, E) over raw keys (B, L, E) in the key
+/// space (kernels::KeySpaceAttention): the key and value projections w_k, w_v (E, E) and b_v (E)
+/// are applied through the queries and the weighted keys instead of to every key. `valid` (B, L)
+/// bool, true for a real key; a batch element without one gets zeros. Returns the heads' context
+/// (B, Lq, E) before the output projection; differentiable in q, keys, w_k, w_v and b_v (b_k
+/// cancels in the softmax). float32.
+torch::Tensor key_space_attention(const torch::Tensor& q, const torch::Tensor& keys, const torch::Tensor& valid,
+                                  const torch::Tensor& w_k, const torch::Tensor& w_v, const torch::Tensor& b_v, int64_t heads,
+                                  double dropout, std::uint32_t seed);
 
 }  // namespace interplay::predictor

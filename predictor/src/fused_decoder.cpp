@@ -39,29 +39,24 @@ const T* cptr(const Tensor& t) {
   return t.data_ptr<T>();
 }
 
-// Rows a portable-path call gets at a time, whatever the thread count.
-constexpr long kPortableBlock = 64;
-
-// Whether T's kernels compute every row alike however many rows a call has: the AVX-512 ones do;
-// the portable path multiplies through LibTorch (BLAS), whose result for a row can depend on the
-// call's shape (its blocking of the rows), so it is called on fixed blocks.
-template <class T>
-bool any_split_exact() {
-  return std::is_same_v<T, float> && k::active_isa() == k::Isa::kAvx512;
-}
-
-// Splits [0, rows) among the intra-op threads; the split never changes a result (on the portable
-// path f sees fixed blocks of kPortableBlock rows).
+// Splits [0, rows) among the intra-op threads. Every kernel computes a row alike whatever block
+// it is in, so the split never changes a result.
 template <class T, class F>
 void for_row_blocks(long rows, F&& f, int64_t grain = 1) {
-  if (any_split_exact<T>()) {
-    at::parallel_for(0, rows, grain, [&](int64_t b, int64_t e) { f(static_cast<long>(b), static_cast<long>(e)); });
-    return;
-  }
-  const long blocks = (rows + kPortableBlock - 1) / kPortableBlock;
-  at::parallel_for(0, blocks, 1, [&](int64_t b0, int64_t b1) {
-    for (int64_t b = b0; b < b1; ++b) f(static_cast<long>(b) * kPortableBlock, std::min<long>(rows, (static_cast<long>(b) + 1) * kPortableBlock));
-  });
+  at::parallel_for(0, rows, grain, [&](int64_t b, int64_t e) { f(static_cast<long>(b), static_cast<long>(e)); });
+}
+
+// C (m x n) = A (m x k, row-major) · B (k x n), or with `b_transposed` B given as Bᵀ (n x k), plus
+// a bias over the columns: the kernels' ordered product for the small fold and gradient products.
+template <class T>
+Tensor product(const Tensor& a, const Tensor& b, bool b_transposed, const Tensor& bias = Tensor()) {
+  const Tensor ac = a.contiguous(), bc = b.contiguous();
+  const long m = ac.size(0), kk = ac.size(1), n = b_transposed ? bc.size(0) : bc.size(1);
+  const auto bp = k::pack<T>(bc.data_ptr<T>(), bc.size(1), kk, n, b_transposed);
+  Tensor out = torch::empty({m, n}, ac.options());
+  const Tensor biasc = bias.defined() ? bias.contiguous() : Tensor();
+  k::gemm<T>(m, ac.data_ptr<T>(), kk, bp, out.data_ptr<T>(), n, biasc.defined() ? biasc.data_ptr<T>() : nullptr, false);
+  return out;
 }
 
 struct Shapes {
@@ -81,18 +76,42 @@ struct Folded {
   Tensor w_state, c_state, plan_term;
 };
 
-Folded fold(const Shapes& s, const Tensor& plan, const DecoderParams& p) {
-  Folded f;
-  if (s.interaction) {
-    f.w_state = torch::mm(p.w_ih, p.w_state).t().contiguous();
-    f.c_state = (torch::mv(p.w_ih, p.b_state) + p.b_ih).contiguous();
-    const Tensor w_plan = torch::mm(p.w_ih, p.w_plan).t();
-    const Tensor c_plan = torch::mv(p.w_ih, p.b_plan);
-    f.plan_term = torch::addmm(c_plan, plan.reshape({s.B * s.T, 3}), w_plan).reshape({s.B, s.T, 3 * s.H}).contiguous();
-  } else {
+// The folded input layer's weights, all as ordered products: Ws' = W_sᵀ W_ihᵀ, cs = b_sᵀ W_ihᵀ +
+// b_ih, Wp' = W_pᵀ W_ihᵀ, cp = b_pᵀ W_ihᵀ (rows of 3H).
+struct FoldedWeights {
+  Tensor w_state, c_state, w_plan, c_plan;
+};
+
+template <class T>
+FoldedWeights fold_weights(const DecoderParams& p, bool interaction) {
+  FoldedWeights f;
+  if (!interaction) {
     f.w_state = p.w_ih.t().contiguous();
     f.c_state = p.b_ih.contiguous();
+    return f;
   }
+  const Tensor w_ih = p.w_ih.contiguous();  // (3H, I): the right operand W_ihᵀ given as its transpose
+  f.w_state = product<T>(p.w_state.t(), w_ih, true);
+  f.c_state = product<T>(p.b_state.view({1, -1}), w_ih, true, p.b_ih).view({-1});
+  f.w_plan = product<T>(p.w_plan.t(), w_ih, true);
+  f.c_plan = product<T>(p.b_plan.view({1, -1}), w_ih, true).view({-1});
+  return f;
+}
+
+// P = plan Wp' + cp for every batch element and step: (B, T, 3H).
+template <class T>
+Tensor plan_term_of(const FoldedWeights& f, const Tensor& plan, long B, long Tn, long H) {
+  return product<T>(plan.contiguous().reshape({B * Tn, 3}), f.w_plan, false, f.c_plan).reshape({B, Tn, 3 * H});
+}
+
+Folded fold(const Shapes& s, const Tensor& plan, const DecoderParams& p) {
+  Folded f;
+  AT_DISPATCH_FLOATING_TYPES(p.w_ih.scalar_type(), "fold", [&] {
+    const FoldedWeights w = fold_weights<scalar_t>(p, s.interaction);
+    f.w_state = w.w_state;
+    f.c_state = w.c_state;
+    if (s.interaction) f.plan_term = plan_term_of<scalar_t>(w, plan, s.B, s.T, s.H);
+  });
   return f;
 }
 
@@ -227,22 +246,6 @@ Tensor moments(const T* a, long lda, long rows, long m, const Tensor& z) {
   return out;
 }
 
-// aᵀ b for small operands. On the AVX-512 path LibTorch's mm, as it always was; elsewhere BLAS
-// splits some shapes differently with the thread count (the results differed in the last bits
-// between 1 and 2 threads), so there it is the ordered sum of reduce_rows.
-Tensor product_tn(const Tensor& a, const Tensor& b) {
-  Tensor out;
-  AT_DISPATCH_FLOATING_TYPES(a.scalar_type(), "product_tn", [&] {
-    if (any_split_exact<scalar_t>()) {
-      out = torch::mm(a.t(), b);
-      return;
-    }
-    const Tensor ac = a.contiguous(), bc = b.contiguous();
-    out = moments<scalar_t>(cptr<scalar_t>(ac), ac.size(1), ac.size(0), ac.size(1), bc);
-  });
-  return out;
-}
-
 class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
  public:
   static Tensor forward(AutogradContext* ctx, Tensor h0, Tensor gate, Tensor s0, Tensor plan, Tensor w_ih, Tensor b_ih,
@@ -367,8 +370,14 @@ class FusedDecoder : public torch::autograd::Function<FusedDecoder> {
     Tensor dw_ih, dw_state, db_state, dw_plan, db_plan;
     if (s.interaction) {
       const Tensor wcat = torch::cat({w_state, b_state.unsqueeze(1), w_plan, b_plan.unsqueeze(1)}, 1);  // (128, 8)
-      dw_ih = product_tn(q.t(), wcat.t());   // q wcatᵀ
-      const Tensor dwcat = product_tn(w_ih, q);  // w_ihᵀ q
+      Tensor dwcat;
+      AT_DISPATCH_FLOATING_TYPES(q.scalar_type(), "fused_decode_input", [&] {
+        dw_ih = product<scalar_t>(q, wcat, true);  // q wcatᵀ
+        const Tensor w_ih_c = w_ih.contiguous(), q_c = q.contiguous();
+        const auto qp = k::pack<scalar_t>(q_c.data_ptr<scalar_t>(), q_c.size(1), q_c.size(0), q_c.size(1), false);
+        dwcat = torch::empty({w_ih_c.size(1), q_c.size(1)}, q_c.options());
+        k::gemm_tn<scalar_t>(w_ih_c.size(1), w_ih_c.data_ptr<scalar_t>(), w_ih_c.size(1), qp, dwcat.data_ptr<scalar_t>(), q_c.size(1));  // w_ihᵀ q
+      });
       dw_state = dwcat.narrow(1, 0, 3).contiguous();
       db_state = dwcat.select(1, 3).contiguous();
       dw_plan = dwcat.narrow(1, 4, 3).contiguous();
@@ -398,15 +407,11 @@ DecoderInference::DecoderInference(const DecoderParams& p) {
   st.interaction = p.w_state.defined() && p.w_state.numel() > 0;
   st.H = p.w_hh.size(1);
   st.width = p.w1.size(0);
-  if (st.interaction) {
-    st.w_state = torch::mm(p.w_ih, p.w_state).t().contiguous();
-    st.c_state = (torch::mv(p.w_ih, p.b_state) + p.b_ih).contiguous();
-    st.w_plan = torch::mm(p.w_ih, p.w_plan).t().contiguous();
-    st.c_plan = torch::mv(p.w_ih, p.b_plan).contiguous();
-  } else {
-    st.w_state = p.w_ih.t().contiguous();
-    st.c_state = p.b_ih.contiguous();
-  }
+  const FoldedWeights f = fold_weights<float>(p, st.interaction);
+  st.w_state = f.w_state;
+  st.c_state = f.c_state;
+  st.w_plan = f.w_plan;
+  st.c_plan = f.c_plan;
   st.b_hh = p.b_hh.contiguous();
   st.b1 = p.b1.contiguous();
   st.w2 = p.w2.contiguous();
@@ -424,8 +429,7 @@ Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tens
   const Shapes sh{h.size(0), st.H, plan.size(1), plan.size(0), st.width, st.interaction};
   if (bi.numel() != sh.M || bi.scalar_type() != torch::kLong) throw std::invalid_argument("DecoderInference: one int64 batch index per row");
   Tensor plan_term;
-  if (st.interaction)
-    plan_term = torch::addmm(st.c_plan, plan.contiguous().reshape({sh.B * sh.T, 3}), st.w_plan).reshape({sh.B, sh.T, 3 * sh.H}).contiguous();
+  if (st.interaction) plan_term = plan_term_of<float>(FoldedWeights{st.w_state, st.c_state, st.w_plan, st.c_plan}, plan, sh.B, sh.T, sh.H);
   Tensor y = torch::empty({sh.M, sh.T, 3}, h.options());
   const long H = sh.H;
   for_row_blocks<float>(sh.M, [&](long r0, long r1) {

@@ -1,95 +1,142 @@
-// The kernels' dispatch and their portable implementation: plain loops with the standard library's
-// exp/tanh and LibTorch's GEMM (whatever BLAS it was built with). Used for double always and for
-// float where the CPU has no AVX-512.
+// The kernels' dispatch (which set runs), the float entry points, the double reference loops (the
+// finite-difference tests) and the double sin / cos / exp of the positional tables.
 
 #include "kernels.hpp"
 
-#include <omp.h>
-
-#include <ATen/Parallel.h>
-#include <torch/torch.h>
-
 #include <algorithm>
-
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <string>
-
-#include "kernels_avx512.hpp"
 
 namespace interplay::predictor::kernels {
 
 namespace {
 
-bool cpu_has_avx512() {
-  static const bool ok = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                         __builtin_cpu_supports("avx512dq");
-  return ok;
-}
-
-bool env_forces_portable() {
-  static const bool forced = [] {
-    const char* v = std::getenv("INTERPLAY_KERNELS");
-    return v && std::string(v) == "portable";
-  }();
-  return forced;
-}
-
-std::atomic<bool> g_forced{false};  // tests only; read on every dispatch
-
-template <class T>
-constexpr bool is_float = std::is_same_v<T, float>;
-
-template <class T>
-bool avx512_for() {
-  if constexpr (is_float<T>) return active_isa() == Isa::kAvx512;
+bool cpu_has(Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512bw");
+    case Isa::kAvx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Isa::kScalar: return true;
+  }
   return false;
 }
 
-template <class T>
-torch::Dtype dtype_of() {
-  return is_float<T> ? torch::kFloat : torch::kDouble;
-}
+constexpr Isa kAll[] = {Isa::kAvx512, Isa::kAvx2, Isa::kScalar};
 
-// A strided matrix view as a tensor over foreign memory (no copy).
-template <class T>
-torch::Tensor view(const T* p, long rows, long cols, long ld) {
-  return torch::from_blob(const_cast<T*>(p), {rows, cols}, {ld, 1}, torch::TensorOptions().dtype(dtype_of<T>()));
-}
-
-// BLAS on one thread for the portable path's products. OpenBLAS (Debian's OpenMP build) uses
-// omp_get_max_threads() threads for a call made outside a parallel region, and how it splits a
-// product among them can change the last bits; the callers split rows among threads themselves in
-// fixed blocks, so a block's product must not depend on the thread count either. The ICV is the
-// calling thread's own, restored on exit.
-class OneBlasThread {
- public:
-  OneBlasThread() : before_(omp_get_max_threads()) {
-    if (before_ != 1) omp_set_num_threads(1);
-  }
-  ~OneBlasThread() {
-    if (before_ != 1) omp_set_num_threads(before_);
-  }
-  OneBlasThread(const OneBlasThread&) = delete;
-  OneBlasThread& operator=(const OneBlasThread&) = delete;
-
- private:
-  int before_;
+// What INTERPLAY_KERNELS asks for, read once: the set, or the reason it cannot be used.
+struct EnvChoice {
+  bool given = false;
+  Isa isa = Isa::kScalar;
+  std::string error;
 };
+
+const EnvChoice& env_choice() {
+  static const EnvChoice choice = [] {
+    EnvChoice c;
+    const char* v = std::getenv("INTERPLAY_KERNELS");
+    if (!v || !*v || std::string(v) == "auto") return c;
+    try {
+      c.isa = parse_isa(v);
+      c.given = true;
+    } catch (const std::invalid_argument& e) {
+      c.error = e.what();
+    }
+    return c;
+  }();
+  return choice;
+}
+
+Isa fastest() {
+  for (Isa i : kAll)
+    if (cpu_has(i)) return i;
+  return Isa::kScalar;
+}
+
+std::atomic<int> g_forced{-1};  // IsaScope (tests, benchmarks); -1: none
+
+template <class T>
+constexpr bool is_float = std::is_same_v<T, float>;
 
 template <class T>
 T sigmoid(T x) {
   return T(1) / (T(1) + std::exp(-x));
 }
 
+template <class T>
+T dropped(const Dropout& drop, T x, std::uint32_t index) {
+  if (drop.p <= 0.0f) return x;
+  return drop.keep(index) ? x / (T(1) - T(drop.p)) : T(0);
+}
+
 }  // namespace
 
-Isa active_isa() { return cpu_has_avx512() && !env_forces_portable() && !g_forced.load() ? Isa::kAvx512 : Isa::kPortable; }
+std::uint32_t Dropout::threshold() const { return static_cast<std::uint32_t>(static_cast<double>(p) * 4294967296.0); }
+bool Dropout::keep(std::uint32_t index) const { return dropout_hash(index, seed) >= threshold(); }
 
-bool force_portable(bool on) { return g_forced.exchange(on); }
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512: return "avx512";
+    case Isa::kAvx2: return "avx2";
+    case Isa::kScalar: return "scalar";
+  }
+  return "?";
+}
+
+bool isa_supported(Isa isa) { return cpu_has(isa); }
+
+std::vector<Isa> supported_isas() {
+  std::vector<Isa> out;
+  for (Isa i : kAll)
+    if (cpu_has(i)) out.push_back(i);
+  return out;
+}
+
+Isa parse_isa(const std::string& name, const std::string& what) {
+  for (Isa i : kAll)
+    if (name == isa_name(i)) {
+      if (!cpu_has(i))
+        throw std::invalid_argument(what + "=" + name + ": this CPU does not support " + name + " (it supports: " + [] {
+          std::string s;
+          for (Isa j : supported_isas()) s += (s.empty() ? "" : ", ") + std::string(isa_name(j));
+          return s;
+        }() + ")");
+      return i;
+    }
+  throw std::invalid_argument(what + "=" + name + ": unknown kernel set (expected auto, avx512, avx2 or scalar)");
+}
+
+Isa active_isa() {
+  const int forced = g_forced.load(std::memory_order_relaxed);
+  if (forced >= 0) return static_cast<Isa>(forced);
+  const EnvChoice& env = env_choice();
+  if (!env.error.empty()) throw std::invalid_argument(env.error);
+  return env.given ? env.isa : fastest();
+}
+
+const KernelTable& table_of(Isa isa) {
+  switch (isa) {
+    case Isa::kAvx512: return kAvx512Table;
+    case Isa::kAvx2: return kAvx2Table;
+    case Isa::kScalar: return kScalarTable;
+  }
+  return kScalarTable;
+}
+
+const KernelTable& table() { return table_of(active_isa()); }
+
+IsaScope::IsaScope(Isa isa) : previous_(g_forced.exchange(static_cast<int>(isa))) {
+  if (!cpu_has(isa)) {
+    g_forced.store(previous_);
+    throw std::invalid_argument(std::string("kernel set ") + isa_name(isa) + ": not supported by this CPU");
+  }
+}
+IsaScope::~IsaScope() { g_forced.store(previous_); }
 
 template <class T>
 void Buffer<T>::Free::operator()(T* p) const {
@@ -105,29 +152,22 @@ void Buffer<T>::resize(std::size_t n) {
   size_ = n;
 }
 
+// ---------------------------------------------------------------- float entry points, double loops
+
 template <class T>
 PackedB<T> pack(const T* b, long ldb, long k, long n, bool transposed) {
   PackedB<T> out;
   out.k = k;
   out.n = n;
   if constexpr (is_float<T>) {
-    if (avx512_for<T>()) {
-      out.isa = Isa::kAvx512;
-      out.data.resize(static_cast<std::size_t>(avx512::packed_size(k, n)));
-      // Panels are independent: split them among threads (large operands are packed once per step).
-      const long panels = (n + 63) / 64;
-      float* o = out.data.data();
-      at::parallel_for(0, panels, 1, [&](int64_t p0, int64_t p1) {
-        for (long p = p0; p < p1; ++p) {
-          const long cols = std::min<long>(64, n - p * 64);
-          avx512::pack(transposed ? b + p * 64 * ldb : b + p * 64, ldb, k, cols, transposed, o + p * 64 * k);
-        }
-      });
-      return out;
-    }
+    const KernelTable& t = table();
+    out.set = &t;
+    const long panels = (n + t.panel - 1) / t.panel;
+    out.data.resize(static_cast<std::size_t>(std::max<long>(1, panels * t.panel * k)));
+    t.pack(b, ldb, k, n, transposed, out.data.data());
+    return out;
   }
-  out.isa = Isa::kPortable;
-  out.data.resize(static_cast<std::size_t>(k * n));
+  out.data.resize(static_cast<std::size_t>(std::max<long>(1, k * n)));
   T* o = out.data.data();
   for (long kk = 0; kk < k; ++kk)
     for (long j = 0; j < n; ++j) o[kk * n + j] = transposed ? b[j * ldb + kk] : b[kk * ldb + j];
@@ -136,62 +176,53 @@ PackedB<T> pack(const T* b, long ldb, long k, long n, bool transposed) {
 
 template <class T>
 void gemm(long m, const T* a, long lda, const PackedB<T>& b, T* c, long ldc, const T* bias, bool accumulate) {
-  if (m <= 0) return;
-  if constexpr (is_float<T>) {
-    if (b.isa == Isa::kAvx512) return avx512::gemm(m, a, lda, b.data.data(), b.k, b.n, c, ldc, bias, accumulate);
-  }
-  const OneBlasThread one;
-  torch::Tensor out = view(c, m, b.n, ldc);
-  const torch::Tensor av = view(a, m, b.k, lda), bv = view(b.data.data(), b.k, b.n, b.n);
-  if (accumulate) out.addmm_(av, bv);
-  else if (bias) torch::addmm_out(out, view(bias, 1, b.n, b.n).expand({m, b.n}), av, bv);
-  else torch::mm_out(out, av, bv);
+  if (m <= 0 || b.n <= 0) return;
+  if constexpr (is_float<T>) return b.set->gemm(m, a, lda, b.data.data(), b.k, b.n, c, ldc, bias, accumulate);
+  const T* bp = b.data.data();
+  for (long i = 0; i < m; ++i)
+    for (long j = 0; j < b.n; ++j) {
+      T s = accumulate ? c[i * ldc + j] : bias ? bias[j] : T(0);
+      for (long kk = 0; kk < b.k; ++kk) s += a[i * lda + kk] * bp[kk * b.n + j];
+      c[i * ldc + j] = s;
+    }
 }
 
 template <class T>
 void gemm_tn(long m, const T* a, long lda, const PackedB<T>& b, T* c, long ldc) {
-  if (m <= 0) return;
-  if constexpr (is_float<T>) {
-    if (b.isa == Isa::kAvx512) return avx512::gemm_tn(m, a, lda, b.data.data(), b.k, b.n, c, ldc);
-  }
-  const OneBlasThread one;
-  torch::Tensor out = view(c, m, b.n, ldc);
-  torch::mm_out(out, view(a, b.k, m, lda).t(), view(b.data.data(), b.k, b.n, b.n));
+  if (m <= 0 || b.n <= 0) return;
+  if constexpr (is_float<T>) return b.set->gemm_tn(m, a, lda, b.data.data(), b.k, b.n, c, ldc);
+  const T* bp = b.data.data();
+  for (long i = 0; i < m; ++i)
+    for (long j = 0; j < b.n; ++j) {
+      T s = 0;
+      for (long kk = 0; kk < b.k; ++kk) s += a[kk * lda + i] * bp[kk * b.n + j];
+      c[i * ldc + j] = s;
+    }
 }
 
 template <class T>
 void reduce_rows(long k, const T* a, long lda, long m, const T* z, long ldz, long nz, T* out) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>()) return avx512::reduce_rows(k, a, lda, m, z, ldz, nz, out);
-  }
+  if constexpr (is_float<T>) return table().reduce_rows(k, a, lda, m, z, ldz, nz, out);
   for (long j = 0; j < m * nz; ++j) out[j] = T(0);
   for (long kk = 0; kk < k; ++kk)
     for (long j = 0; j < m; ++j)
       for (long c = 0; c < nz; ++c) out[j * nz + c] += a[kk * lda + j] * z[kk * ldz + c];
 }
 
+void column_dots(long k, const float* a, long lda, const float* b, long ldb, long m, float* out) {
+  table().column_dots(k, a, lda, b, ldb, m, out);
+}
+
 template <class T>
 void dropout(long n, const T* x, T* y, Dropout drop, std::uint32_t index0) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>()) return avx512::dropout(n, x, y, drop, index0);
-  }
+  if constexpr (is_float<T>) return table().dropout(n, x, y, drop, index0);
   const T scale = T(1) / (T(1) - T(drop.p));
   for (long i = 0; i < n; ++i) y[i] = drop.keep(index0 + static_cast<std::uint32_t>(i)) ? x[i] * scale : T(0);
 }
 
-namespace {
-template <class T>
-T dropped(const Dropout& drop, T x, std::uint32_t index) {
-  if (drop.p <= 0.0f) return x;
-  return drop.keep(index) ? x / (T(1) - T(drop.p)) : T(0);
-}
-}  // namespace
-
 template <class T>
 void attention_forward(const AttentionItem<T>& a) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>() && a.d == 16) return avx512::attention_forward(a);
-  }
+  if constexpr (is_float<T>) return table().attention_forward(a);
   const long d = a.d, E = a.heads * d;
   constexpr T kInf = std::numeric_limits<T>::infinity();
   for (long h = 0; h < a.heads; ++h)
@@ -235,9 +266,7 @@ void attention_forward(const AttentionItem<T>& a) {
 
 template <class T>
 void attention_backward(const AttentionItem<T>& a) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>() && a.d == 16) return avx512::attention_backward(a);
-  }
+  if constexpr (is_float<T>) return table().attention_backward(a);
   const long d = a.d, E = a.heads * d;
   for (long h = 0; h < a.heads; ++h) {
     for (long j = 0; j < a.Lk; ++j) {
@@ -259,7 +288,7 @@ void attention_backward(const AttentionItem<T>& a) {
           dot += gi[c] * vj[c];
           dvj[c] += w * gi[c];
         }
-        a.scratch[j] = pi[j] == T(0) ? T(0) : dropped(a.drop, dot, idx + static_cast<std::uint32_t>(j));  // through the dropout
+        a.scratch[j] = pi[j] == T(0) ? T(0) : dropped(a.drop, dot, idx + static_cast<std::uint32_t>(j));
         rowdot += a.scratch[j] * pi[j];
       }
       T* dqi = a.dq + i * a.ldq + h * d;
@@ -280,14 +309,12 @@ void attention_backward(const AttentionItem<T>& a) {
 
 template <class T>
 void gru_forward(const GruForward<T>& g) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>()) return avx512::gru_forward(g);
-  }
+  if constexpr (is_float<T>) return table().gru_forward(g);
   const long H = g.hidden;
   const T scale = g.drop.p > 0.0f ? T(1) / (T(1) - T(g.drop.p)) : T(1);
   for (long i = 0; i < g.rows; ++i) {
     const T* st = g.state + i * g.state_ld;
-    const T* pt = g.plan.data ? g.plan.row(i) : nullptr;
+    const T* pt = g.plan.data ? g.plan.data + g.plan.batch[i] * g.plan.ld : nullptr;
     const T gv = pt ? g.gate[i] : T(0);
     const T* gh = g.gh + i * 3 * H;
     const T* ws = g.w_state;
@@ -318,9 +345,7 @@ void gru_forward(const GruForward<T>& g) {
 
 template <class T>
 void head_forward(const HeadForward<T>& hf) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>()) return avx512::head_forward(hf);
-  }
+  if constexpr (is_float<T>) return table().head_forward(hf);
   for (long i = 0; i < hf.rows; ++i) {
     T* a = hf.a + i * hf.width;
     T acc[3] = {0, 0, 0};
@@ -337,9 +362,7 @@ void head_forward(const HeadForward<T>& hf) {
 
 template <class T>
 void head_backward(const HeadBackward<T>& hb) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>()) return avx512::head_backward(hb);
-  }
+  if constexpr (is_float<T>) return table().head_backward(hb);
   for (long i = 0; i < hb.rows; ++i) {
     const T* ds = hb.ds + i * 3;
     for (long j = 0; j < hb.width; ++j) {
@@ -352,15 +375,13 @@ void head_backward(const HeadBackward<T>& hb) {
 
 template <class T>
 void gru_backward(const GruBackward<T>& g) {
-  if constexpr (is_float<T>) {
-    if (avx512_for<T>()) return avx512::gru_backward(g);
-  }
+  if constexpr (is_float<T>) return table().gru_backward(g);
   const long H = g.hidden;
   const T scale = g.drop.p > 0.0f ? T(1) / (T(1) - T(g.drop.p)) : T(1);
   const T* ws = g.w_state;
   for (long i = 0; i < g.rows; ++i) {
     const long o = i * H;
-    const T* pt = g.plan.data ? g.plan.row(i) : nullptr;
+    const T* pt = g.plan.data ? g.plan.data + g.plan.batch[i] * g.plan.ld : nullptr;
     T* dgh = g.dgh + i * 3 * H;
     T as[3] = {0, 0, 0}, ag = 0;
     for (long j = 0; j < H; ++j) {
@@ -384,6 +405,18 @@ void gru_backward(const GruBackward<T>& g) {
   }
 }
 
+void layer_norm_forward(const LayerNormRows& a) { table().layer_norm_forward(a); }
+void layer_norm_backward(const LayerNormRows& a) { table().layer_norm_backward(a); }
+void unary(Unary op, long n, const float* x, float* y) { table().unary(op, n, x, y); }
+float unary(Unary op, float x) {
+  float y;
+  table().unary(op, 1, &x, &y);
+  return y;
+}
+void adam(const AdamStep& a) { table().adam(a); }
+void key_attention_forward(const KeySpaceAttention& a) { table().key_attention_forward(a); }
+void key_attention_backward(const KeySpaceAttention& a) { table().key_attention_backward(a); }
+
 #define IPL_INSTANTIATE(T)                                                                          \
   template class Buffer<T>;                                                                         \
   template PackedB<T> pack(const T*, long, long, long, bool);                                       \
@@ -400,5 +433,77 @@ void gru_backward(const GruBackward<T>& g) {
 IPL_INSTANTIATE(float)
 IPL_INSTANTIATE(double)
 #undef IPL_INSTANTIATE
+template class Buffer<std::int64_t>;
+
+// ---------------------------------------------------------------- double sin, cos, exp
+// fdlibm's reduction and kernels (Sun Microsystems, freely distributable), in plain double
+// arithmetic: built without FMA contraction (CMake sets -ffp-contract=off), so every x86-64 CPU
+// computes the same bits.
+
+namespace {
+
+// x = k (pi/2) + r, |r| <= pi/4 (two-part Cody-Waite; exact for |k| < 2^20).
+double reduce_half_pi(double x, long& k) {
+  constexpr double kTwoOverPi = 6.36619772367581382433e-01;
+  constexpr double kPio2Hi = 1.57079632673412561417e+00;  // the first 33 bits of pi/2
+  constexpr double kPio2Lo = 6.07710050650619224932e-11;  // pi/2 - kPio2Hi
+  const double kd = std::nearbyint(x * kTwoOverPi);
+  k = static_cast<long>(kd);
+  return (x - kd * kPio2Hi) - kd * kPio2Lo;
+}
+
+double kernel_sin(double x) {
+  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03, S3 = -1.98412698298579493134e-04,
+                   S4 = 2.75573137070700676789e-06, S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  const double z = x * x, v = z * x;
+  const double r = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+  return x + v * (S1 + z * r);
+}
+
+double kernel_cos(double x) {
+  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03, C3 = 2.48015872894767294178e-05,
+                   C4 = -2.75573143513906633035e-07, C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  const double z = x * x;
+  const double r = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+  const double hz = 0.5 * z, w = 1.0 - hz;
+  return w + (((1.0 - w) - hz) + z * r);
+}
+
+}  // namespace
+
+double det_sin(double x) {
+  long k = 0;
+  const double r = reduce_half_pi(x, k);
+  switch (k & 3) {
+    case 0: return kernel_sin(r);
+    case 1: return kernel_cos(r);
+    case 2: return -kernel_sin(r);
+    default: return -kernel_cos(r);
+  }
+}
+
+double det_cos(double x) {
+  long k = 0;
+  const double r = reduce_half_pi(x, k);
+  switch (k & 3) {
+    case 0: return kernel_cos(r);
+    case 1: return -kernel_sin(r);
+    case 2: return -kernel_cos(r);
+    default: return kernel_sin(r);
+  }
+}
+
+double det_exp(double x) {
+  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kInvLn2 = 1.44269504088896338700e+00;
+  const double kd = std::nearbyint(x * kInvLn2);
+  const double r = (x - kd * kLn2Hi) - kd * kLn2Lo;  // |r| <= 0.347
+  // Taylor to degree 13: the remainder is below 2^-60 relative on |r| <= 0.347.
+  double factorial[14] = {1.0};
+  for (int n = 1; n <= 13; ++n) factorial[n] = factorial[n - 1] * n;  // exact: 13! < 2^53
+  double p = 1.0 / factorial[13];
+  for (int n = 12; n >= 0; --n) p = p * r + 1.0 / factorial[n];
+  return std::ldexp(p, static_cast<int>(kd));  // exact scaling
+}
 
 }  // namespace interplay::predictor::kernels

@@ -26,6 +26,7 @@ std::uint32_t draw_seed() {
 }
 
 Tensor linear(const nn::LinearImpl& l, const Tensor& x) { return fused_linear(x, l.weight, l.bias); }
+Tensor linear(const Tensor& x, const Tensor& w, const Tensor& b) { return fused_linear(x, w, b); }
 Tensor layer_norm(const nn::LayerNormImpl& l, const Tensor& x) { return fused_layer_norm(x, l.weight, l.bias, l.options.eps()); }
 
 // Linear -> ReLU -> Linear (the reference's two-layer MLPs), through fused_linear.
@@ -36,13 +37,7 @@ Tensor mlp(nn::Sequential& s, const Tensor& x) {
 }  // namespace
 
 PositionalEncodingImpl::PositionalEncodingImpl(int64_t length, int64_t dim, double dropout) {
-  // The reference's table: pe[pos, 2i] = sin(pos / 10000^(2i/d)), pe[pos, 2i+1] = cos(...).
-  Tensor table = torch::zeros({length, dim});
-  const Tensor position = torch::arange(length, torch::kFloat).unsqueeze(1);
-  const Tensor div = torch::exp(torch::arange(0, dim, 2, torch::kFloat) * (-std::log(10000.0) / static_cast<double>(dim)));
-  table.index_put_({torch::indexing::Slice(), torch::indexing::Slice(0, torch::indexing::None, 2)}, torch::sin(position * div));
-  table.index_put_({torch::indexing::Slice(), torch::indexing::Slice(1, torch::indexing::None, 2)}, torch::cos(position * div));
-  pe = register_buffer("pe", table.unsqueeze(0));
+  pe = register_buffer("pe", positional_table(length, dim).unsqueeze(0));
   drop = register_module("drop", nn::Dropout(dropout));
 }
 
@@ -72,11 +67,18 @@ Tensor AttentionBlockImpl::forward(const Tensor& query, const Tensor& key, const
   const Tensor& b = attention->in_proj_bias;
   const double p = is_training() ? dropout : 0.0;
   const std::uint32_t seed = p > 0.0 ? draw_seed() : 0;
-  const Tensor att = query.is_same(key)
-                         ? attention_core(fused_linear(query, w, b), Tensor(), key_padding_mask, heads, p, seed)
-                         : attention_core(fused_linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E)),
-                                          fused_linear(key, w.narrow(0, E, 2 * E), b.narrow(0, E, 2 * E)), key_padding_mask,
-                                          heads, p, seed);
+  Tensor att;
+  if (query.is_same(key)) {
+    att = attention_core(linear(query, w, b), Tensor(), key_padding_mask, heads, p, seed);
+  } else if (query.size(1) == 1 && query.scalar_type() == torch::kFloat) {
+    // One query over many keys (the lanes' waypoints, the map's lanes, an agent's history): the
+    // key and value projections through the query and the weighted keys, not every key.
+    att = key_space_attention(linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E)), key, key_padding_mask.logical_not(),
+                              w.narrow(0, E, E), w.narrow(0, 2 * E, E), b.narrow(0, 2 * E, E), heads, p, seed);
+  } else {
+    att = attention_core(linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E)), linear(key, w.narrow(0, E, 2 * E), b.narrow(0, E, 2 * E)),
+                         key_padding_mask, heads, p, seed);
+  }
   const Tensor out = fused_linear(att, attention->out_proj->weight, attention->out_proj->bias);
   // ffn: LayerNorm, Linear, ReLU, Dropout, Linear, LayerNorm.
   Tensor x = layer_norm(*ffn[0]->as<nn::LayerNorm>(), out);
@@ -96,8 +98,14 @@ Tensor AgentEncoderImpl::forward(const Tensor& x) {
   // History steps are padding where x == 0 exactly; the current step never is.
   Tensor mask = x.select(-1, 0).eq(0);
   mask.select(-1, mask.size(-1) - 1).fill_(false);
-  const Tensor e = encode(fused ? mlp(position, x) : position->forward(x));
-  return history_block(e, e, mask).select(1, -1);
+  if (!fused) {
+    const Tensor e = encode(position->forward(x));
+    return history_block(e, e, mask).select(1, -1);
+  }
+  // Only the current step's output is used: its query alone over every step's keys (the same
+  // function for that row).
+  const Tensor e = encode(mlp(position, x));
+  return history_block(e.narrow(1, e.size(1) - 1, 1), e, mask).squeeze(1);
 }
 
 PredictorNetImpl::PredictorNetImpl(const ModelConfig& c) : config(c) {
@@ -161,19 +169,24 @@ Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbor
     const Tensor groups = (lane_mask.logical_not() & absent.logical_not().unsqueeze(-1)).reshape({B * N * L}).nonzero().squeeze(1);
     const Tensor wp = neighbors_map.reshape({B * N * L, W, 4}).index_select(0, groups);
     const Tensor keys = map_position(fused_ ? mlp(map_waypoint, wp) : map_waypoint->forward(wp));
-    const Tensor query = agent_query.index_select(0, groups.div(L, "floor")).unsqueeze(1);
+    const Tensor query = gather_rows(agent_query, groups.div(L, "floor")).unsqueeze(1);
     const Tensor out = lane_block(query, keys, wp_mask.reshape({B * N * L, W}).index_select(0, groups)).reshape({-1, D});
     lanes = torch::zeros({B * N * L, D}, out.options()).index_copy(0, groups, out).reshape({B * N, L, D});
   } else {
     e.encoded_neighbor_map = fused_ ? mlp(map_waypoint, neighbors_map) : map_waypoint->forward(neighbors_map);
-    const Tensor query = agent_query.unsqueeze(1).expand({B * N, L, D}).reshape({B * N * L, 1, D});
+    const Tensor query = (fused_ ? broadcast(agent_query, 1, L) : agent_query.unsqueeze(1).expand({B * N, L, D})).reshape({B * N * L, 1, D});
     const Tensor keys = map_position(e.encoded_neighbor_map.reshape({B * N * L, W, D}));
     lanes = lane_block(query, keys, wp_mask.reshape({B * N * L, W})).reshape({B * N, L, D});
   }
   e.agent_map = map_block(agent_query.unsqueeze(1), lanes, lane_mask.reshape({B * N, L})).reshape({B, N, D});
 
-  const Tensor pair = torch::cat({e.encoded_ego.unsqueeze(1).expand({B, N, D}), e.encoded_neighbors}, -1);
-  e.gate = torch::sigmoid(fused_ ? mlp(gate, pair) : gate->forward(pair));
+  if (fused_) {
+    const Tensor pair = torch::cat({broadcast(e.encoded_ego, 1, N), e.encoded_neighbors}, -1);
+    e.gate = det_sigmoid(mlp(gate, pair));
+  } else {
+    const Tensor pair = torch::cat({e.encoded_ego.unsqueeze(1).expand({B, N, D}), e.encoded_neighbors}, -1);
+    e.gate = torch::sigmoid(gate->forward(pair));
+  }
   e.decoder_init_hidden = torch::cat({e.agent_map, e.encoded_neighbors, e.agent_agent.narrow(1, 1, N)}, -1);
   return e;
 }

@@ -115,7 +115,7 @@ Tensor from_floats(const float* p, std::vector<int64_t> shape) {
 
 // ---------------------------------------------------------------- the predictor
 
-std::string kernel_isa() { return kernels::active_isa() == kernels::Isa::kAvx512 ? "avx512" : "portable"; }
+std::string kernel_isa() { return kernels::isa_name(kernels::active_isa()); }
 
 struct NeuralPredictor::Impl {
   ModelConfig config;

@@ -1,6 +1,6 @@
 // The fused training kernels against LibTorch autograd on the reference modules (float32), against
-// finite differences (float64, a tiny configuration), across thread counts and across the AVX-512
-// and portable implementations. White-box: includes predictor/src.
+// finite differences (float64, a tiny configuration), across thread counts and across the kernel
+// sets (AVX-512, AVX2, scalar: the same bits). White-box: includes predictor/src.
 
 // LibTorch first: glog's CHECK macros must be replaced by doctest's, not the other way round.
 #include <torch/torch.h>
@@ -22,7 +22,6 @@ namespace {
 
 constexpr double kGradRelative = 1e-4;   // float32 fused vs autograd, per tensor, relative to its largest entry
 constexpr double kFiniteDifference = 1e-6;  // float64 analytic vs central differences, relative
-constexpr double kIsaAgreement = 1e-5;   // AVX-512 vs portable float kernels, relative
 
 struct Inputs {
   Tensor ego, neighbors, ego_map, neighbors_map, plan, weight, mask;
@@ -146,25 +145,23 @@ void check_finite_differences(bool interaction, double dropout) {
   }
 }
 
-struct Portable {
-  bool previous;
-  explicit Portable(bool on) : previous(kernels::force_portable(on)) {}
-  ~Portable() { kernels::force_portable(previous); }
-};
+// Every kernel set this CPU runs, each forced in turn.
+template <class F>
+void for_each_isa(F&& f) {
+  for (kernels::Isa isa : kernels::supported_isas()) {
+    CAPTURE(std::string(kernels::isa_name(isa)));
+    const kernels::IsaScope scope(isa);
+    f(isa);
+  }
+}
 
 }  // namespace
 
-TEST_CASE("fused decoder: every gradient equals LibTorch autograd on the reference modules (float32)") {
-  for (bool portable : {false, true}) {
-    if (!portable && kernels::active_isa() != kernels::Isa::kAvx512) {
-      MESSAGE("this CPU has no AVX-512: only the portable kernels are checked");
-      continue;
-    }
-    CAPTURE(portable);
-    const Portable guard(portable);
-    SUBCASE("with interaction") { check_against_reference(true); }
-    SUBCASE("without interaction") { check_against_reference(false); }
-  }
+TEST_CASE("fused decoder: every gradient equals LibTorch autograd on the reference modules (float32), on every kernel set") {
+  for_each_isa([](kernels::Isa) {
+    check_against_reference(true);
+    check_against_reference(false);
+  });
 }
 
 TEST_CASE("fused decoder: float64 gradients equal central finite differences") {
@@ -190,7 +187,7 @@ TEST_CASE("fused decoder: dropout keeps about 1 - p of the units and its mask fo
   CHECK(kept == doctest::Approx(70000).epsilon(0.01));
 }
 
-TEST_CASE("fused decoder: results are bit-identical for 1 and 2 threads") {
+TEST_CASE("fused decoder: results are bit-identical for 1 and 2 threads, on every kernel set") {
   ModelConfig c;
   torch::manual_seed(8);
   PredictorNet net(c);
@@ -201,51 +198,63 @@ TEST_CASE("fused decoder: results are bit-identical for 1 and 2 threads") {
     return net->encode(in.ego, in.neighbors, in.ego_map, in.neighbors_map);
   }();
   const int before = torch::get_num_threads();
-  std::map<std::string, Tensor> g[2];
-  for (int threads : {1, 2}) {
-    torch::set_num_threads(threads);
-    torch::manual_seed(1);  // the same dropout masks
-    Tensor h0 = e.decoder_init_hidden.clone().requires_grad_(true), gate = e.gate.clone().requires_grad_(true);
-    Encoded leaves = e;
-    leaves.decoder_init_hidden = h0;
-    leaves.gate = gate;
-    for (auto& p : net->parameters()) p.mutable_grad() = Tensor();
-    const Tensor out = net->decode_fused(leaves, in.plan);
-    (out * in.weight).sum().backward();
-    auto& m = g[threads - 1];
-    m["(output)"] = out.detach();
-    m["(h0)"] = h0.grad();
-    m["(gate)"] = gate.grad();
-    for (const auto& p : net->named_parameters())
-      if (p.key().rfind("decoder.", 0) == 0) m[p.key()] = p.value().grad().clone();
-  }
+  for_each_isa([&](kernels::Isa) {
+    std::map<std::string, Tensor> g[2];
+    for (int threads : {1, 2}) {
+      torch::set_num_threads(threads);
+      torch::manual_seed(1);  // the same dropout masks
+      Tensor h0 = e.decoder_init_hidden.clone().requires_grad_(true), gate = e.gate.clone().requires_grad_(true);
+      Encoded leaves = e;
+      leaves.decoder_init_hidden = h0;
+      leaves.gate = gate;
+      for (auto& p : net->parameters()) p.mutable_grad() = Tensor();
+      const Tensor out = net->decode_fused(leaves, in.plan);
+      (out * in.weight).sum().backward();
+      auto& m = g[threads - 1];
+      m["(output)"] = out.detach();
+      m["(h0)"] = h0.grad();
+      m["(gate)"] = gate.grad();
+      for (const auto& p : net->named_parameters())
+        if (p.value().grad().defined()) m[p.key()] = p.value().grad().clone();
+    }
+    for (const auto& [name, t] : g[0]) {
+      CAPTURE(name);
+      CHECK(torch::equal(t, g[1].at(name)));
+    }
+  });
   torch::set_num_threads(before);
-  for (const auto& [name, t] : g[0]) {
-    CAPTURE(name);
-    CHECK(torch::equal(t, g[1].at(name)));
-  }
 }
 
-TEST_CASE("fused decoder: the AVX-512 and portable kernels agree") {
-  if (kernels::active_isa() != kernels::Isa::kAvx512) {
-    MESSAGE("this CPU has no AVX-512: nothing to compare");
-    return;
-  }
+TEST_CASE("every kernel set gives the same bits: the whole model's outputs and gradients, training mode, 1 and 2 threads") {
   ModelConfig c;
   torch::manual_seed(9);
   PredictorNet net(c);
-  net->eval();
+  net->train();  // dropout on: its masks must agree too
   const Inputs in = random_inputs(5, torch::kFloat, 4);
-  const auto fast = gradients(net, in, true);
-  std::map<std::string, Tensor> portable;
-  {
-    const Portable guard(true);
-    portable = gradients(net, in, true);
-  }
-  for (const auto& [name, t] : fast) {
-    CAPTURE(name);
-    CHECK(relative(t, portable.at(name)) < kIsaAgreement);
-  }
+  const int before = torch::get_num_threads();
+  std::map<std::string, Tensor> first;
+  std::string first_name;
+  for_each_isa([&](kernels::Isa isa) {
+    for (int threads : {1, 2}) {
+      CAPTURE(threads);
+      torch::set_num_threads(threads);
+      torch::manual_seed(77);
+      const auto g = gradients(net, in, true);
+      if (first.empty()) {
+        first = g;
+        first_name = std::string(kernels::isa_name(isa)) + " x" + std::to_string(threads);
+        continue;
+      }
+      CAPTURE(first_name);
+      REQUIRE(g.size() == first.size());
+      for (const auto& [name, t] : g) {
+        CAPTURE(name);
+        CHECK(torch::equal(t, first.at(name)));
+      }
+    }
+  });
+  torch::set_num_threads(before);
+  if (kernels::supported_isas().size() < 2) MESSAGE("this CPU runs only the scalar kernels: thread counts compared, kernel sets not");
 }
 
 TEST_CASE("training's sparse path (absent agents and ignored lanes left out) is the same function for present agents") {
