@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "commands/commands.hpp"
+#include "interplay/predictor/kernel_set.hpp"
 #include "interplay/sim/config_error.hpp"
 #include "paths.hpp"
 #include "version.hpp"
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    (void)predictor::default_kernel_set();  // a bad INTERPLAY_KERNELS is an error for every command
     for (const app::Command& c : commands.list)
       if (c.app->parsed()) return c.run();
   } catch (const sim::ConfigError& e) {

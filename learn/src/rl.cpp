@@ -1,6 +1,8 @@
-// PPO, SAC and TD3 (Stable-Baselines3 1.x semantics, ../shared/RL_BASELINES.md) over LibTorch.
-// Observations and actions cross the interface as float vectors; the networks see actions of a Box
-// in [-1, 1] (scaled to the Box at the boundary).
+// PPO, SAC and TD3 (Stable-Baselines3 1.x semantics, ../shared/RL_BASELINES.md) over LibTorch's
+// autograd, with every product, sum and transcendental on the predictor's kernels (fused_layers.hpp):
+// a run is the same bits on every CPU and thread count. Observations and actions cross the
+// interface as float vectors; the networks see actions of a Box in [-1, 1] (scaled to the Box at
+// the boundary).
 
 #include "interplay/learn/rl.hpp"
 
@@ -11,6 +13,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "fused_layers.hpp"
+#include "kernels.hpp"
 #include "rl_nets.hpp"
 
 namespace interplay::learn::rl {
@@ -43,8 +47,8 @@ MlpImpl::MlpImpl(int in, const std::vector<int>& hidden, int out, bool tanh_act)
 
 torch::Tensor MlpImpl::forward(torch::Tensor x) {
   for (std::size_t i = 0; i < layers.size(); ++i) {
-    x = layers[i]->forward(x);
-    if (i + 1 < layers.size()) x = tanh_activation ? torch::tanh(x) : torch::relu(x);
+    x = predictor::fused_linear(x, layers[i]->weight, layers[i]->bias);
+    if (i + 1 < layers.size()) x = tanh_activation ? predictor::det_tanh(x) : torch::relu(x);
   }
   return x;
 }
@@ -66,6 +70,52 @@ void init_default(Mlp& m, sim::Rng& rng) {
   }
 }
 
+std::vector<double> orthonormal_columns(std::vector<double> a, std::int64_t m, std::int64_t n) {
+  // Householder QR of the m x n (m >= n) row-major matrix a, in plain double arithmetic (no LAPACK,
+  // whose results follow the BLAS kernels of the CPU): returns Q's n columns (m x n, row-major)
+  // with each column's sign fixed by R's diagonal, as torch.nn.init.orthogonal_ does.
+  std::vector<std::vector<double>> vs;
+  std::vector<double> diag;
+  for (std::int64_t j = 0; j < n; ++j) {
+    double norm2 = 0.0;
+    for (std::int64_t i = j; i < m; ++i) norm2 += a[static_cast<std::size_t>(i * n + j)] * a[static_cast<std::size_t>(i * n + j)];
+    const double norm = std::sqrt(norm2);
+    const double x0 = a[static_cast<std::size_t>(j * n + j)];
+    const double alpha = x0 > 0.0 ? -norm : norm;
+    std::vector<double> v(static_cast<std::size_t>(m - j));
+    for (std::int64_t i = j; i < m; ++i) v[static_cast<std::size_t>(i - j)] = a[static_cast<std::size_t>(i * n + j)];
+    v[0] -= alpha;
+    double vnorm2 = 0.0;
+    for (double x : v) vnorm2 += x * x;
+    if (vnorm2 > 0.0) {
+      const double inv = 1.0 / std::sqrt(vnorm2);
+      for (double& x : v) x *= inv;
+      for (std::int64_t c = j; c < n; ++c) {
+        double dot = 0.0;
+        for (std::int64_t i = j; i < m; ++i) dot += v[static_cast<std::size_t>(i - j)] * a[static_cast<std::size_t>(i * n + c)];
+        for (std::int64_t i = j; i < m; ++i) a[static_cast<std::size_t>(i * n + c)] -= 2.0 * dot * v[static_cast<std::size_t>(i - j)];
+      }
+    }
+    diag.push_back(vnorm2 > 0.0 ? alpha : x0);
+    vs.push_back(std::move(v));
+  }
+  // Q = H_0 ... H_{n-1} applied to the first n columns of the identity.
+  std::vector<double> q(static_cast<std::size_t>(m * n), 0.0);
+  for (std::int64_t j = 0; j < n; ++j) q[static_cast<std::size_t>(j * n + j)] = 1.0;
+  for (std::int64_t j = n - 1; j >= 0; --j) {
+    const std::vector<double>& v = vs[static_cast<std::size_t>(j)];
+    for (std::int64_t c = 0; c < n; ++c) {
+      double dot = 0.0;
+      for (std::int64_t i = j; i < m; ++i) dot += v[static_cast<std::size_t>(i - j)] * q[static_cast<std::size_t>(i * n + c)];
+      for (std::int64_t i = j; i < m; ++i) q[static_cast<std::size_t>(i * n + c)] -= 2.0 * dot * v[static_cast<std::size_t>(i - j)];
+    }
+  }
+  for (std::int64_t c = 0; c < n; ++c)
+    if (diag[static_cast<std::size_t>(c)] < 0.0)
+      for (std::int64_t i = 0; i < m; ++i) q[static_cast<std::size_t>(i * n + c)] = -q[static_cast<std::size_t>(i * n + c)];
+  return q;
+}
+
 void init_orthogonal(Mlp& m, double last_gain, sim::Rng& rng) {
   torch::NoGradGuard no_grad;
   for (std::size_t i = 0; i < m->layers.size(); ++i) {
@@ -75,22 +125,27 @@ void init_orthogonal(Mlp& m, double last_gain, sim::Rng& rng) {
     // As torch.nn.init.orthogonal_: QR of a Gaussian (rows >= cols, else its transpose), signs
     // fixed by R's diagonal.
     const bool tall = rows >= cols;
-    torch::Tensor a = randn(rng, {tall ? rows : cols, tall ? cols : rows}).to(torch::kFloat64);
-    auto [q, r] = torch::linalg::qr(a);
-    q = q * torch::sign(torch::diagonal(r)).unsqueeze(0);
-    if (!tall) q = q.t();
-    l->weight.copy_((q * gain).to(torch::kFloat32));
+    const std::int64_t qm = tall ? rows : cols, qn = tall ? cols : rows;
+    std::vector<double> a(static_cast<std::size_t>(qm * qn));
+    for (double& x : a) x = static_cast<double>(static_cast<float>(rng.normal()));  // the float draws torch's init sees
+    const std::vector<double> q = orthonormal_columns(std::move(a), qm, qn);
+    float* w = l->weight.data_ptr<float>();
+    for (std::int64_t r = 0; r < rows; ++r)
+      for (std::int64_t c = 0; c < cols; ++c)
+        w[r * cols + c] = static_cast<float>((tall ? q[static_cast<std::size_t>(r * qn + c)] : q[static_cast<std::size_t>(c * qn + r)]) * gain);
     l->bias.zero_();
   }
 }
 
 torch::Tensor gaussian_log_prob(const torch::Tensor& x, const torch::Tensor& mean, const torch::Tensor& log_std) {
-  const torch::Tensor z = (x - mean) * torch::exp(-log_std);
-  return (-0.5 * z * z - log_std - 0.5 * std::log(2.0 * M_PI)).sum(-1);
+  constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2 pi) / 2
+  const torch::Tensor z = (x - mean) * predictor::det_exp(-log_std);
+  return predictor::det_sum_last(-0.5 * z * z - log_std - kHalfLog2Pi);
 }
 
 torch::Tensor tanh_log_det(const torch::Tensor& u) {
-  return (2.0 * (std::log(2.0) - u - torch::nn::functional::softplus(-2.0 * u))).sum(-1);
+  constexpr double kLog2 = 0.69314718055994530942;
+  return predictor::det_sum_last(2.0 * (kLog2 - u - predictor::det_softplus(-2.0 * u)));
 }
 
 torch::Tensor squashed_log_prob(const torch::Tensor& u, const torch::Tensor& mean, const torch::Tensor& log_std) {
@@ -102,7 +157,13 @@ void polyak(torch::nn::Module& target, const torch::nn::Module& source, double t
   const auto t = target.parameters();
   const auto s = source.parameters();
   if (t.size() != s.size()) throw std::logic_error("polyak: modules of different structure");
-  for (std::size_t i = 0; i < t.size(); ++i) t[i].mul_(1.0 - tau).add_(s[i], tau);
+  const float keep = static_cast<float>(1.0 - tau), take = static_cast<float>(tau);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const torch::Tensor sc = s[i].contiguous();
+    float* tp = t[i].data_ptr<float>();
+    const float* sp = sc.data_ptr<float>();
+    for (std::int64_t j = 0; j < t[i].numel(); ++j) tp[j] = tp[j] * keep + sp[j] * take;
+  }
 }
 
 std::vector<torch::Tensor> parameters_of(std::initializer_list<const torch::nn::Module*> modules) {
@@ -190,6 +251,12 @@ torch::Tensor read_tensor(InputArchive& ar, const std::string& key) {
   return t;
 }
 
+// mean((a - b)^2), on the kernels' ordered mean.
+torch::Tensor mse(const torch::Tensor& a, const torch::Tensor& b) {
+  const torch::Tensor d = a - b;
+  return predictor::det_mean(d * d);
+}
+
 // Uniform replay memory (obs, action in [-1, 1], reward, next obs, terminated).
 class Replay {
  public:
@@ -256,8 +323,104 @@ class Replay {
   std::vector<float> obs_, next_, act_, rew_, term_;
 };
 
-torch::optim::Adam adam(const std::vector<torch::Tensor>& params, double lr, double eps = 1e-8) {
-  return torch::optim::Adam(params, torch::optim::AdamOptions(lr).eps(eps));
+// PyTorch's Adam (β = 0.9 / 0.999) over a list of parameters, on the kernels' Adam: the same bits on
+// every CPU (torch::optim::Adam's vectorised passes round differently at their tails and per CPU).
+// A parameter without a gradient is skipped, as PyTorch skips it.
+class Adam {
+ public:
+  Adam(std::vector<torch::Tensor> params, double lr, double eps = 1e-8) : params_(std::move(params)), lr_(lr), eps_(eps) {
+    for (const auto& p : params_) {
+      m_.push_back(torch::zeros_like(p));
+      v_.push_back(torch::zeros_like(p));
+    }
+  }
+  void zero_grad() {
+    for (auto& p : params_)
+      if (p.grad().defined()) p.mutable_grad() = torch::Tensor();
+  }
+  void step() {
+    torch::NoGradGuard no_grad;
+    ++steps_;
+    predictor::kernels::AdamStep a;
+    a.beta1 = 0.9f;
+    a.beta2 = 0.999f;
+    a.one_minus_beta1 = static_cast<float>(1.0 - 0.9);
+    a.one_minus_beta2 = static_cast<float>(1.0 - 0.999);
+    a.step = static_cast<float>(lr_ / (1.0 - power(0.9, steps_)));
+    a.sqrt_bc2 = static_cast<float>(std::sqrt(1.0 - power(0.999, steps_)));
+    a.eps = static_cast<float>(eps_);
+    for (std::size_t i = 0; i < params_.size(); ++i) {
+      torch::Tensor& p = params_[i];
+      if (!p.grad().defined()) continue;
+      const torch::Tensor g = p.grad().contiguous();
+      a.n = static_cast<long>(p.numel());
+      a.param = p.data_ptr<float>();
+      a.grad = g.data_ptr<float>();
+      a.m = m_[i].data_ptr<float>();
+      a.v = v_[i].data_ptr<float>();
+      predictor::kernels::adam(a);
+    }
+  }
+  void save(OutputArchive& ar, const std::string& key) const {
+    OutputArchive o;
+    o.write("steps", int64s({steps_}));
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      o.write("m" + std::to_string(i), m_[i]);
+      o.write("v" + std::to_string(i), v_[i]);
+    }
+    ar.write(key, o);
+  }
+  void load(InputArchive& ar, const std::string& key) {
+    InputArchive o;
+    ar.read(key, o);
+    torch::Tensor steps;
+    if (!o.try_read("steps", steps))
+      throw std::runtime_error("the optimizer state is from an earlier interplay version (torch::optim::Adam's): start a new run");
+    steps_ = static_cast<long>(int64s_of(steps).at(0));
+    for (std::size_t i = 0; i < m_.size(); ++i) {
+      const torch::Tensor m = read_tensor(o, "m" + std::to_string(i)), v = read_tensor(o, "v" + std::to_string(i));
+      if (m.sizes() != m_[i].sizes() || v.sizes() != v_[i].sizes() || m.scalar_type() != torch::kFloat32 || v.scalar_type() != torch::kFloat32)
+        throw std::runtime_error("the optimizer state does not fit this agent's networks");
+      m_[i].copy_(m);
+      v_[i].copy_(v);
+    }
+  }
+  const std::vector<torch::Tensor>& params() const { return params_; }
+
+ private:
+  // base^n by squaring (libm's pow has CPU-specific variants).
+  static double power(double base, long n) {
+    double r = 1.0, b = base;
+    for (long e = n; e > 0; e >>= 1) {
+      if (e & 1) r *= b;
+      b *= b;
+    }
+    return r;
+  }
+  std::vector<torch::Tensor> params_, m_, v_;
+  double lr_, eps_;
+  long steps_ = 0;
+};
+
+// PyTorch's clip_grad_norm_: scales every gradient by max / (norm + 1e-6) where that is below 1;
+// the norm summed in double, parameter by parameter in order.
+void clip_grad_norm(const std::vector<torch::Tensor>& params, double max_norm) {
+  double total = 0.0;
+  for (const auto& p : params) {
+    if (!p.grad().defined()) continue;
+    const torch::Tensor g = p.grad().contiguous();
+    const float* gp = g.data_ptr<float>();
+    for (std::int64_t i = 0; i < g.numel(); ++i) total += static_cast<double>(gp[i]) * gp[i];
+  }
+  const double coef = max_norm / (std::sqrt(total) + 1e-6);
+  if (coef >= 1.0) return;
+  const float c = static_cast<float>(coef);
+  for (const auto& p : params) {
+    if (!p.grad().defined()) continue;
+    torch::Tensor g = p.mutable_grad();
+    float* gp = g.data_ptr<float>();
+    for (std::int64_t i = 0; i < g.numel(); ++i) gp[i] *= c;
+  }
 }
 
 constexpr const char* kAgentFormat = "interplay-rl-agent-1";
@@ -334,16 +497,8 @@ class Saved : public Agent {
   virtual void save_extra(OutputArchive& ar, bool memory) = 0;
   virtual void load_extra(InputArchive& ar, bool memory) = 0;
 
-  static void save_opt(OutputArchive& ar, const std::string& key, torch::optim::Optimizer& opt) {
-    OutputArchive o;
-    opt.save(o);
-    ar.write(key, o);
-  }
-  static void load_opt(InputArchive& ar, const std::string& key, torch::optim::Optimizer& opt) {
-    InputArchive o;
-    ar.read(key, o);
-    opt.load(o);
-  }
+  static void save_opt(OutputArchive& ar, const std::string& key, const Adam& opt) { opt.save(ar, key); }
+  static void load_opt(InputArchive& ar, const std::string& key, Adam& opt) { opt.load(ar, key); }
 
   sim::Rng rng_;
   std::shared_ptr<torch::nn::Module> root_;
@@ -459,9 +614,9 @@ class Sac final : public OffPolicy {
     log_alpha_ = root_->register_parameter("log_alpha", torch::full({1}, std::log(c.init_entropy_coef), torch::kFloat32));
     init_actor_critic(actor_, *actor_ext_, critic_);
     copy_targets(1.0);
-    actor_opt_ = std::make_unique<torch::optim::Adam>(adam(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate));
-    critic_opt_ = std::make_unique<torch::optim::Adam>(adam(critic_.parameters(), c.learning_rate));
-    alpha_opt_ = std::make_unique<torch::optim::Adam>(adam({log_alpha_}, c.learning_rate));
+    actor_opt_ = std::make_unique<Adam>(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate);
+    critic_opt_ = std::make_unique<Adam>(critic_.parameters(), c.learning_rate);
+    alpha_opt_ = std::make_unique<Adam>(std::vector<torch::Tensor>{log_alpha_}, c.learning_rate);
     target_entropy_ = c.target_entropy != 0.0 ? c.target_entropy : -static_cast<double>(ad_);
   }
 
@@ -473,8 +628,8 @@ class Sac final : public OffPolicy {
 
   std::vector<float> policy(const torch::Tensor& obs, bool deterministic) override {
     const auto [mean, log_std] = head(obs);
-    const torch::Tensor u = deterministic ? mean : mean + torch::exp(log_std) * detail::randn(rng_, {1, ad_});
-    return to_vector(torch::tanh(u));
+    const torch::Tensor u = deterministic ? mean : mean + predictor::det_exp(log_std) * detail::randn(rng_, {1, ad_});
+    return to_vector(predictor::det_tanh(u));
   }
 
   std::pair<torch::Tensor, torch::Tensor> head(const torch::Tensor& obs) {
@@ -487,29 +642,30 @@ class Sac final : public OffPolicy {
     const Replay::Batch b = replay_.sample(c_.batch_size, rng_);
     // The current policy's actions and log-probabilities (reparameterised).
     const auto [mean, log_std] = head(b.obs);
-    const torch::Tensor u = mean + torch::exp(log_std) * detail::randn(rng_, {c_.batch_size, ad_});
-    const torch::Tensor a_pi = torch::tanh(u);
+    const torch::Tensor u = mean + predictor::det_exp(log_std) * detail::randn(rng_, {c_.batch_size, ad_});
+    const torch::Tensor a_pi = predictor::det_tanh(u);
     const torch::Tensor logp = detail::squashed_log_prob(u, mean, log_std).unsqueeze(1);
-    // Temperature first, as SB3 does.
-    const torch::Tensor alpha_loss = -(log_alpha_ * (logp + target_entropy_).detach()).mean();
+    // Temperature first, as SB3 does: mean(-log α (log π + H)) = -log α mean(log π + H), the
+    // form whose gradient is no broadcast sum.
+    const torch::Tensor alpha_loss = -(log_alpha_.squeeze(0) * predictor::det_mean((logp + target_entropy_).detach()));
     alpha_opt_->zero_grad();
     alpha_loss.backward();
     alpha_opt_->step();
-    const torch::Tensor alpha = torch::exp(log_alpha_.detach());
+    const torch::Tensor alpha = predictor::det_exp(log_alpha_.detach());
     // Critics: soft Bellman target, masked by termination only.
     torch::Tensor target;
     {
       torch::NoGradGuard no_grad;
       const auto [m2, ls2] = head(b.next);
-      const torch::Tensor u2 = m2 + torch::exp(ls2) * detail::randn(rng_, {c_.batch_size, ad_});
-      const torch::Tensor a2 = torch::tanh(u2);
+      const torch::Tensor u2 = m2 + predictor::det_exp(ls2) * detail::randn(rng_, {c_.batch_size, ad_});
+      const torch::Tensor a2 = predictor::det_tanh(u2);
       const torch::Tensor logp2 = detail::squashed_log_prob(u2, m2, ls2).unsqueeze(1);
       const torch::Tensor f2 = target_.ext->forward(b.next);
       const torch::Tensor q_next = torch::min(q(target_.q1, f2, a2), q(target_.q2, f2, a2)) - alpha * logp2;
       target = b.rew + (1.0 - b.term) * c_.gamma * q_next;
     }
     const torch::Tensor f = critic_.ext->forward(b.obs);
-    const torch::Tensor critic_loss = 0.5 * (torch::mse_loss(q(critic_.q1, f, b.act), target) + torch::mse_loss(q(critic_.q2, f, b.act), target));
+    const torch::Tensor critic_loss = 0.5 * (mse(q(critic_.q1, f, b.act), target) + mse(q(critic_.q2, f, b.act), target));
     critic_opt_->zero_grad();
     critic_loss.backward();
     critic_opt_->step();
@@ -520,7 +676,7 @@ class Sac final : public OffPolicy {
       torch::NoGradGuard no_grad;
       f_pi = critic_.ext->forward(b.obs);
     }
-    const torch::Tensor actor_loss = (alpha * logp - torch::min(q(critic_.q1, f_pi, a_pi), q(critic_.q2, f_pi, a_pi))).mean();
+    const torch::Tensor actor_loss = predictor::det_mean(alpha * logp - torch::min(q(critic_.q1, f_pi, a_pi), q(critic_.q2, f_pi, a_pi)));
     actor_opt_->zero_grad();
     actor_loss.backward();
     actor_opt_->step();
@@ -549,7 +705,7 @@ class Sac final : public OffPolicy {
   Mlp actor_{nullptr};
   Critics critic_, target_;
   torch::Tensor log_alpha_;
-  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
+  std::unique_ptr<Adam> actor_opt_, critic_opt_, alpha_opt_;
   double target_entropy_ = -1.0;
 };
 
@@ -567,8 +723,8 @@ class Td3 final : public OffPolicy {
     target_ = make_critics("critic_target");
     init_actor_critic(actor_, *actor_ext_, critic_);
     copy_targets(1.0);
-    actor_opt_ = std::make_unique<torch::optim::Adam>(adam(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate));
-    critic_opt_ = std::make_unique<torch::optim::Adam>(adam(critic_.parameters(), c.learning_rate));
+    actor_opt_ = std::make_unique<Adam>(detail::parameters_of({actor_ext_.get(), actor_.get()}), c.learning_rate);
+    critic_opt_ = std::make_unique<Adam>(critic_.parameters(), c.learning_rate);
   }
 
   std::string name() const override { return "td3"; }
@@ -581,7 +737,7 @@ class Td3 final : public OffPolicy {
     detail::polyak(*actor_t_, *actor_, tau);
   }
 
-  torch::Tensor pi(const torch::Tensor& obs) { return torch::tanh(actor_->forward(actor_ext_->forward(obs))); }
+  torch::Tensor pi(const torch::Tensor& obs) { return predictor::det_tanh(actor_->forward(actor_ext_->forward(obs))); }
 
   std::vector<float> policy(const torch::Tensor& obs, bool deterministic) override {
     std::vector<float> a = to_vector(pi(obs));
@@ -600,12 +756,12 @@ class Td3 final : public OffPolicy {
       // Target policy smoothing: clipped Gaussian noise on the target actor's action.
       const torch::Tensor noise =
           torch::clamp(detail::randn(rng_, {c_.batch_size, ad_}) * c_.target_policy_noise, -c_.target_noise_clip, c_.target_noise_clip);
-      const torch::Tensor a2 = torch::clamp(torch::tanh(actor_t_->forward(actor_ext_t_->forward(b.next))) + noise, -1.0, 1.0);
+      const torch::Tensor a2 = torch::clamp(predictor::det_tanh(actor_t_->forward(actor_ext_t_->forward(b.next))) + noise, -1.0, 1.0);
       const torch::Tensor f2 = target_.ext->forward(b.next);
       target = b.rew + (1.0 - b.term) * c_.gamma * torch::min(q(target_.q1, f2, a2), q(target_.q2, f2, a2));
     }
     const torch::Tensor f = critic_.ext->forward(b.obs);
-    const torch::Tensor critic_loss = torch::mse_loss(q(critic_.q1, f, b.act), target) + torch::mse_loss(q(critic_.q2, f, b.act), target);
+    const torch::Tensor critic_loss = mse(q(critic_.q1, f, b.act), target) + mse(q(critic_.q2, f, b.act), target);
     critic_opt_->zero_grad();
     critic_loss.backward();
     critic_opt_->step();
@@ -617,7 +773,7 @@ class Td3 final : public OffPolicy {
         torch::NoGradGuard no_grad;
         f_pi = critic_.ext->forward(b.obs);
       }
-      const torch::Tensor actor_loss = -q(critic_.q1, f_pi, pi(b.obs)).mean();
+      const torch::Tensor actor_loss = -predictor::det_mean(q(critic_.q1, f_pi, pi(b.obs)));
       actor_opt_->zero_grad();
       actor_loss.backward();
       actor_opt_->step();
@@ -652,7 +808,7 @@ class Td3 final : public OffPolicy {
   detail::Extractor actor_ext_{nullptr}, actor_ext_t_{nullptr};
   Mlp actor_{nullptr}, actor_t_{nullptr};
   Critics critic_, target_;
-  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
+  std::unique_ptr<Adam> actor_opt_, critic_opt_;
   long actor_updates_ = 0;
 };
 
@@ -670,7 +826,7 @@ class Ppo final : public Saved {
     detail::init_orthogonal(pi_, 0.01, rng_);
     detail::init_orthogonal(vf_, 1.0, rng_);
     detail::init_linear_default(*ext_, rng_);
-    opt_ = std::make_unique<torch::optim::Adam>(adam(params(), c.learning_rate, 1e-5));
+    opt_ = std::make_unique<Adam>(params(), c.learning_rate, 1e-5);
   }
 
   std::string name() const override { return "ppo"; }
@@ -688,7 +844,7 @@ class Ppo final : public Saved {
       if (deterministic) {
         choice = logits.argmax().item<std::int64_t>();
       } else {  // inverse CDF with our stream
-        const torch::Tensor p = torch::softmax(logits, 0);
+        const torch::Tensor p = predictor::det_exp(predictor::det_log_softmax(logits));
         double u = rng_.uniform(), acc = 0.0;
         choice = out_ - 1;
         for (int k = 0; k < out_; ++k) {
@@ -701,7 +857,7 @@ class Ppo final : public Saved {
       }
       raw = {static_cast<float>(choice)};
     } else {
-      const torch::Tensor a = deterministic ? out : out + torch::exp(log_std_) * detail::randn(rng_, {1, out_});
+      const torch::Tensor a = deterministic ? out : out + predictor::det_exp(log_std_) * detail::randn(rng_, {1, out_});
       raw = to_vector(a);
     }
     if (!deterministic) {
@@ -758,18 +914,38 @@ class Ppo final : public Saved {
   }
 
   torch::Tensor log_prob(const torch::Tensor& out, const torch::Tensor& raw) const {
-    if (discrete_) return torch::log_softmax(out, 1).gather(1, raw.to(torch::kLong)).squeeze(1);
-    return detail::gaussian_log_prob(raw, out, log_std_.expand_as(out));
+    if (discrete_) return predictor::det_log_softmax(out).gather(1, raw.to(torch::kLong)).squeeze(1);
+    return detail::gaussian_log_prob(raw, out, predictor::broadcast(log_std_, 0, out.size(0)));
   }
-  torch::Tensor entropy(const torch::Tensor& out) const {
+  /// The policy's mean entropy over the minibatch.
+  torch::Tensor mean_entropy(const torch::Tensor& out) const {
     if (discrete_) {
-      const torch::Tensor lp = torch::log_softmax(out, 1);
-      return -(torch::exp(lp) * lp).sum(1);
+      const torch::Tensor lp = predictor::det_log_softmax(out);
+      return predictor::det_mean(-predictor::det_sum_last(predictor::det_exp(lp) * lp));
     }
-    return (0.5 + 0.5 * std::log(2.0 * M_PI) + log_std_).sum().expand({out.size(0)});
+    // A Gaussian's entropy does not depend on the state: the mean is the value itself.
+    constexpr double kHalfLog2PiE = 1.41893853320467274178;  // (1 + log(2 pi)) / 2
+    return predictor::det_sum_last(log_std_ + kHalfLog2PiE);
   }
 
   torch::Tensor value_of(const std::vector<float>& obs) { return vf_->forward(ext_->forward(row(obs))); }
+
+  // (a - mean) / (std + 1e-8) with torch.std's unbiased estimate, in double in order.
+  static torch::Tensor normalized(const torch::Tensor& a) {
+    const torch::Tensor c = a.contiguous();
+    const float* p = c.data_ptr<float>();
+    const std::int64_t n = c.numel();
+    double mean = 0.0;
+    for (std::int64_t i = 0; i < n; ++i) mean += p[i];
+    mean /= static_cast<double>(n);
+    double var = 0.0;
+    for (std::int64_t i = 0; i < n; ++i) var += (p[i] - mean) * (p[i] - mean);
+    const double sd = std::sqrt(var / static_cast<double>(n - 1));
+    torch::Tensor out = torch::empty_like(c);
+    float* o = out.data_ptr<float>();
+    for (std::int64_t i = 0; i < n; ++i) o[i] = static_cast<float>((p[i] - mean) / (sd + 1e-8));
+    return out;
+  }
 
   Metrics update() {
     const int n = static_cast<int>(rewards_.size());
@@ -805,20 +981,21 @@ class Ppo final : public Saved {
         const torch::Tensor logp = log_prob(out, raw.index_select(0, sel));
         const torch::Tensor values = vf_->forward(feat).squeeze(1);
         torch::Tensor adv = adv_all.index_select(0, sel);
-        if (c_.normalize_advantage && len > 1) adv = (adv - adv.mean()) / (adv.std() + 1e-8);
-        const torch::Tensor ratio = torch::exp(logp - old_logp.index_select(0, sel));
-        const torch::Tensor pg_loss = -torch::min(adv * ratio, adv * torch::clamp(ratio, 1.0 - c_.clip_range, 1.0 + c_.clip_range)).mean();
-        const torch::Tensor v_loss = torch::mse_loss(values, ret_all.index_select(0, sel));
-        const torch::Tensor ent_loss = -entropy(out).mean();
+        if (c_.normalize_advantage && len > 1) adv = normalized(adv);
+        const torch::Tensor ratio = predictor::det_exp(logp - old_logp.index_select(0, sel));
+        const torch::Tensor pg_loss =
+            -predictor::det_mean(torch::min(adv * ratio, adv * torch::clamp(ratio, 1.0 - c_.clip_range, 1.0 + c_.clip_range)));
+        const torch::Tensor v_loss = mse(values, ret_all.index_select(0, sel));
+        const torch::Tensor ent_loss = -mean_entropy(out);
         const torch::Tensor loss = pg_loss + c_.ent_coef * ent_loss + c_.vf_coef * v_loss;
         opt_->zero_grad();
         loss.backward();
-        torch::nn::utils::clip_grad_norm_(params(), c_.max_grad_norm);
+        clip_grad_norm(params(), c_.max_grad_norm);
         opt_->step();
         torch::NoGradGuard no_grad;
         const torch::Tensor log_ratio = logp - old_logp.index_select(0, sel);
-        const double kl = ((torch::exp(log_ratio) - 1.0) - log_ratio).mean().item<double>();
-        const double clip_frac = (torch::abs(ratio - 1.0) > c_.clip_range).to(torch::kFloat32).mean().item<double>();
+        const double kl = predictor::det_mean((predictor::det_exp(log_ratio) - 1.0) - log_ratio).item<double>();
+        const double clip_frac = predictor::det_mean((torch::abs(ratio - 1.0) > c_.clip_range).to(torch::kFloat32)).item<double>();
         if (batches == 0)
           first_ = {{"ratio_max_dev", (ratio - 1.0).abs().max().item<double>()}, {"approx_kl", kl}, {"clip_fraction", clip_frac}};
         clip_sum += clip_frac;
@@ -898,7 +1075,7 @@ class Ppo final : public Saved {
   detail::Extractor ext_{nullptr};
   Mlp pi_{nullptr}, vf_{nullptr};
   torch::Tensor log_std_;
-  std::unique_ptr<torch::optim::Adam> opt_;
+  std::unique_ptr<Adam> opt_;
   std::vector<float> pending_raw_;
   double pending_logp_ = 0.0, pending_value_ = 0.0;
   std::vector<std::vector<float>> obs_, raw_, next_obs_;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fused_attention.hpp"
+#include "fused_layers.hpp"
 #include "interplay/learn/driving_env.hpp"
 #include "rl_nets.hpp"
 
@@ -12,16 +14,12 @@ namespace {
 
 using torch::Tensor;
 using torch::indexing::Slice;
+using predictor::broadcast;
+using predictor::fused_layer_norm;
+using predictor::fused_linear;
 
-// The predictor's sin/cos table, (length, d).
-Tensor positional_table(int length, int d) {
-  Tensor table = torch::zeros({length, d});
-  const Tensor position = torch::arange(length, torch::kFloat).unsqueeze(1);
-  const Tensor div = torch::exp(torch::arange(0, d, 2, torch::kFloat) * (-std::log(10000.0) / static_cast<double>(d)));
-  table.index_put_({Slice(), Slice(0, torch::indexing::None, 2)}, torch::sin(position * div));
-  table.index_put_({Slice(), Slice(1, torch::indexing::None, 2)}, torch::cos(position * div));
-  return table;
-}
+Tensor linear(const torch::nn::Linear& l, const Tensor& x) { return fused_linear(x, l->weight, l->bias); }
+Tensor layer_norm(const torch::nn::LayerNorm& l, const Tensor& x) { return fused_layer_norm(x, l->weight, l->bias, l->options.eps()); }
 
 }  // namespace
 
@@ -39,28 +37,15 @@ AttentionBlockImpl::AttentionBlockImpl(int d_, int heads_, int ffn) : d(d_), hea
 }
 
 Tensor AttentionBlockImpl::forward(const Tensor& query, const Tensor& keys, const Tensor& valid) {
-  const int64_t B = query.size(0), Lq = query.size(1), dh = d / heads;
+  const int64_t B = query.size(0);
   // Per head h: Q_h = W_q,h q + b_q,h; score(l) = Q_h . (W_k,h x_l + b_k,h) / sqrt(dh), whose
-  // b_k term is the same for every key (it cancels in the softmax), so score = (W_k,h^T Q_h) . x_l.
-  const Tensor qh = q(query).view({B * Lq, heads, dh}).transpose(0, 1);                 // (H, B Lq, dh)
-  const Tensor wk = k->weight.view({heads, dh, d});                                      // (H, dh, d)
-  const Tensor qk = torch::bmm(qh, wk).transpose(0, 1).reshape({B, Lq * heads, d});      // (B, Lq H, d)
-  const int64_t L = keys.size(1);
-  Tensor scores = torch::bmm(qk, keys.transpose(1, 2)).view({B, Lq, heads, L}) / std::sqrt(static_cast<double>(dh));
-  const Tensor has_key = valid.any(1);                                                   // (B)
-  // A row without any real key attends to its first slot (then zeroed): no 0/0.
-  Tensor usable = valid.clone();
-  usable.index_put_({Slice(), 0}, usable.index({Slice(), 0}) | has_key.logical_not());
-  scores = scores.masked_fill(usable.logical_not().view({B, 1, 1, L}), -std::numeric_limits<float>::infinity());
-  const Tensor alpha = torch::softmax(scores, -1);
-  const Tensor mixed = torch::bmm(alpha.view({B, Lq * heads, L}), keys);                // (B, Lq H, d)
-  const Tensor wv = v->weight.view({heads, dh, d}).transpose(1, 2);                      // (H, d, dh)
-  const Tensor ctx = torch::bmm(mixed.view({B * Lq, heads, d}).transpose(0, 1), wv)     // (H, B Lq, dh)
-                         .transpose(0, 1)
-                         .reshape({B, Lq, d}) +
-                     v->bias;  // sum alpha = 1
-  Tensor x = ln1(o(ctx));
-  x = ln2(ff2(torch::relu(ff1(x))));
+  // b_k term is the same for every key (it cancels in the softmax), so score = (W_k,h^T Q_h) . x_l;
+  // the context is W_v (sum_l alpha_l x_l) + b_v (kernels::KeySpaceAttention). A row without any
+  // real key gets a zero context, and the block's output there is zeroed below.
+  const Tensor has_key = valid.any(1);  // (B)
+  const Tensor ctx = predictor::key_space_attention(linear(q, query), keys, valid, k->weight, v->weight, v->bias, heads, 0.0, 0);
+  Tensor x = layer_norm(ln1, linear(o, ctx));
+  x = layer_norm(ln2, linear(ff2, torch::relu(linear(ff1, x))));
   return torch::where(has_key.view({B, 1, 1}), x, torch::zeros_like(x));
 }
 
@@ -74,8 +59,8 @@ AttentionExtractorImpl::AttentionExtractorImpl(const ExtractorConfig& c) : d(c.d
   interaction_2 = register_module("interaction_2", AttentionBlock(d, c.heads, c.ffn));
   lane = register_module("lane", AttentionBlock(d, c.heads, c.ffn));
   map = register_module("map", AttentionBlock(d, c.heads, c.ffn));
-  pe_history = register_buffer("pe_history", positional_table(DrivingObs::kHistory, d));
-  pe_waypoints = register_buffer("pe_waypoints", positional_table(DrivingObs::kWaypoints, d));
+  pe_history = register_buffer("pe_history", predictor::positional_table(DrivingObs::kHistory, d));
+  pe_waypoints = register_buffer("pe_waypoints", predictor::positional_table(DrivingObs::kWaypoints, d));
 }
 
 Tensor AttentionExtractorImpl::forward(const Tensor& obs) {
@@ -103,7 +88,7 @@ Tensor AttentionExtractorImpl::forward(const Tensor& obs) {
   const Tensor ego_inter = interaction_2(inter.narrow(1, 0, 1), inter, agent_valid).squeeze(1);  // (B, d)
   // Ego-map: lane-level attention with the interaction token as query, then map-level over lanes.
   const Tensor wp_e = (waypoint_mlp(wps) + pe_waypoints).view({B * P, W, d});
-  const Tensor lane_q = ego_inter.unsqueeze(1).expand({B, P, d}).reshape({B * P, 1, d});
+  const Tensor lane_q = broadcast(ego_inter, 1, P).reshape({B * P, 1, d});
   const Tensor lanes = lane(lane_q, wp_e, wp_valid.view({B * P, W})).view({B, P, d});
   const Tensor ego_map = map(ego_inter.unsqueeze(1), lanes, wp_valid.any(2)).squeeze(1);
   return torch::cat({ego_map, ego_tok, ego_inter}, 1);

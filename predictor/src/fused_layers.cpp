@@ -366,18 +366,10 @@ Tensor det_tanh(const Tensor& x) { return unary_op(x, k::Unary::kTanh); }
 Tensor det_exp(const Tensor& x) { return unary_op(x, k::Unary::kExp); }
 Tensor det_softplus(const Tensor& x) { return unary_op(x, k::Unary::kSoftplus); }
 
-Tensor det_log_softmax(const Tensor& x) {
-  if (!is_float(x)) throw std::invalid_argument("det_log_softmax takes float32 tensors");
-  return DetLogSoftmax::apply(x);
-}
-Tensor det_sum_last(const Tensor& x) {
-  if (!is_float(x)) throw std::invalid_argument("det_sum_last takes float32 tensors");
-  return DetSumLast::apply(x);
-}
-Tensor det_mean(const Tensor& x) {
-  if (!is_float(x)) throw std::invalid_argument("det_mean takes float32 tensors");
-  return DetMean::apply(x);
-}
+// float64 (tests only) falls back to LibTorch's own operations.
+Tensor det_log_softmax(const Tensor& x) { return is_float(x) ? DetLogSoftmax::apply(x) : torch::log_softmax(x, -1); }
+Tensor det_sum_last(const Tensor& x) { return is_float(x) ? DetSumLast::apply(x) : x.sum(-1); }
+Tensor det_mean(const Tensor& x) { return is_float(x) ? DetMean::apply(x) : x.mean(); }
 Tensor broadcast(const Tensor& x, int64_t dim, int64_t size) { return Broadcast::apply(x, dim, size); }
 Tensor gather_rows(const Tensor& x, const Tensor& index) {
   if (!is_float(x)) return x.index_select(0, index);

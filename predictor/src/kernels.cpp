@@ -16,46 +16,22 @@ namespace interplay::predictor::kernels {
 
 namespace {
 
-bool cpu_has(Isa isa) {
-  switch (isa) {
-    case Isa::kAvx512:
-      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
-             __builtin_cpu_supports("avx512bw");
-    case Isa::kAvx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    case Isa::kScalar: return true;
-  }
-  return false;
-}
-
-constexpr Isa kAll[] = {Isa::kAvx512, Isa::kAvx2, Isa::kScalar};
-
-// What INTERPLAY_KERNELS asks for, read once: the set, or the reason it cannot be used.
-struct EnvChoice {
-  bool given = false;
+// The default set, read once (INTERPLAY_KERNELS or the fastest); a bad value is kept as its error.
+struct Default {
   Isa isa = Isa::kScalar;
   std::string error;
 };
-
-const EnvChoice& env_choice() {
-  static const EnvChoice choice = [] {
-    EnvChoice c;
-    const char* v = std::getenv("INTERPLAY_KERNELS");
-    if (!v || !*v || std::string(v) == "auto") return c;
+const Default& default_set() {
+  static const Default d = [] {
+    Default r;
     try {
-      c.isa = parse_isa(v);
-      c.given = true;
+      r.isa = default_kernel_set();
     } catch (const std::invalid_argument& e) {
-      c.error = e.what();
+      r.error = e.what();
     }
-    return c;
+    return r;
   }();
-  return choice;
-}
-
-Isa fastest() {
-  for (Isa i : kAll)
-    if (cpu_has(i)) return i;
-  return Isa::kScalar;
+  return d;
 }
 
 std::atomic<int> g_forced{-1};  // IsaScope (tests, benchmarks); -1: none
@@ -79,44 +55,12 @@ T dropped(const Dropout& drop, T x, std::uint32_t index) {
 std::uint32_t Dropout::threshold() const { return static_cast<std::uint32_t>(static_cast<double>(p) * 4294967296.0); }
 bool Dropout::keep(std::uint32_t index) const { return dropout_hash(index, seed) >= threshold(); }
 
-const char* isa_name(Isa isa) {
-  switch (isa) {
-    case Isa::kAvx512: return "avx512";
-    case Isa::kAvx2: return "avx2";
-    case Isa::kScalar: return "scalar";
-  }
-  return "?";
-}
-
-bool isa_supported(Isa isa) { return cpu_has(isa); }
-
-std::vector<Isa> supported_isas() {
-  std::vector<Isa> out;
-  for (Isa i : kAll)
-    if (cpu_has(i)) out.push_back(i);
-  return out;
-}
-
-Isa parse_isa(const std::string& name, const std::string& what) {
-  for (Isa i : kAll)
-    if (name == isa_name(i)) {
-      if (!cpu_has(i))
-        throw std::invalid_argument(what + "=" + name + ": this CPU does not support " + name + " (it supports: " + [] {
-          std::string s;
-          for (Isa j : supported_isas()) s += (s.empty() ? "" : ", ") + std::string(isa_name(j));
-          return s;
-        }() + ")");
-      return i;
-    }
-  throw std::invalid_argument(what + "=" + name + ": unknown kernel set (expected auto, avx512, avx2 or scalar)");
-}
-
 Isa active_isa() {
   const int forced = g_forced.load(std::memory_order_relaxed);
   if (forced >= 0) return static_cast<Isa>(forced);
-  const EnvChoice& env = env_choice();
-  if (!env.error.empty()) throw std::invalid_argument(env.error);
-  return env.given ? env.isa : fastest();
+  const Default& d = default_set();
+  if (!d.error.empty()) throw std::invalid_argument(d.error);
+  return d.isa;
 }
 
 const KernelTable& table_of(Isa isa) {
@@ -131,7 +75,7 @@ const KernelTable& table_of(Isa isa) {
 const KernelTable& table() { return table_of(active_isa()); }
 
 IsaScope::IsaScope(Isa isa) : previous_(g_forced.exchange(static_cast<int>(isa))) {
-  if (!cpu_has(isa)) {
+  if (!kernel_set_supported(isa)) {
     g_forced.store(previous_);
     throw std::invalid_argument(std::string("kernel set ") + isa_name(isa) + ": not supported by this CPU");
   }

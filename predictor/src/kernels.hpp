@@ -12,23 +12,18 @@
 #include <string>
 #include <vector>
 
+#include "interplay/predictor/kernel_set.hpp"
 #include "kernel_types.hpp"
 
 namespace interplay::predictor::kernels {
 
-enum class Isa { kScalar, kAvx2, kAvx512 };
+using Isa = KernelSet;
 
-/// "scalar", "avx2", "avx512".
-const char* isa_name(Isa isa);
-/// Whether this CPU runs the set (AVX-512: F, VL, DQ and BW; AVX2: AVX2 and FMA).
-bool isa_supported(Isa isa);
-/// Every set this CPU runs, fastest first.
-std::vector<Isa> supported_isas();
-/// A set by name; throws std::invalid_argument naming the accepted names, or saying that this CPU
-/// lacks the set.
-Isa parse_isa(const std::string& name, const std::string& what = "INTERPLAY_KERNELS");
-/// The set float kernels use now: one forced by IsaScope, else INTERPLAY_KERNELS when set (an
-/// unknown or unsupported value throws std::invalid_argument on first use), else the fastest.
+inline const char* isa_name(Isa isa) { return kernel_set_name(isa); }
+inline bool isa_supported(Isa isa) { return kernel_set_supported(isa); }
+inline std::vector<Isa> supported_isas() { return supported_kernel_sets(); }
+/// The set float kernels use now: one forced by IsaScope, else default_kernel_set() (read once:
+/// INTERPLAY_KERNELS or the fastest; a bad value throws std::invalid_argument).
 Isa active_isa();
 /// The active set's functions.
 const KernelTable& table();

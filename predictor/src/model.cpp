@@ -8,6 +8,7 @@
 #include "fused_attention.hpp"
 #include "fused_decoder.hpp"
 #include "fused_layers.hpp"
+#include "interplay/sim/rng.hpp"
 
 namespace interplay::predictor {
 
@@ -258,6 +259,37 @@ Tensor PredictorNetImpl::forward(const Tensor& ego_state, const Tensor& neighbor
                                  const Tensor& neighbors_map, const Tensor& plan) {
   const Encoded e = encode(ego_state, neighbors_state, ego_map, neighbors_map);
   return fused_ ? decode_fused(e, plan) : decode(e, plan);
+}
+
+void initialize(PredictorNetImpl& net, std::uint64_t seed) {
+  torch::NoGradGuard ng;
+  sim::Rng rng(seed);
+  auto fill = [&](Tensor& t, double bound) {
+    Tensor c = t.contiguous();
+    float* p = c.data_ptr<float>();
+    for (int64_t i = 0; i < c.numel(); ++i) p[i] = static_cast<float>(rng.uniform(-bound, bound));
+    t.copy_(c);
+  };
+  for (const auto& m : net.modules(/*include_self=*/false)) {
+    if (auto* lin = m->as<nn::LinearImpl>()) {
+      const double bound = 1.0 / std::sqrt(static_cast<double>(lin->weight.size(1)));
+      fill(lin->weight, bound);
+      if (lin->bias.defined()) fill(lin->bias, bound);
+    } else if (auto* ln = m->as<nn::LayerNormImpl>()) {
+      ln->weight.fill_(1.0);
+      ln->bias.fill_(0.0);
+    } else if (auto* gru = m->as<nn::GRUCellImpl>()) {
+      const double bound = 1.0 / std::sqrt(static_cast<double>(gru->options.hidden_size()));
+      for (Tensor* t : {&gru->weight_ih, &gru->weight_hh, &gru->bias_ih, &gru->bias_hh}) fill(*t, bound);
+    } else if (auto* mha = m->as<nn::MultiheadAttentionImpl>()) {
+      const double e = static_cast<double>(mha->in_proj_weight.size(1));
+      fill(mha->in_proj_weight, std::sqrt(6.0 / (e + 3.0 * e)));  // Xavier: fan_in e, fan_out 3e
+      mha->in_proj_bias.fill_(0.0);
+    }
+  }
+  // MultiheadAttention zeroes its output projection's bias after the Linear's own init.
+  for (const auto& m : net.modules(/*include_self=*/false))
+    if (auto* mha = m->as<nn::MultiheadAttentionImpl>()) mha->out_proj->bias.fill_(0.0);
 }
 
 void PredictorNetImpl::set_fused(bool on) {

@@ -19,6 +19,7 @@
 #include "interplay/predictor/weights_format.hpp"
 #include "interplay/sim/files.hpp"
 #include "interplay/sim/hash.hpp"
+#include "interplay/sim/rng.hpp"
 #include "torch_model.hpp"
 
 namespace interplay::predictor {
@@ -169,11 +170,12 @@ std::unique_ptr<NeuralPredictor> NeuralPredictor::from_reference(const fs::path&
 }
 
 std::unique_ptr<NeuralPredictor> NeuralPredictor::create(bool use_interaction, std::uint64_t seed, NeuralOptions options) {
-  torch::manual_seed(seed);
+  torch::manual_seed(seed);  // the dropout masks' stream (draw_seed in model.cpp)
   ModelConfig c;
   c.use_interaction = use_interaction;
   auto impl = std::make_unique<Impl>();
   impl->init(c, options);
+  initialize(*impl->net, sim::derive_seed(seed, 0x1417));
   return std::unique_ptr<NeuralPredictor>(new NeuralPredictor(std::move(impl)));
 }
 

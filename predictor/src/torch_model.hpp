@@ -112,6 +112,12 @@ struct PredictorNetImpl : torch::nn::Module {
 };
 TORCH_MODULE(PredictorNet);
 
+/// PyTorch's default initialisation of every parameter (Linear and GRUCell: U(±1/sqrt(fan_in)) and
+/// U(±1/sqrt(hidden)); MultiheadAttention: Xavier-uniform in_proj, zero in_proj and out_proj
+/// biases; LayerNorm: 1 and 0), drawn from one stream of `seed` in module order. LibTorch's own
+/// init draws through kernels compiled per CPU capability, whose floats differ between CPUs.
+void initialize(PredictorNetImpl& net, std::uint64_t seed);
+
 class NeuralPredictor;
 /// The module inside a NeuralPredictor (benchmarks and training; private to the torch side).
 PredictorNet& net_of(NeuralPredictor& predictor);

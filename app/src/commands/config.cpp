@@ -1,10 +1,12 @@
 // `interplay config`: every configuration key with its default, range, unit and meaning.
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "commands.hpp"
 #include "interplay/learn/online.hpp"
 #include "interplay/learn/rl_train.hpp"
+#include "interplay/predictor/kernel_set.hpp"
 #include "../experiment.hpp"
 #include "paths.hpp"
 #include "settings.hpp"
@@ -14,7 +16,7 @@ namespace interplay::app {
 void add_config(CLI::App& cli, Commands& c) {
   struct Opts {
     std::string which = "all";
-    bool dump = false, markdown = false, paths = false;
+    bool dump = false, markdown = false, paths = false, kernels = false;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("config", "the configuration keys of run/bench, train and train-rl, with their defaults and docs");
@@ -23,6 +25,7 @@ void add_config(CLI::App& cli, Commands& c) {
   cmd->add_flag("--dump", o->dump, "print the defaults as YAML with their docs (the default action)");
   cmd->add_flag("--markdown", o->markdown, "print the reference tables (docs/configuration.md)");
   cmd->add_flag("--paths", o->paths, "print where shipped data (models, scenarios, configs) is looked for");
+  cmd->add_flag("--kernels", o->kernels, "print the neural kernel sets this CPU runs and the one in use (INTERPLAY_KERNELS)");
   c.add(cmd, [o, &out = c.out] {
     RunSettings run;
     learn::TrainConfig train;
@@ -40,7 +43,22 @@ void add_config(CLI::App& cli, Commands& c) {
     if (want_rl) j["train-rl"] = nlohmann::json::parse(sim::to_json_text(rl_schema));
     if (want_experiment) j["experiment"] = nlohmann::json::parse(sim::to_json_text(experiment_schema));
     j["data_folders"] = data_folder_description();
+    nlohmann::json sets = nlohmann::json::array();
+    for (predictor::KernelSet k : predictor::supported_kernel_sets()) sets.push_back(predictor::kernel_set_name(k));
+    const std::string active = predictor::kernel_set_name(predictor::default_kernel_set());
+    j["kernels"] = {{"active", active}, {"supported", sets}, {"cpu", predictor::cpu_model()}};
     out.emit(j, [&] {
+      if (o->kernels) {
+        std::printf("kernel sets this CPU runs (fastest first): %s\nin use: %s (%s)\nCPU: %s\nEvery set computes the same bits.\n",
+                    [&] {
+                      std::string t;
+                      for (const auto& s : sets) t += (t.empty() ? "" : ", ") + s.get<std::string>();
+                      return t;
+                    }().c_str(),
+                    active.c_str(), std::getenv("INTERPLAY_KERNELS") ? "INTERPLAY_KERNELS" : "the fastest; INTERPLAY_KERNELS=avx512|avx2|scalar chooses",
+                    predictor::cpu_model().c_str());
+        return;
+      }
       if (o->paths) {
         std::printf("shipped data is looked for in the working directory, then: %s\n", data_folder_description().c_str());
         return;
