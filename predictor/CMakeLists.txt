@@ -15,7 +15,7 @@ find_package(Torch REQUIRED)
 find_package(OpenMP REQUIRED)
 add_library(interplay_predictor_torch OBJECT src/benchmark.cpp src/fused_attention.cpp src/fused_decoder.cpp
   src/fused_layers.cpp src/kernels.cpp src/kernels_avx512.cpp src/kernels_avx2.cpp src/kernels_scalar.cpp src/model.cpp
-  src/neural.cpp)
+  src/neural.cpp src/threads.cpp)
 # The kernel sets: each file is built for its instruction set alone and runs only where the CPU
 # reports it (kernels.cpp decides). All three compute the same bits (kernels_generic.hpp).
 # (GCC 12 warns falsely inside its own AVX-512 intrinsics headers.)

@@ -59,10 +59,14 @@ if(INTERPLAY_NEURAL)
   # SIGKILL at pseudo-random moments and inside checkpoint writes: train and train-rl resume to the
   # uninterrupted run's files; a killed bench leaves nothing partial.
   add_test(NAME kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/kill_resume.sh $<TARGET_FILE:interplay>)
-  # The shipped models and policies give the README's Tables 1 and 2 exactly (benches of seeds 0-49;
-  # skipped without AVX-512, whose kernels made the tables).
+  # The shipped models and policies give the README's Tables 1 and 2 exactly (benches of seeds 0-49),
+  # on any x86-64 CPU (the one numerics).
   add_test(NAME shipped_tables COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/shipped_tables.sh $<TARGET_FILE:interplay>)
-  set_tests_properties(shipped_tables PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1800)
+  set_tests_properties(shipped_tables PROPERTIES LABELS slow TIMEOUT 1800)
+  # One numerics end to end: a short bench gives the stored episodes.csv on every kernel set this CPU
+  # runs and on 1 and 2 workers (the scalar set is most of its time).
+  add_test(NAME numerics COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/numerics.sh $<TARGET_FILE:interplay>)
+  set_tests_properties(numerics PROPERTIES LABELS slow TIMEOUT 1800 COST 500)
   # The HTML replay in headless Chromium (two predictors side by side: the neural one needs the
   # plugin), and --video through ffmpeg; skipped without Chromium.
   add_test(NAME replay_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/replay.sh $<TARGET_FILE:interplay>)

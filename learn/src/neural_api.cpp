@@ -2,6 +2,8 @@
 
 #include "interplay/learn/neural_api.hpp"
 
+#include "kernels.hpp"
+
 namespace interplay::learn {
 
 namespace {
@@ -13,10 +15,15 @@ std::unique_ptr<sim::Predictor> load_predictor(const std::string& file, const st
   return predictor::NeuralPredictor::load(file, o);
 }
 
+void with_kernels(const std::string& set, const std::function<void()>& f) {
+  const predictor::kernels::IsaScope scope(predictor::parse_kernel_set(set, "--kernels"));
+  f();
+}
+
 const NeuralApi kApi{&load_predictor,      &predictor::check_parity, &predictor::benchmark_predictor, &benchmark_training,
                      &run_training,        &resume_training,         &predictor::kernel_isa,
                      &run_rl_training,     &resume_rl_training,      &load_policy,
-                     &benchmark_rl};
+                     &benchmark_rl,        &with_kernels};
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 // `interplay train-rl` (rl_train.hpp): the RL baselines' training loop with logs, checkpoints and
 // resume, and trained policies for the bench.
 
+#include "threads.hpp"
 #include "interplay/learn/rl_train.hpp"
 
 #include <torch/torch.h>
@@ -36,12 +37,6 @@ RlTrainConfig config_from_json(const std::string& json, const std::string& label
   return c;
 }
 
-// Sets torch's intra-op threads for a scope.
-struct ThreadScope {
-  explicit ThreadScope(int n) : previous(torch::get_num_threads()) { torch::set_num_threads(n); }
-  ~ThreadScope() { torch::set_num_threads(previous); }
-  int previous;
-};
 
 std::unique_ptr<rl::Agent> make_agent(const RlTrainConfig& c, const rl::Space& obs, const rl::Space& act) {
   const std::uint64_t seed = sim::derive_seed(c.seed, 21);
@@ -94,7 +89,7 @@ struct RlRun {
 
 void loop(RlRun& run, const std::function<void(const RlEpisodeReport&)>& progress, const std::atomic<bool>* stop) {
   const RlTrainConfig& c = run.config;
-  const ThreadScope threads(c.threads);
+  const predictor::IntraOpThreads threads(c.threads);
   std::ofstream elog(run.dir / "planner_log.csv", std::ios::app), mlog(run.dir / "rl_log.csv", std::ios::app);
   for (int k = run.next_episode; run.sim_steps < c.budget_steps; ++k) {
     if (stop && stop->load()) break;
@@ -250,7 +245,7 @@ RlPerf benchmark_rl(const RlTrainConfig& config, int decisions, int updates) {
   p.algo = to_string(c.algo);
   p.threads = c.threads;
   p.budget_steps = c.budget_steps;
-  const ThreadScope threads(c.threads);
+  const predictor::IntraOpThreads threads(c.threads);
   DrivingEnv env(load_scenarios(c), c.env);
   // Transitions with uniform random actions, episodes in rotation.
   struct Tr {

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "kernels.hpp"
+#include "threads.hpp"
 #include "torch_model.hpp"
 
 namespace interplay::learn {
@@ -25,17 +26,6 @@ double ms_since(Clock::time_point& t) {
   t = now;
   return d;
 }
-
-// Sets torch's intra-op threads for a scope and restores the previous count.
-struct ThreadScope {
-  int previous;
-  explicit ThreadScope(int n) : previous(torch::get_num_threads()) {
-    if (n != previous) torch::set_num_threads(n);
-  }
-  ~ThreadScope() {
-    if (torch::get_num_threads() != previous) torch::set_num_threads(previous);
-  }
-};
 
 // Σ x² in double over fixed chunks summed in order: the same bits for any thread count.
 double sum_of_squares(const Tensor& flat) {
@@ -280,7 +270,7 @@ void Trainer::load_state(const std::filesystem::path& file) {
 
 StepStats Trainer::step(const TrainingBatch& b, StepTiming* timing) {
   Impl& m = *impl_;
-  const ThreadScope threads(m.threads);
+  const predictor::IntraOpThreads threads(m.threads);
   auto clock = Clock::now();
   if (timing) *timing = {};
   m.flat_grad.zero_();
@@ -298,7 +288,7 @@ StepStats Trainer::step(const TrainingBatch& b, StepTiming* timing) {
 }
 
 StepStats Trainer::evaluate(const TrainingBatch& b) {
-  const ThreadScope threads(impl_->threads);
+  const predictor::IntraOpThreads threads(impl_->threads);
   torch::NoGradGuard ng;
   auto clock = Clock::now();
   StepStats s = impl_->forward(b, false, nullptr, clock).second;

@@ -17,6 +17,7 @@
 
 #include <ATen/Parallel.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "kernels.hpp"
@@ -128,13 +129,19 @@ struct Slots {
 template <class T, class SlotsOf>
 void forward_rows(const Shapes& s, long r0, long r1, const T* s0, const T* gate, const T* w_state, const T* c_state,
                   const T* plan_term, const std::int64_t* batch, const k::PackedB<T>& whh, const k::PackedB<T>& w1, const T* b_hh, const T* b1,
-                  const T* w2, const T* b2, k::Dropout drop, SlotsOf&& slots_of, T* y) {
+                  const T* w2, const T* b2, k::Dropout drop, SlotsOf&& slots_of, T* y, const T* gh0 = nullptr, long gh0_period = 0) {
   const long rows = r1 - r0, H = s.H;
   k::Buffer<T> gh(static_cast<std::size_t>(rows * 3 * H));
   T* yb = y + r0 * s.T * 3;
   for (long t = 0; t < s.T; ++t) {
     const Slots<T> sl = slots_of(t);
-    k::gemm<T>(rows, sl.h_prev, H, whh, gh.data(), 3 * H, b_hh, false);
+    if (t == 0 && gh0) {
+      // Rows that share their initial hidden state share W_hh h0 + b_hh (computed once per
+      // distinct state: a row's product does not depend on the rows beside it).
+      for (long i = 0; i < rows; ++i) std::copy_n(gh0 + ((r0 + i) % gh0_period) * 3 * H, 3 * H, gh.data() + i * 3 * H);
+    } else {
+      k::gemm<T>(rows, sl.h_prev, H, whh, gh.data(), 3 * H, b_hh, false);
+    }
     k::GruForward<T> g;
     g.rows = rows;
     g.hidden = H;
@@ -422,7 +429,8 @@ DecoderInference::DecoderInference(const DecoderParams& p) {
   state_ = std::move(state);
 }
 
-Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, const Tensor& batch) const {
+Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tensor& s0, const Tensor& plan, const Tensor& batch,
+                                long h0_period) const {
   const State& st = *state_;
   const Tensor h = h0.contiguous(), s = s0.contiguous(), g = st.interaction ? gate.contiguous() : Tensor();
   const Tensor bi = batch.contiguous();
@@ -432,6 +440,12 @@ Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tens
   if (st.interaction) plan_term = plan_term_of<float>(FoldedWeights{st.w_state, st.c_state, st.w_plan, st.c_plan}, plan, sh.B, sh.T, sh.H);
   Tensor y = torch::empty({sh.M, sh.T, 3}, h.options());
   const long H = sh.H;
+  k::Buffer<float> gh0;
+  if (h0_period > 0) {
+    if (sh.M % h0_period != 0) throw std::invalid_argument("DecoderInference: the rows are not a whole number of h0 periods");
+    gh0.resize(static_cast<std::size_t>(h0_period * 3 * H));
+    k::gemm<float>(h0_period, h.data_ptr<float>(), H, st.whh, gh0.data(), 3 * H, st.b_hh.data_ptr<float>(), false);
+  }
   for_row_blocks<float>(sh.M, [&](long r0, long r1) {
     const long rows = r1 - r0;
     // One set of slots for every step; the hidden state alternates between two buffers.
@@ -448,7 +462,7 @@ Tensor DecoderInference::decode(const Tensor& h0, const Tensor& gate, const Tens
                         st.interaction ? plan_term.data_ptr<float>() : nullptr, bi.data_ptr<std::int64_t>(), st.whh, st.w1,
                         st.b_hh.data_ptr<float>(),
                         st.b1.data_ptr<float>(), st.w2.data_ptr<float>(), st.b2.data_ptr<float>(), k::Dropout{}, slots,
-                        y.data_ptr<float>());
+                        y.data_ptr<float>(), h0_period > 0 ? gh0.data() : nullptr, h0_period);
   });
   return y;
 }

@@ -41,8 +41,10 @@ class DecoderInference {
  public:
   explicit DecoderInference(const DecoderParams& params);
   /// As fused_decode: (M, T, 3) for h0 (M, H), gate (M, 1), s0 (M, 3), plan (B, T, 3), batch (M).
+  /// With `h0_period` p > 0, row r's h0 equals row r mod p's (the candidates of a planning cycle
+  /// repeat the agents' states): the first step's hidden product is computed once per period row.
   torch::Tensor decode(const torch::Tensor& h0, const torch::Tensor& gate, const torch::Tensor& s0, const torch::Tensor& plan,
-                       const torch::Tensor& batch) const;
+                       const torch::Tensor& batch, long h0_period = 0) const;
 
  private:
   struct State;

@@ -356,8 +356,34 @@ Tensor fused_layer_norm(const Tensor& x, const Tensor& gamma, const Tensor& beta
   return FusedLayerNorm::apply(x, gamma, beta, eps);
 }
 
-Tensor fused_linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
+const k::PackedB<float>& PackCache::transposed(const Tensor& weight) {
+  const Key key{weight.data_ptr(), weight.size(0), weight.size(1), &k::table()};
+  const std::lock_guard<std::mutex> lock(mutex_);
+  auto& slot = packs_[key];
+  if (!slot) {
+    const Tensor wc = weight.contiguous();
+    slot = std::make_unique<k::PackedB<float>>(k::pack<float>(wc.data_ptr<float>(), wc.size(1), wc.size(1), wc.size(0), true));
+  }
+  return *slot;
+}
+
+void PackCache::clear() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  packs_.clear();
+}
+
+Tensor fused_linear(const Tensor& x, const Tensor& weight, const Tensor& bias, PackCache* cache) {
   if (!is_float(x) || !bias.defined()) return torch::nn::functional::linear(x, weight, bias);
+  if (cache && !torch::GradMode::is_enabled() && weight.is_contiguous()) {
+    // Planning: the same product as FusedLinear's forward, with the weight packed once.
+    const Tensor xc = x.contiguous(), bc = bias.contiguous();
+    const long in = weight.size(1), out = weight.size(0), rows = xc.numel() / in;
+    std::vector<int64_t> shape = x.sizes().vec();
+    shape.back() = out;
+    Tensor y = torch::empty(shape, x.options());
+    rows_times(xc.data_ptr<float>(), rows, in, cache->transposed(weight), y.data_ptr<float>(), bc.data_ptr<float>());
+    return y;
+  }
   return FusedLinear::apply(x, weight, bias);
 }
 

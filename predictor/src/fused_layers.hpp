@@ -12,10 +12,37 @@
 
 #include <torch/torch.h>
 
+#include <map>
+#include <memory>
+#include <mutex>
+#include <tuple>
+
+#include "kernels.hpp"
+
 namespace interplay::predictor {
 
-/// y = x Wᵀ + b over the last dimension of x (any leading shape).
-torch::Tensor fused_linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
+/// The packed transposes of linear layers' weights, kept between calls where no gradient is
+/// recorded (planning, where weights stay put), per weight and kernel set. Its owner clears it
+/// whenever the weights may change.
+class PackCache {
+ public:
+  const kernels::PackedB<float>& transposed(const torch::Tensor& weight);
+  void clear();
+
+ private:
+  struct Key {
+    const void* data;
+    int64_t rows, cols;
+    const kernels::KernelTable* set;
+    bool operator<(const Key& o) const { return std::tie(data, rows, cols, set) < std::tie(o.data, o.rows, o.cols, o.set); }
+  };
+  std::mutex mutex_;
+  std::map<Key, std::unique_ptr<kernels::PackedB<float>>> packs_;
+};
+
+/// y = x Wᵀ + b over the last dimension of x (any leading shape). With a cache and no gradient
+/// recorded, Wᵀ is packed once and kept there.
+torch::Tensor fused_linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias, PackCache* cache = nullptr);
 
 /// LayerNorm over the last dimension (PyTorch's definition: biased variance, eps inside the root).
 torch::Tensor fused_layer_norm(const torch::Tensor& x, const torch::Tensor& gamma, const torch::Tensor& beta, double eps);

@@ -16,7 +16,7 @@ namespace {
 
 constexpr long kPanel = 16;  // columns of a packed panel and of the register tile
 constexpr long kMR = 6;
-constexpr long kKC = 256;    // a panel slice of 256 x 16 floats is 16 KiB
+constexpr long kKC = 384;    // a panel slice of 384 x 16 floats is 24 KiB
 
 inline long panels(long n) { return (n + kPanel - 1) / kPanel; }
 inline long minl(long a, long b) { return a < b ? a : b; }

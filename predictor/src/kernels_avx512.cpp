@@ -4,7 +4,7 @@
 // has internal linkage but the table.
 //
 // GEMM: a 6 x 64 tile (24 zmm accumulators, 4 loads of B and 6 broadcasts of A per k), B packed
-// once into 64-column panels, k blocked by 128 so a panel's slice stays in L1 while all row tiles
+// once into 64-column panels, k blocked by 384 (a 96 KiB panel slice, read from L2) while all row tiles
 // pass over it. Each output is one FMA chain over k in order (a k block reloads the partial sum and
 // continues it), the order every kernel set follows.
 
@@ -16,7 +16,7 @@ namespace {
 
 constexpr long kPanel = 64;  // columns of a packed panel and of the register tile
 constexpr long kMR = 6;      // rows of the register tile
-constexpr long kKC = 128;    // k block: a panel slice of 128 x 64 floats is 32 KiB
+constexpr long kKC = 384;    // k block: a panel slice of 384 x 64 floats is 96 KiB (from L2; measured faster than 128)
 
 inline long panels(long n) { return (n + kPanel - 1) / kPanel; }
 inline long minl(long a, long b) { return a < b ? a : b; }

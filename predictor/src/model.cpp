@@ -26,13 +26,13 @@ std::uint32_t draw_seed() {
   return gen.get<at::CPUGeneratorImpl>()->random();
 }
 
-Tensor linear(const nn::LinearImpl& l, const Tensor& x) { return fused_linear(x, l.weight, l.bias); }
-Tensor linear(const Tensor& x, const Tensor& w, const Tensor& b) { return fused_linear(x, w, b); }
+Tensor linear(const nn::LinearImpl& l, const Tensor& x, PackCache* cache) { return fused_linear(x, l.weight, l.bias, cache); }
+Tensor linear(const Tensor& x, const Tensor& w, const Tensor& b, PackCache* cache) { return fused_linear(x, w, b, cache); }
 Tensor layer_norm(const nn::LayerNormImpl& l, const Tensor& x) { return fused_layer_norm(x, l.weight, l.bias, l.options.eps()); }
 
 // Linear -> ReLU -> Linear (the reference's two-layer MLPs), through fused_linear.
-Tensor mlp(nn::Sequential& s, const Tensor& x) {
-  return linear(*s[2]->as<nn::Linear>(), torch::relu(linear(*s[0]->as<nn::Linear>(), x)));
+Tensor mlp(nn::Sequential& s, const Tensor& x, PackCache* cache) {
+  return linear(*s[2]->as<nn::Linear>(), torch::relu(linear(*s[0]->as<nn::Linear>(), x, cache)), cache);
 }
 
 }  // namespace
@@ -70,22 +70,22 @@ Tensor AttentionBlockImpl::forward(const Tensor& query, const Tensor& key, const
   const std::uint32_t seed = p > 0.0 ? draw_seed() : 0;
   Tensor att;
   if (query.is_same(key)) {
-    att = attention_core(linear(query, w, b), Tensor(), key_padding_mask, heads, p, seed);
+    att = attention_core(linear(query, w, b, cache), Tensor(), key_padding_mask, heads, p, seed);
   } else if (query.size(1) == 1 && query.scalar_type() == torch::kFloat) {
     // One query over many keys (the lanes' waypoints, the map's lanes, an agent's history): the
     // key and value projections through the query and the weighted keys, not every key.
-    att = key_space_attention(linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E)), key, key_padding_mask.logical_not(),
+    att = key_space_attention(linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E), cache), key, key_padding_mask.logical_not(),
                               w.narrow(0, E, E), w.narrow(0, 2 * E, E), b.narrow(0, 2 * E, E), heads, p, seed);
   } else {
-    att = attention_core(linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E)), linear(key, w.narrow(0, E, 2 * E), b.narrow(0, E, 2 * E)),
+    att = attention_core(linear(query, w.narrow(0, 0, E), b.narrow(0, 0, E), cache), linear(key, w.narrow(0, E, 2 * E), b.narrow(0, E, 2 * E), cache),
                          key_padding_mask, heads, p, seed);
   }
-  const Tensor out = fused_linear(att, attention->out_proj->weight, attention->out_proj->bias);
+  const Tensor out = fused_linear(att, attention->out_proj->weight, attention->out_proj->bias, cache);
   // ffn: LayerNorm, Linear, ReLU, Dropout, Linear, LayerNorm.
   Tensor x = layer_norm(*ffn[0]->as<nn::LayerNorm>(), out);
-  x = torch::relu(linear(*ffn[1]->as<nn::Linear>(), x));
+  x = torch::relu(linear(*ffn[1]->as<nn::Linear>(), x, cache));
   x = hashed_dropout(x, p, p > 0.0 ? draw_seed() : 0);
-  x = linear(*ffn[4]->as<nn::Linear>(), x);
+  x = linear(*ffn[4]->as<nn::Linear>(), x, cache);
   return layer_norm(*ffn[5]->as<nn::LayerNorm>(), x);
 }
 
@@ -105,7 +105,7 @@ Tensor AgentEncoderImpl::forward(const Tensor& x) {
   }
   // Only the current step's output is used: its query alone over every step's keys (the same
   // function for that row).
-  const Tensor e = encode(mlp(position, x));
+  const Tensor e = encode(mlp(position, x, cache));
   return history_block(e.narrow(1, e.size(1) - 1, 1), e, mask).squeeze(1);
 }
 
@@ -130,7 +130,14 @@ PredictorNetImpl::PredictorNetImpl(const ModelConfig& c) : config(c) {
   }
   decode_head = decoder->register_module("decode", nn::Sequential(nn::Dropout(c.dropout), nn::Linear(c.hidden, 64), nn::ELU(),
                                                                   nn::Linear(64, 3)));
+  pack_cache = std::make_shared<PackCache>();
+  for (const auto& m : modules(/*include_self=*/false)) {
+    if (auto* a = m->as<AttentionBlockImpl>()) a->cache = pack_cache.get();
+    if (auto* ae = m->as<AgentEncoderImpl>()) ae->cache = pack_cache.get();
+  }
 }
+
+void PredictorNetImpl::clear_packed() { pack_cache->clear(); }
 
 Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbors_state, const Tensor& ego_map,
                                  const Tensor& neighbors_map, bool skip_absent) {
@@ -169,12 +176,12 @@ Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbor
     // Only the lanes the lane-level attention looks at (of present agents) are encoded.
     const Tensor groups = (lane_mask.logical_not() & absent.logical_not().unsqueeze(-1)).reshape({B * N * L}).nonzero().squeeze(1);
     const Tensor wp = neighbors_map.reshape({B * N * L, W, 4}).index_select(0, groups);
-    const Tensor keys = map_position(fused_ ? mlp(map_waypoint, wp) : map_waypoint->forward(wp));
+    const Tensor keys = map_position(fused_ ? mlp(map_waypoint, wp, pack_cache.get()) : map_waypoint->forward(wp));
     const Tensor query = gather_rows(agent_query, groups.div(L, "floor")).unsqueeze(1);
     const Tensor out = lane_block(query, keys, wp_mask.reshape({B * N * L, W}).index_select(0, groups)).reshape({-1, D});
     lanes = torch::zeros({B * N * L, D}, out.options()).index_copy(0, groups, out).reshape({B * N, L, D});
   } else {
-    e.encoded_neighbor_map = fused_ ? mlp(map_waypoint, neighbors_map) : map_waypoint->forward(neighbors_map);
+    e.encoded_neighbor_map = fused_ ? mlp(map_waypoint, neighbors_map, pack_cache.get()) : map_waypoint->forward(neighbors_map);
     const Tensor query = (fused_ ? broadcast(agent_query, 1, L) : agent_query.unsqueeze(1).expand({B * N, L, D})).reshape({B * N * L, 1, D});
     const Tensor keys = map_position(e.encoded_neighbor_map.reshape({B * N * L, W, D}));
     lanes = lane_block(query, keys, wp_mask.reshape({B * N * L, W})).reshape({B * N, L, D});
@@ -183,7 +190,7 @@ Encoded PredictorNetImpl::encode(const Tensor& ego_state, const Tensor& neighbor
 
   if (fused_) {
     const Tensor pair = torch::cat({broadcast(e.encoded_ego, 1, N), e.encoded_neighbors}, -1);
-    e.gate = det_sigmoid(mlp(gate, pair));
+    e.gate = det_sigmoid(mlp(gate, pair, pack_cache.get()));
   } else {
     const Tensor pair = torch::cat({e.encoded_ego.unsqueeze(1).expand({B, N, D}), e.encoded_neighbors}, -1);
     e.gate = torch::sigmoid(gate->forward(pair));

@@ -149,7 +149,7 @@ struct NeuralPredictor::Impl {
     const Tensor h0 = e.decoder_init_hidden[0].index_select(0, idx).repeat({K, 1});
     const Tensor s0 = e.current_state[0].index_select(0, idx).narrow(-1, 0, 3).repeat({K, 1});
     const Tensor gate = config.use_interaction ? e.gate[0].index_select(0, idx).repeat({K, 1}) : Tensor();
-    return decoder->decode(h0, gate, s0, plans.narrow(-1, 0, 3), dense_batch_index(K, n)).reshape({K, n, config.future, 3});
+    return decoder->decode(h0, gate, s0, plans.narrow(-1, 0, 3), dense_batch_index(K, n), n).reshape({K, n, config.future, 3});
   }
 };
 
@@ -157,6 +157,7 @@ NeuralPredictor::NeuralPredictor(std::unique_ptr<Impl> impl) : impl_(std::move(i
 
 PredictorNet& net_of(NeuralPredictor& p) {
   p.impl().decoder.reset();  // the caller may change the weights
+  p.impl().net->clear_packed();
   return p.impl().net;
 }
 NeuralPredictor::~NeuralPredictor() = default;

@@ -6,7 +6,11 @@
 
 #include <torch/torch.h>
 
+#include <memory>
+
 namespace interplay::predictor {
+
+class PackCache;
 
 /// Sizes of the model (the paper's; kept as values so checkpoints can carry them).
 struct ModelConfig {
@@ -44,6 +48,7 @@ struct AttentionBlockImpl : torch::nn::Module {
   /// The projections as GEMMs and the per-head core as one hand-written autograd node, dropouts
   /// hashed (false: LibTorch's MultiheadAttention and Dropout modules, as the reference).
   bool fused = true;
+  PackCache* cache = nullptr;  ///< the model's packed weights for planning (PredictorNetImpl's)
 };
 TORCH_MODULE(AttentionBlock);
 
@@ -56,6 +61,7 @@ struct AgentEncoderImpl : torch::nn::Module {
   PositionalEncoding encode{nullptr};
   AttentionBlock history_block{nullptr};
   bool fused = true;  ///< the MLP through the packed GEMM kernels
+  PackCache* cache = nullptr;
 };
 TORCH_MODULE(AgentEncoder);
 
@@ -95,6 +101,9 @@ struct PredictorNetImpl : torch::nn::Module {
   /// reference's LibTorch modules throughout (false): the same function, other dropout masks.
   void set_fused(bool on);
   bool fused() const { return fused_; }
+  /// Forgets the packed weights kept for planning (call whenever the weights may change).
+  void clear_packed();
+  std::shared_ptr<PackCache> pack_cache;
   // Holders that only give the reference's names to the modules below them.
   std::shared_ptr<torch::nn::Module> map_net, agent_map_holder, agent_agent_holder, decoder;
   AgentEncoder ego_net{nullptr}, neighbor_net{nullptr};

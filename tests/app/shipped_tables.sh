@@ -3,16 +3,13 @@
 # `interplay experiment configs/experiment-shipped.yaml` (every shipped model and policy as a fixed
 # method, CVTR, seeds 0-49; benches only, nothing trained) must write docs/results/table{1,2}.md
 # byte for byte, and the README must hold those tables verbatim.
-# The tables were measured with the AVX-512 kernels; the portable ones round differently, so on a
-# CPU without AVX-512 (or with INTERPLAY_KERNELS=portable) the comparison is skipped (exit 77).
+# The kernels compute the same bits on every CPU, kernel set and thread count (the numerics test),
+# so this runs on any x86-64 CPU: on the fastest kernel set it supports, the scalar one if nothing
+# faster exists (much slower, but the same tables).
 set -u
 bin="$1"
 cd "$(dirname "$0")/../.."
-flags=$(grep -m1 '^flags' /proc/cpuinfo 2>/dev/null)
-for f in avx512f avx512vl avx512dq; do
-  case " $flags " in *" $f "*) ;; *) echo "SKIPPED: this CPU has no $f; the stored tables come from the AVX-512 kernels"; exit 77 ;; esac
-done
-if [ "${INTERPLAY_KERNELS:-}" = portable ]; then echo "SKIPPED: INTERPLAY_KERNELS=portable; the stored tables come from the AVX-512 kernels"; exit 77; fi
+echo "kernel sets: $("$bin" config --kernels | head -2 | tr '\n' ';')"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fails=0

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <stdexcept>
 
 #include "commands.hpp"
+#include "interplay/predictor/kernel_set.hpp"
 #include "episodes.hpp"
 #include "interplay/planner/candidates.hpp"
 #include "interplay/planner/cost.hpp"
@@ -116,9 +118,56 @@ void add_perf_plan(CLI::App* perf, Commands& c) {
   });
 }
 
+// --kernels: the sets to time, each in turn in this run ("active": the one in use; "all": every
+// set this CPU runs, fastest first).
+void add_kernels_option(CLI::App* cmd, std::string& kernels) {
+  cmd->add_option("--kernels", kernels,
+                  "kernel sets to time in this run: active (the one in use), all (every set this CPU runs), or a name "
+                  "(avx512, avx2, scalar); every set computes the same bits")
+      ->default_str("active");
+}
+
+std::vector<std::string> kernel_sets_of(const std::string& kernels) {
+  if (kernels == "active") return {predictor::kernel_set_name(predictor::default_kernel_set())};
+  if (kernels == "all") {
+    std::vector<std::string> out;
+    for (predictor::KernelSet s : predictor::supported_kernel_sets()) out.push_back(predictor::kernel_set_name(s));
+    return out;
+  }
+  if (kernels != "avx512" && kernels != "avx2" && kernels != "scalar")
+    throw std::invalid_argument("--kernels " + kernels + ": expected active, all, avx512, avx2 or scalar");
+  return {predictor::kernel_set_name(predictor::parse_kernel_set(kernels, "--kernels"))};
+}
+
+// Runs `one(set)` for every requested set and emits one JSON object (or, for several sets, one
+// per set under "runs"), each with the machine it ran on; the text of each run follows the other.
+void per_kernel_set(Output& out, const std::string& benchmark, const std::string& kernels, int threads,
+                    const std::function<std::pair<nlohmann::json, std::function<void()>>(const std::string&)>& one) {
+  std::vector<nlohmann::json> runs;
+  std::vector<std::function<void()>> texts;
+  const std::string cpu = predictor::cpu_model();
+  for (const std::string& set : kernel_sets_of(kernels)) {
+    std::pair<nlohmann::json, std::function<void()>> r;
+    neural().with_kernels(set, [&] { r = one(set); });
+    r.first["kernels"] = set;
+    r.first["cpu"] = cpu;
+    runs.push_back(r.first);
+    texts.push_back(r.second);
+  }
+  nlohmann::json j = runs.size() == 1 ? runs.front() : nlohmann::json{{"benchmark", benchmark}, {"runs", runs}};
+  out.emit(j, [&] {
+    for (std::size_t i = 0; i < texts.size(); ++i) {
+      if (i > 0) std::printf("\n");
+      std::printf("machine: %s, %s kernels, %d thread%s\n", cpu.c_str(), runs[i]["kernels"].get<std::string>().c_str(), threads,
+                  threads == 1 ? "" : "s");
+      texts[i]();
+    }
+  });
+}
+
 void add_perf_predictor(CLI::App* perf, Commands& c) {
   struct Opts {
-    std::string model;
+    std::string model, kernels = "active";
     int threads = 1, candidates = 21, repeats = 20;
   };
   auto o = std::make_shared<Opts>();
@@ -127,21 +176,23 @@ void add_perf_predictor(CLI::App* perf, Commands& c) {
   cmd->add_option("--threads", o->threads, "torch threads")->check(CLI::Range(1, 64));
   cmd->add_option("--candidates", o->candidates, "candidates per cycle")->check(CLI::Range(1, 200));
   cmd->add_option("--repeats", o->repeats, "timed repeats")->check(CLI::Range(1, 1000));
+  add_kernels_option(cmd, o->kernels);
   c.add(cmd, [o, &out = c.out] {
-    const predictor::PredictorPerf p = neural().benchmark_predictor(o->model, o->threads, o->candidates, o->repeats, 7);
-    out.emit({{"benchmark", "predictor"}, {"threads", p.threads}, {"candidates", p.candidates}, {"agents", p.agents},
-              {"planning_cycle_ms", p.planning_cycle_ms}, {"planning_cycle_gflops", p.planning_cycle_gflops},
-              {"reference_pattern_ms", p.reference_pattern_ms}, {"batched_forward_ms", p.batched_forward_ms},
-              {"kernels", neural().kernel_isa()}},
-             [&] {
-               std::printf("neural predictor, paper-size model, %d thread%s, K = %d candidates x %d agents (median)\n", p.threads,
-                           p.threads == 1 ? "" : "s", p.candidates, p.agents);
-               std::printf("  planning cycle (encode once, one batched folded decode): %7.2f ms  (%.1f GFLOP/s)\n",
-                           p.planning_cycle_ms, p.planning_cycle_gflops);
-               std::printf("  reference pattern (%d separate B = 1 forwards):          %7.2f ms\n", p.candidates, p.reference_pattern_ms);
-               std::printf("  one full forward with B = %d:                            %7.2f ms\n", p.candidates, p.batched_forward_ms);
-               std::printf("  kernels: %s (training steps: interplay perf train)\n", neural().kernel_isa().c_str());
-             });
+    per_kernel_set(out, "predictor", o->kernels, o->threads, [&](const std::string&) {
+      const predictor::PredictorPerf p = neural().benchmark_predictor(o->model, o->threads, o->candidates, o->repeats, 7);
+      nlohmann::json j{{"benchmark", "predictor"}, {"threads", p.threads}, {"candidates", p.candidates}, {"agents", p.agents},
+                       {"planning_cycle_ms", p.planning_cycle_ms}, {"planning_cycle_gflops", p.planning_cycle_gflops},
+                       {"reference_pattern_ms", p.reference_pattern_ms}, {"batched_forward_ms", p.batched_forward_ms}};
+      std::function<void()> text = [p] {
+        std::printf("neural predictor, paper-size model, %d thread%s, K = %d candidates x %d agents (median)\n", p.threads,
+                    p.threads == 1 ? "" : "s", p.candidates, p.agents);
+        std::printf("  planning cycle (encode once, one batched folded decode): %7.2f ms  (%.1f GFLOP/s)\n", p.planning_cycle_ms,
+                    p.planning_cycle_gflops);
+        std::printf("  reference pattern (%d separate B = 1 forwards):          %7.2f ms\n", p.candidates, p.reference_pattern_ms);
+        std::printf("  one full forward with B = %d:                            %7.2f ms\n", p.candidates, p.batched_forward_ms);
+      };
+      return std::make_pair(j, text);
+    });
     return 0;
   });
 }
@@ -149,6 +200,7 @@ void add_perf_predictor(CLI::App* perf, Commands& c) {
 void add_perf_train(CLI::App* perf, Commands& c) {
   struct Opts {
     std::vector<std::string> scenarios;
+    std::string kernels = "active";
     int threads = default_workers(), batch = 32, steps = 20, reference = 5;
   };
   auto o = std::make_shared<Opts>();
@@ -158,31 +210,35 @@ void add_perf_train(CLI::App* perf, Commands& c) {
   cmd->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
   cmd->add_option("--steps", o->steps, "timed steps")->check(CLI::Range(1, 100000));
   cmd->add_option("--reference-steps", o->reference, "timed steps of the reference implementation (0: skip)")->check(CLI::Range(0, 1000));
+  add_kernels_option(cmd, o->kernels);
   c.add(cmd, [o, &out = c.out] {
     const auto scenarios = o->scenarios.empty() ? paper_scenarios() : o->scenarios;
-    const learn::TrainPerf p = neural().benchmark_training(scenarios, o->threads, o->batch, o->steps, o->reference, 7);
-    const learn::StepTiming& t = p.parts;
-    const std::vector<std::pair<const char*, double>> parts{
-        {"encoder_forward", t.encoder_forward}, {"decoder_forward", t.decoder_forward}, {"loss", t.loss},
-        {"decoder_backward", t.decoder_backward}, {"encoder_backward", t.encoder_backward}, {"optimizer", t.optimizer}};
-    const double sum = t.total();
-    nlohmann::json jp;
-    for (const auto& [k, v] : parts) jp[k] = {{"ms", v}, {"share", sum > 0 ? v / sum : 0.0}};
-    out.emit({{"benchmark", "train"}, {"threads", p.threads}, {"batch", p.batch}, {"steps", p.steps}, {"kernels", p.kernels},
-              {"step_ms", p.step_ms}, {"step_min_ms", p.step_min_ms}, {"gflops", p.gflops}, {"sample_ms", p.sample_ms},
-              {"parts", jp}, {"reference_step_ms", p.reference_step_ms}, {"reference_steps", p.reference_steps},
-              {"speedup", p.reference_step_ms > 0 ? p.reference_step_ms / p.step_ms : 0.0}},
-             [&] {
-               std::printf("gradient step, paper-size model, B = %d, %d thread%s, %s kernels (median of %d steps)\n", p.batch,
-                           p.threads, p.threads == 1 ? "" : "s", p.kernels.c_str(), p.steps);
-               std::printf("  step (forward, loss, backward, clip, Adam): %7.1f ms  (min %.1f; %.0f GFLOP/s of the reference's work)\n",
-                           p.step_ms, p.step_min_ms, p.gflops);
-               for (const auto& [k, v] : parts) std::printf("    %-18s %7.1f ms  %5.1f %%\n", k, v, sum > 0 ? 100.0 * v / sum : 0.0);
-               std::printf("  batch from the replay buffer:               %7.1f ms\n", p.sample_ms);
-               if (p.reference_steps > 0)
-                 std::printf("  reference modules + torch::optim::Adam:     %7.1f ms  (%.1fx slower)\n", p.reference_step_ms,
-                             p.reference_step_ms / p.step_ms);
-             });
+    per_kernel_set(out, "train", o->kernels, o->threads, [&](const std::string&) {
+      const learn::TrainPerf p = neural().benchmark_training(scenarios, o->threads, o->batch, o->steps, o->reference, 7);
+      const learn::StepTiming& t = p.parts;
+      const std::vector<std::pair<const char*, double>> parts{
+          {"encoder_forward", t.encoder_forward}, {"decoder_forward", t.decoder_forward}, {"loss", t.loss},
+          {"decoder_backward", t.decoder_backward}, {"encoder_backward", t.encoder_backward}, {"optimizer", t.optimizer}};
+      const double sum = t.total();
+      nlohmann::json jp;
+      for (const auto& [k, v] : parts) jp[k] = {{"ms", v}, {"share", sum > 0 ? v / sum : 0.0}};
+      nlohmann::json j{{"benchmark", "train"}, {"threads", p.threads}, {"batch", p.batch}, {"steps", p.steps},
+                       {"step_ms", p.step_ms}, {"step_min_ms", p.step_min_ms}, {"gflops", p.gflops}, {"sample_ms", p.sample_ms},
+                       {"parts", jp}, {"reference_step_ms", p.reference_step_ms}, {"reference_steps", p.reference_steps},
+                       {"speedup", p.reference_step_ms > 0 ? p.reference_step_ms / p.step_ms : 0.0}};
+      std::function<void()> text = [p, parts, sum] {
+        std::printf("gradient step, paper-size model, B = %d, %d thread%s (median of %d steps)\n", p.batch, p.threads,
+                    p.threads == 1 ? "" : "s", p.steps);
+        std::printf("  step (forward, loss, backward, clip, Adam): %7.1f ms  (min %.1f; %.0f GFLOP/s of the reference's work)\n",
+                    p.step_ms, p.step_min_ms, p.gflops);
+        for (const auto& [k, v] : parts) std::printf("    %-18s %7.1f ms  %5.1f %%\n", k, v, sum > 0 ? 100.0 * v / sum : 0.0);
+        std::printf("  batch from the replay buffer:               %7.1f ms\n", p.sample_ms);
+        if (p.reference_steps > 0)
+          std::printf("  reference modules + torch::optim::Adam:     %7.1f ms  (%.1fx slower)\n", p.reference_step_ms,
+                      p.reference_step_ms / p.step_ms);
+      };
+      return std::make_pair(j, text);
+    });
     return 0;
   });
 }
@@ -231,6 +287,7 @@ void add_perf_sim(CLI::App* perf, Commands& c) {
 void add_perf_rl(CLI::App* perf, Commands& c) {
   struct Opts {
     int decisions = 300, updates = 20;
+    std::string kernels = "active";
     ConfigOptions config;
   };
   auto o = std::make_shared<Opts>();
@@ -240,27 +297,32 @@ void add_perf_rl(CLI::App* perf, Commands& c) {
   o->config.add_to(cmd);
   o->config.alias(cmd, "--algo", "algo", "ppo, sac or td3");
   o->config.alias(cmd, "--threads", "threads", "torch intra-op threads");
+  add_kernels_option(cmd, o->kernels);
   c.add(cmd, [o, &out = c.out] {
     learn::RlTrainConfig cfg;
     cfg.scenario_files = paper_scenarios();
     o->config.apply(sim::describe(cfg));
-    const learn::RlPerf p = neural().benchmark_rl(cfg, o->decisions, o->updates);
-    const nlohmann::json j{{"algo", p.algo},
-                           {"threads", p.threads},
-                           {"d_model", p.d_model},
-                           {"env_step_ms", p.env_step_ms},
-                           {"act_ms", p.act_ms},
-                           {"update_ms", p.update_ms},
-                           {"updates_per_decision", p.updates_per_decision},
-                           {"sim_steps_per_decision", p.sim_steps_per_decision},
-                           {"budget_steps", p.budget_steps},
-                           {"estimated_training_min", p.estimated_training_min}};
-    out.emit(j, [&] {
-      std::printf("%s, d_model %d, %d torch thread(s)\n", p.algo.c_str(), p.d_model, p.threads);
-      std::printf("  environment decision: %8.3f ms (%.2f simulator steps)\n", p.env_step_ms, p.sim_steps_per_decision);
-      std::printf("  policy decision:      %8.3f ms (deterministic, batch 1)\n", p.act_ms);
-      std::printf("  update:               %8.3f ms (%.4g per decision)\n", p.update_ms, p.updates_per_decision);
-      std::printf("  estimated training:   %8.1f min for %ld simulator steps\n", p.estimated_training_min, p.budget_steps);
+    per_kernel_set(out, "rl", o->kernels, cfg.threads, [&](const std::string&) {
+      const learn::RlPerf p = neural().benchmark_rl(cfg, o->decisions, o->updates);
+      nlohmann::json j{{"benchmark", "rl"},
+                       {"algo", p.algo},
+                       {"threads", p.threads},
+                       {"d_model", p.d_model},
+                       {"env_step_ms", p.env_step_ms},
+                       {"act_ms", p.act_ms},
+                       {"update_ms", p.update_ms},
+                       {"updates_per_decision", p.updates_per_decision},
+                       {"sim_steps_per_decision", p.sim_steps_per_decision},
+                       {"budget_steps", p.budget_steps},
+                       {"estimated_training_min", p.estimated_training_min}};
+      std::function<void()> text = [p] {
+        std::printf("%s, d_model %d, %d torch thread(s)\n", p.algo.c_str(), p.d_model, p.threads);
+        std::printf("  environment decision: %8.3f ms (%.2f simulator steps)\n", p.env_step_ms, p.sim_steps_per_decision);
+        std::printf("  policy decision:      %8.3f ms (deterministic, batch 1)\n", p.act_ms);
+        std::printf("  update:               %8.3f ms (%.4g per decision)\n", p.update_ms, p.updates_per_decision);
+        std::printf("  estimated training:   %8.1f min for %ld simulator steps\n", p.estimated_training_min, p.budget_steps);
+      };
+      return std::make_pair(j, text);
     });
     return 0;
   });

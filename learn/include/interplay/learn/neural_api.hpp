@@ -38,6 +38,8 @@ struct NeuralApi {
                              const std::function<void(const RlEpisodeReport&)>& progress, const std::atomic<bool>* stop);
   std::unique_ptr<DrivingPolicy> (*load_policy)(const std::string& file, int threads);
   RlPerf (*benchmark_rl)(const RlTrainConfig& config, int decisions, int updates);
+  /// Runs `f` with the named kernel set forced (benchmarks: every set in one run, on one machine).
+  void (*with_kernels)(const std::string& set, const std::function<void()>& f);
 };
 
 }  // namespace interplay::learn
