@@ -51,6 +51,11 @@ int main(int argc, char** argv) {
   }
   try {
     (void)predictor::default_kernel_set();  // a bad INTERPLAY_KERNELS is an error for every command
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "interplay: error: " << e.what() << "\n";
+    return 2;
+  }
+  try {
     for (const app::Command& c : commands.list)
       if (c.app->parsed()) return c.run();
   } catch (const sim::ConfigError& e) {

@@ -45,6 +45,10 @@ touch "$tmp/plainfile"
 expect_error "render below a plain file" 1 "$tmp/plainfile/dir: cannot create the folder" "$bin" render "$scenario" -o "$tmp/plainfile/dir/x.png"
 expect_error "unknown flag" 2 "--bogus" "$bin" validate "$scenario" --bogus
 expect_error "bad flag value" 2 "--episodes" "$bin" run "$scenario" --episodes -3
+# The kernel sets: a bad INTERPLAY_KERNELS is an error for every command, naming the accepted values.
+expect_error "unknown INTERPLAY_KERNELS" 2 "INTERPLAY_KERNELS=avx9: unknown kernel set (expected auto, avx512, avx2 or scalar)" \
+  env INTERPLAY_KERNELS=avx9 "$bin" validate "$scenario"
+expect_error "unknown perf --kernels" 2 "--kernels: avx9 not in {active,all,avx512,avx2,scalar}" "$bin" perf predictor --kernels avx9
 
 printf 'planner:\n  cost:\n    weights: {speed: -1}\n' >"$tmp/bad_config.yaml"
 expect_error "run: bad --config" 2 "bad_config.yaml:3: planner.cost.weights.speed: expected a number in [0, 1000], got -1" \

@@ -124,6 +124,7 @@ void add_kernels_option(CLI::App* cmd, std::string& kernels) {
   cmd->add_option("--kernels", kernels,
                   "kernel sets to time in this run: active (the one in use), all (every set this CPU runs), or a name "
                   "(avx512, avx2, scalar); every set computes the same bits")
+      ->check(CLI::IsMember({"active", "all", "avx512", "avx2", "scalar"}))
       ->default_str("active");
 }
 
@@ -134,8 +135,6 @@ std::vector<std::string> kernel_sets_of(const std::string& kernels) {
     for (predictor::KernelSet s : predictor::supported_kernel_sets()) out.push_back(predictor::kernel_set_name(s));
     return out;
   }
-  if (kernels != "avx512" && kernels != "avx2" && kernels != "scalar")
-    throw std::invalid_argument("--kernels " + kernels + ": expected active, all, avx512, avx2 or scalar");
   return {predictor::kernel_set_name(predictor::parse_kernel_set(kernels, "--kernels"))};
 }
 
