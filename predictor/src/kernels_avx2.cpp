@@ -18,8 +18,11 @@ constexpr long kPanel = 16;  // columns of a packed panel and of the register ti
 constexpr long kMR = 6;
 constexpr long kKC = 384;    // a panel slice of 384 x 16 floats is 24 KiB
 
-inline long panels(long n) { return (n + kPanel - 1) / kPanel; }
-inline long minl(long a, long b) { return a < b ? a : b; }
+}  // namespace
+
+#include "gemm_parts.hpp"
+
+namespace {
 
 template <int MR, bool TA>
 inline __attribute__((always_inline)) void tile(long kc, const float* a, long lda, const float* bp, float* c, long ldc, long cols,
@@ -74,25 +77,9 @@ void tile_rows(long mr, long kc, const float* a, long lda, const float* bp, floa
   }
 }
 
-void isa_pack(const float* b, long ldb, long k, long n, bool transposed, float* out) {
-  for (long p = 0; p < panels(n); ++p)
-    for (long kk = 0; kk < k; ++kk) {
-      float* o = out + (p * k + kk) * kPanel;
-      for (long j = 0; j < kPanel; ++j) {
-        const long col = p * kPanel + j;
-        o[j] = col < n ? (transposed ? b[col * ldb + kk] : b[kk * ldb + col]) : 0.0f;
-      }
-    }
-}
-
 void isa_gemm(long m, const float* a, long lda, const float* bp, long k, long n, float* c, long ldc, const float* bias,
               bool accumulate) {
-  if (k == 0) {
-    if (!accumulate)
-      for (long i = 0; i < m; ++i)
-        for (long j = 0; j < n; ++j) c[i * ldc + j] = bias ? bias[j] : 0.0f;
-    return;
-  }
+  if (k == 0) return no_terms(m, n, c, ldc, bias, accumulate);
   for (long k0 = 0; k0 < k; k0 += kKC) {
     const long kc = minl(kKC, k - k0);
     const bool load_c = accumulate || k0 > 0;
@@ -107,23 +94,12 @@ void isa_gemm(long m, const float* a, long lda, const float* bp, long k, long n,
 }
 
 void isa_gemm_tn(long m, const float* a, long lda, const float* bp, long k, long n, float* c, long ldc) {
-  if (k == 0) {
-    for (long i = 0; i < m; ++i)
-      for (long j = 0; j < n; ++j) c[i * ldc + j] = 0.0f;
-    return;
-  }
+  if (k == 0) return no_terms(m, n, c, ldc, nullptr, false);
   const long tiles = (m + kMR - 1) / kMR;
   auto* ap = static_cast<float*>(std::aligned_alloc(64, static_cast<std::size_t>(((tiles * kMR * kKC * 4) + 63) / 64 * 64)));
   for (long k0 = 0; k0 < k; k0 += kKC) {
     const long kc = minl(kKC, k - k0);
-    for (long t = 0; t < tiles; ++t) {
-      float* o = ap + t * kMR * kc;
-      const long i0 = t * kMR, mr = minl(kMR, m - i0);
-      for (long kk = 0; kk < kc; ++kk) {
-        const float* row = a + (k0 + kk) * lda + i0;
-        for (long i = 0; i < kMR; ++i) o[kk * kMR + i] = i < mr ? row[i] : 0.0f;
-      }
-    }
+    pack_at_tiles<kMR>(m, a, lda, k0, kc, ap);
     for (long p = 0; p < panels(n); ++p) {
       const long cols = n - p * kPanel;
       const float* slice = bp + (p * k + k0) * kPanel;

@@ -18,8 +18,11 @@ constexpr long kPanel = 64;  // columns of a packed panel and of the register ti
 constexpr long kMR = 6;      // rows of the register tile
 constexpr long kKC = 384;    // k block: a panel slice of 384 x 64 floats is 96 KiB (from L2; measured faster than 128)
 
-inline long panels(long n) { return (n + kPanel - 1) / kPanel; }
-inline long minl(long a, long b) { return a < b ? a : b; }
+}  // namespace
+
+#include "gemm_parts.hpp"
+
+namespace {
 
 // Store masks for the four 16-float vectors of a panel whose first column is `col0`.
 inline void column_masks(long n, long col0, __mmask16 mk[4]) {
@@ -89,26 +92,9 @@ void tile_rows(long mr, long kc, const float* a, long lda, const float* bp, floa
   }
 }
 
-void isa_pack(const float* b, long ldb, long k, long n, bool transposed, float* out) {
-  for (long p = 0; p < panels(n); ++p)
-    for (long kk = 0; kk < k; ++kk) {
-      float* o = out + (p * k + kk) * kPanel;
-      for (long j = 0; j < kPanel; ++j) {
-        const long col = p * kPanel + j;
-        o[j] = col < n ? (transposed ? b[col * ldb + kk] : b[kk * ldb + col]) : 0.0f;
-      }
-    }
-}
-
 void isa_gemm(long m, const float* a, long lda, const float* bp, long k, long n, float* c, long ldc, const float* bias,
               bool accumulate) {
-  if (k == 0) {
-    // No terms: the chain is its start (zeros or the bias), or C itself.
-    if (!accumulate)
-      for (long i = 0; i < m; ++i)
-        for (long j = 0; j < n; ++j) c[i * ldc + j] = bias ? bias[j] : 0.0f;
-    return;
-  }
+  if (k == 0) return no_terms(m, n, c, ldc, bias, accumulate);
   for (long k0 = 0; k0 < k; k0 += kKC) {
     const long kc = minl(kKC, k - k0);
     const bool load_c = accumulate || k0 > 0;
@@ -124,25 +110,12 @@ void isa_gemm(long m, const float* a, long lda, const float* bp, long k, long n,
 }
 
 void isa_gemm_tn(long m, const float* a, long lda, const float* bp, long k, long n, float* c, long ldc) {
-  if (k == 0) {
-    for (long i = 0; i < m; ++i)
-      for (long j = 0; j < n; ++j) c[i * ldc + j] = 0.0f;
-    return;
-  }
-  // Aᵀ's row tiles are packed per k block (kc x 6, k-major), so the tile reads 6 contiguous floats
-  // per k instead of 6 floats from rows lda apart.
+  if (k == 0) return no_terms(m, n, c, ldc, nullptr, false);
   const long tiles = (m + kMR - 1) / kMR;
   auto* ap = static_cast<float*>(std::aligned_alloc(64, static_cast<std::size_t>(((tiles * kMR * kKC * 4) + 63) / 64 * 64)));
   for (long k0 = 0; k0 < k; k0 += kKC) {
     const long kc = minl(kKC, k - k0);
-    for (long t = 0; t < tiles; ++t) {
-      float* o = ap + t * kMR * kc;
-      const long i0 = t * kMR, mr = minl(kMR, m - i0);
-      for (long kk = 0; kk < kc; ++kk) {
-        const float* row = a + (k0 + kk) * lda + i0;
-        for (long i = 0; i < kMR; ++i) o[kk * kMR + i] = i < mr ? row[i] : 0.0f;
-      }
-    }
+    pack_at_tiles<kMR>(m, a, lda, k0, kc, ap);
     for (long p = 0; p < panels(n); ++p) {
       __mmask16 mk[4];
       column_masks(n, p * kPanel, mk);

@@ -525,6 +525,16 @@ void k_gru_backward(const GruBackward<float>& g) {
 
 // ------------------------------------------------------------------ key-space attention (RL)
 
+// out[c] = Σ_r coef[r] rows[r·d + c] for c < d: one chain over the `count` rows per output.
+inline void combine_rows(const float* coef, const float* rows, long count, long d, float* out) {
+  for (long c = 0; c < d; c += 16) {
+    const long w = min_l(16, d - c);
+    V acc = zero();
+    for (long r = 0; r < count; ++r) acc = fma(set1(coef[r]), loadn(rows + r * d + c, w), acc);
+    storen(out + c, acc, w);
+  }
+}
+
 void k_key_attention_forward(const KeySpaceAttention& a) {
   const long d = a.d, H = a.heads, dh = d / H, L = a.L;
   const Drop drop = drop_of(a.drop);
@@ -547,13 +557,7 @@ void k_key_attention_forward(const KeySpaceAttention& a) {
           for (long r = 0; r < dh; ++r) ctx[h * dh + r] = 0.0f;
           continue;
         }
-        // qk = W_k,hᵀ Q_h: a chain over the head's dh rows of W_k.
-        for (long c = 0; c < d; c += 16) {
-          const long w = min_l(16, d - c);
-          V acc = zero();
-          for (long r = 0; r < dh; ++r) acc = fma(set1(q[h * dh + r]), loadn(a.wk + (h * dh + r) * d + c, w), acc);
-          storen(qk + c, acc, w);
-        }
+        combine_rows(q + h * dh, a.wk + h * dh * d, dh, d, qk);  // qk = W_k,hᵀ Q_h
         float m = kNegInf;
         for (long l = 0; l < L; ++l) {
           alpha[l] = valid[l] ? dot(qk, keys + l * d, d) * a.scale : kNegInf;
@@ -608,13 +612,7 @@ void k_key_attention_backward(const KeySpaceAttention& a) {
           for (long r = 0; r < dh; ++r) dq[h * dh + r] = 0.0f;
           continue;
         }
-        // dmixed = W_v,hᵀ dctx_h.
-        for (long c = 0; c < d; c += 16) {
-          const long w = min_l(16, d - c);
-          V acc = zero();
-          for (long r = 0; r < dh; ++r) acc = fma(set1(dctx[h * dh + r]), loadn(a.wv + (h * dh + r) * d + c, w), acc);
-          storen(dmixed + c, acc, w);
-        }
+        combine_rows(dctx + h * dh, a.wv + h * dh * d, dh, d, dmixed);  // dmixed = W_v,hᵀ dctx_h
         // Through the dropout and the softmax: dalpha_l = drop'(dmixed · x_l),
         // ds_l = alpha_l (dalpha_l − Σ alpha dalpha) scale.
         const std::uint32_t idx = a.index0 + static_cast<std::uint32_t>((row * H + h) * L);

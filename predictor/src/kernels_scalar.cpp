@@ -9,18 +9,11 @@ namespace {
 
 constexpr long kPanel = 16;
 
-inline long panels(long n) { return (n + kPanel - 1) / kPanel; }
+}  // namespace
 
-void isa_pack(const float* b, long ldb, long k, long n, bool transposed, float* out) {
-  for (long p = 0; p < panels(n); ++p)
-    for (long kk = 0; kk < k; ++kk) {
-      float* o = out + (p * k + kk) * kPanel;
-      for (long j = 0; j < kPanel; ++j) {
-        const long col = p * kPanel + j;
-        o[j] = col < n ? (transposed ? b[col * ldb + kk] : b[kk * ldb + col]) : 0.0f;
-      }
-    }
-}
+#include "gemm_parts.hpp"
+
+namespace {
 
 void isa_gemm(long m, const float* a, long lda, const float* bp, long k, long n, float* c, long ldc, const float* bias,
               bool accumulate) {
