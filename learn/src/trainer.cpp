@@ -141,7 +141,15 @@ struct Trainer::Impl {
                                              t(b.ego_map, {B, 3, 51, 4}), t(b.neighbors_map, {B, 5, 3, 51, 4}), skip);
     if (timing) timing->encoder_forward = ms_since(clock);
     const Tensor plan = t(b.plan, {B, 30, 5});
-    const Tensor pred = skip ? net->decode_fused(e, plan, true) : net->decode(e, plan);
+    // Each agent is decoded up to its last target: later steps carry no loss (exact zeros there).
+    Tensor last = torch::zeros({B, 5}, torch::kLong);
+    for (int64_t r = 0; r < B * 5; ++r)
+      for (int64_t s = 30; s > 0; --s)
+        if (b.mask[static_cast<std::size_t>(r * 30 + s - 1)] != 0.0f) {
+          last.data_ptr<std::int64_t>()[r] = s;
+          break;
+        }
+    const Tensor pred = skip ? net->decode_fused(e, plan, true, last) : net->decode(e, plan);
     if (timing) {
       timing->decoder_forward = ms_since(clock);
       if (train && e.decoder_init_hidden.requires_grad()) {

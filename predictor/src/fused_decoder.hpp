@@ -26,10 +26,13 @@ DecoderParams decoder_params(PredictorNetImpl& net);
 /// every parameter. h0 (M, H) initial hidden states, gate (M, 1) the interaction gates (undefined
 /// without interaction), s0 (M, 3) the current states, plan (B, T, 3) the ego's planned states;
 /// row m belongs to batch element batch[m] (int64, M). Dropout (probability `dropout`, before the
-/// head's first layer) uses a mask hashed from `seed`. float32 or float64.
+/// head's first layer) uses a mask hashed from `seed`. With `steps` (int64, M), row m runs only its
+/// first steps[m] steps and its later outputs are 0: where nothing reads them (training's masked
+/// future steps) that is the same function with less work, their gradients being exact zeros.
+/// float32 or float64.
 torch::Tensor fused_decode(const torch::Tensor& h0, const torch::Tensor& gate, const torch::Tensor& s0,
                            const torch::Tensor& plan, const torch::Tensor& batch, const DecoderParams& params,
-                           double dropout, std::uint32_t seed);
+                           double dropout, std::uint32_t seed, const torch::Tensor& steps = {});
 
 /// Row m = b * agents + i of a dense (B, agents) layout belongs to batch element b.
 torch::Tensor dense_batch_index(int64_t batch, int64_t agents);

@@ -241,7 +241,7 @@ DecoderParams decoder_params(PredictorNetImpl& net) {
   return p;
 }
 
-Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan, bool skip_absent) {
+Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan, bool skip_absent, const Tensor& future_steps) {
   const int64_t B = e.decoder_init_hidden.size(0), N = e.decoder_init_hidden.size(1);
   const DecoderParams p = decoder_params(*this);
   const double dropout = is_training() ? config.dropout : 0.0;
@@ -258,7 +258,8 @@ Tensor PredictorNetImpl::decode_fused(const Encoded& e, const Tensor& plan, bool
   h0 = h0.index_select(0, rows);
   if (gate.defined()) gate = gate.index_select(0, rows);
   s0 = s0.index_select(0, rows);
-  const Tensor y = fused_decode(h0, gate, s0, plan.narrow(-1, 0, 3), rows.div(N, "floor"), p, dropout, seed);
+  const Tensor steps = future_steps.defined() ? future_steps.reshape({B * N}).to(torch::kLong).index_select(0, rows) : Tensor();
+  const Tensor y = fused_decode(h0, gate, s0, plan.narrow(-1, 0, 3), rows.div(N, "floor"), p, dropout, seed, steps);
   return torch::zeros({B * N, config.future, 3}, y.options()).index_copy(0, rows, y).reshape({B, N, config.future, 3});
 }
 

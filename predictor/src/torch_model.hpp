@@ -91,7 +91,11 @@ struct PredictorNetImpl : torch::nn::Module {
   /// The same function as one fused autograd node (hand-written forward and backward, all agents
   /// x batch at once); dropout in training mode draws its mask seed from torch's CPU generator.
   /// With `skip_absent` only present agents are decoded; absent ones get zeros.
-  torch::Tensor decode_fused(const Encoded& e, const torch::Tensor& plan, bool skip_absent = false);
+  /// With `future_steps` (B, 5, int64; skip_absent only), agent n of element b is decoded for its
+  /// first future_steps[b, n] steps only (later outputs 0): training passes the steps up to the
+  /// last target, beyond which nothing is read.
+  torch::Tensor decode_fused(const Encoded& e, const torch::Tensor& plan, bool skip_absent = false,
+                             const torch::Tensor& future_steps = {});
   /// Full forward pass: (B, 5, 30, 3), through decode_fused unless `fused` is off.
   torch::Tensor forward(const torch::Tensor& ego_state, const torch::Tensor& neighbors_state, const torch::Tensor& ego_map,
                         const torch::Tensor& neighbors_map, const torch::Tensor& plan);

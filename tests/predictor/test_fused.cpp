@@ -285,3 +285,29 @@ TEST_CASE("training's sparse path (absent agents and ignored lanes left out) is 
     CHECK(relative(sparse.at(name), t) < 1e-5);
   }
 }
+
+TEST_CASE("fused decoder: rows decoded up to their own step counts are the same function where later steps are not read") {
+  for (bool interaction : {true, false}) {
+    CAPTURE(interaction);
+    TinyDecoder d(interaction);  // 6 rows, 4 steps, float64
+    const Tensor steps = torch::tensor({4, 0, 2, 4, 1, 3}, torch::kLong);  // unordered, one row with none
+    Tensor until = torch::zeros({6, 4, 1}, torch::kDouble);
+    for (int64_t m = 0; m < 6; ++m) until.index_put_({m, torch::indexing::Slice(0, steps[m].item<int64_t>())}, 1.0);
+    auto grads = [&](bool partial) {
+      for (Tensor* l : d.leaves) l->mutable_grad() = Tensor();
+      const Tensor y = partial ? fused_decode(d.h0, d.gate, d.s0, d.plan, d.batch, d.p, 0.0, 5, steps)
+                               : fused_decode(d.h0, d.gate, d.s0, d.plan, d.batch, d.p, 0.0, 5);
+      (y * d.weight * until).sum().backward();
+      std::vector<Tensor> g{(y * until).detach(), y.detach()};
+      for (Tensor* l : d.leaves) g.push_back(l->grad().defined() ? l->grad().clone() : torch::zeros_like(*l));
+      return g;
+    };
+    const auto full = grads(false), part = grads(true);
+    CHECK(torch::allclose(part[0], full[0], 1e-12, 1e-13));            // the running steps: the same values
+    CHECK(torch::equal(part[1] * (1 - until), torch::zeros_like(part[1])));  // later steps: 0
+    for (std::size_t i = 2; i < full.size(); ++i) {
+      CAPTURE(i);
+      CHECK(torch::allclose(part[i], full[i], 1e-10, 1e-12));
+    }
+  }
+}
