@@ -16,6 +16,7 @@ add_library(interplay_sim
   src/lane_change.cpp
   src/world.cpp
   src/world_ego.cpp
+  src/world_external.cpp
   src/world_following.cpp
   src/world_insertion.cpp
   src/world_junction.cpp

@@ -85,6 +85,9 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
     scenarios.push_back(std::make_shared<const sim::Scenario>(with_traffic_sets(sim::load_scenario(f), cfg.traffic_sets)));
     r.scenario_names.push_back(scenarios.back()->name);
   }
+  // The SUMO world's network, once per scenario (its episodes each start their own sumo).
+  std::vector<sim::ExternalTrafficFactory> external;
+  for (const auto& sc : scenarios) external.push_back(world_traffic(cfg.world, sc));
   // Jobs in a fixed order; a shard takes every n-th.
   const std::size_t per_group = cfg.seeds.size();
   std::size_t total = 0, finished = 0;
@@ -111,7 +114,7 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
       const int workers = cfg.workers > 0 ? cfg.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
       const auto res = run_episodes(scenarios[s], seeds, workers, cfg.settings.episode, d, nullptr, 0, nullptr, [&](std::size_t n) {
         if (progress) progress(base + n, total);
-      });
+      }, external[s]);
       finished += seeds.size();
       for (const EpisodeSummary& e : res)
         r.episodes.push_back({r.scenario_names[s], cfg.methods[m], e.seed, sim::to_string(e.outcome), e.time_s, e.steps,
@@ -175,6 +178,7 @@ nlohmann::json to_json(const BenchResult& r) {
                  {"seeds", r.config.seeds},                  {"shard", {r.config.shard_index, r.config.shard_count}},
                  {"settings", nlohmann::json::parse(sim::to_json_text(sim::describe(settings)))},
                  {"traffic_sets", r.config.traffic_sets}};
+  if (r.config.world != "interplay") j["config"]["world"] = r.config.world;
   j["scenarios"] = r.scenario_names;
   nlohmann::json eps = nlohmann::json::array();
   for (const BenchEpisode& e : r.episodes)
@@ -260,6 +264,10 @@ BenchResult bench_from_json(const nlohmann::json& j, const std::string& source) 
     if (c.contains("traffic_sets")) r.config.traffic_sets = c.at("traffic_sets").get<std::vector<std::string>>();
     for (const std::string& a : r.config.traffic_sets)
       if (!is_traffic_assignment(a)) throw std::runtime_error("expected traffic.KEY=VALUE assignments, got \"" + a + "\"");
+    where = "config.world";
+    if (c.contains("world")) r.config.world = c.at("world").get<std::string>();
+    if (std::find(world_names().begin(), world_names().end(), r.config.world) == world_names().end())
+      throw std::runtime_error("expected interplay or sumo, got \"" + r.config.world + "\"");
     where = "scenarios";
     r.scenario_names = j.at("scenarios").get<std::vector<std::string>>();
     where.clear();
@@ -308,7 +316,7 @@ BenchResult merge_bench(const std::vector<BenchResult>& parts) {
     const BenchResult& p = parts[k];
     RunSettings a = p.config.settings, b = r.config.settings;
     if (p.config.methods != r.config.methods || p.config.seeds != r.config.seeds || p.scenario_names != r.scenario_names ||
-        p.config.traffic_sets != r.config.traffic_sets || sim::to_json_text(sim::describe(a)) != sim::to_json_text(sim::describe(b)))
+        p.config.traffic_sets != r.config.traffic_sets || p.config.world != r.config.world || sim::to_json_text(sim::describe(a)) != sim::to_json_text(sim::describe(b)))
       throw std::runtime_error("bench-merge: part " + std::to_string(k + 1) + " is from a different benchmark configuration");
     for (const BenchEpisode& e : p.episodes) {
       if (!seen.insert({e.scenario, e.method, e.seed}).second)

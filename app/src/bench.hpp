@@ -24,6 +24,9 @@ struct BenchConfig {
   /// `--set traffic.driver.KEY=VALUE` / `traffic.vehicle.KEY=VALUE`, applied to every scenario
   /// after its file (traffic_sets.hpp); recorded in bench.json, config.yaml and bench.md.
   std::vector<std::string> traffic_sets;
+  /// Whose traffic: "interplay" or "sumo" (world_traffic()); recorded in bench.json only when not
+  /// interplay's, so earlier results read as interplay's.
+  std::string world = "interplay";
 };
 
 struct BenchEpisode {

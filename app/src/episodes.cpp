@@ -6,6 +6,7 @@
 
 #include "interplay/predictor/cvtr.hpp"
 #include "neural_plugin.hpp"
+#include "sumo_world.hpp"
 
 namespace interplay::app {
 
@@ -48,14 +49,22 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
                                          const std::vector<std::uint64_t>& seeds, int workers,
                                          const sim::EpisodeParams& params, const DriverSpec& driver,
                                          sim::EpisodeLog* keep_log, std::size_t keep_index, std::vector<PlanTrace>* keep_traces,
-                                         const std::function<void(std::size_t)>& progress) {
+                                         const std::function<void(std::size_t)>& progress,
+                                         const sim::ExternalTrafficFactory& external) {
   planner::EpisodeRunOptions o;
+  o.external = external;
   o.workers = workers;
   o.keep_log = keep_log;
   o.keep_index = keep_index;
   o.keep_traces = keep_traces;
   o.progress = progress;
   return planner::run_episodes(scenario, seeds, params, driver.driver(), o);
+}
+
+sim::ExternalTrafficFactory world_traffic(const std::string& world, const std::shared_ptr<const sim::Scenario>& scenario) {
+  if (world == "interplay") return {};
+  if (world == "sumo") return SumoWorld::factory(std::make_shared<const SumoWorld>(scenario));
+  throw std::runtime_error("unknown world \"" + world + "\": expected interplay or sumo");
 }
 
 std::vector<EpisodeSummary> run_rule_based(std::shared_ptr<const sim::Scenario> scenario,

@@ -46,7 +46,18 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
                                          const sim::EpisodeParams& params, const DriverSpec& driver,
                                          sim::EpisodeLog* keep_log = nullptr, std::size_t keep_index = 0,
                                          std::vector<PlanTrace>* keep_traces = nullptr,
-                                         const std::function<void(std::size_t)>& progress = {});
+                                         const std::function<void(std::size_t)>& progress = {},
+                                         const sim::ExternalTrafficFactory& external = {});
+
+/// The worlds episodes run in: "interplay" (its own traffic) and "sumo" (SUMO's, sumo_world.hpp).
+inline const std::vector<std::string>& world_names() {
+  static const std::vector<std::string> names{"interplay", "sumo"};
+  return names;
+}
+/// The traffic factory of `world` for `scenario`: empty for "interplay"; for "sumo" the network
+/// is built once here (std::runtime_error with the install hint where SUMO is missing). Any other
+/// name is a std::runtime_error naming the accepted ones.
+sim::ExternalTrafficFactory world_traffic(const std::string& world, const std::shared_ptr<const sim::Scenario>& scenario);
 
 /// Rule-based shorthand (tests, baselines).
 std::vector<EpisodeSummary> run_rule_based(std::shared_ptr<const sim::Scenario> scenario,

@@ -1,5 +1,7 @@
 #include "process.hpp"
 
+#include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -7,7 +9,10 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <thread>
+
+extern char** environ;
 
 namespace interplay::app {
 
@@ -58,6 +63,63 @@ int run_program(const std::vector<std::string>& argv, const std::filesystem::pat
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+}
+
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::filesystem::path& log,
+                           const std::vector<std::pair<std::string, std::string>>& env) {
+  if (argv.empty()) throw std::runtime_error("ChildProcess: no program");
+  // Everything the child needs is made before fork(): after it, in a threaded process, only
+  // async-signal-safe calls are allowed.
+  std::vector<std::string> envs;
+  for (char** e = environ; *e; ++e) envs.emplace_back(*e);
+  for (const auto& [k, v] : env) {
+    bool set = false;
+    for (const std::string& e : envs) set |= e.rfind(k + "=", 0) == 0;
+    if (!set) envs.push_back(k + "=" + v);
+  }
+  std::vector<char*> args, envp;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  for (std::string& e : envs) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const std::string log_path = log.string();
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("could not start " + argv[0] + ": fork failed");
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // the parent died before prctl took hold
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+    }
+    execve(args[0], args.data(), envp.data());
+    _exit(127);
+  }
+  pid_ = pid;
+}
+
+ChildProcess::~ChildProcess() { kill(); }
+
+bool ChildProcess::running() {
+  if (reaped_) return false;
+  const pid_t r = waitpid(pid_, &wait_status_, WNOHANG);
+  if (r == pid_ || r < 0) reaped_ = true;
+  return !reaped_;
+}
+
+std::string ChildProcess::status() {
+  if (running()) return "running";
+  if (WIFEXITED(wait_status_)) return "exit status " + std::to_string(WEXITSTATUS(wait_status_));
+  if (WIFSIGNALED(wait_status_)) return "killed by signal " + std::to_string(WTERMSIG(wait_status_));
+  return "ended";
+}
+
+void ChildProcess::kill() {
+  if (pid_ < 0 || reaped_) return;
+  ::kill(pid_, SIGKILL);
+  if (waitpid(pid_, &wait_status_, 0) == pid_ || errno == ECHILD) reaped_ = true;
 }
 
 std::vector<std::pair<std::string, std::string>> sumo_environment() {

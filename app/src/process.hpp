@@ -20,6 +20,28 @@ int run_program(const std::vector<std::string>& argv, const std::filesystem::pat
                 const std::vector<std::pair<std::string, std::string>>& env = {}, bool append = false,
                 const std::atomic<bool>* stop = nullptr);
 
+/// A program running beside interplay (a `sumo` serving TraCI): started without a shell, its
+/// output into a log, killed (SIGKILL) and reaped when this object goes, and killed by the kernel
+/// if interplay dies first, so nothing is left running.
+class ChildProcess {
+ public:
+  ChildProcess(const std::vector<std::string>& argv, const std::filesystem::path& log,
+               const std::vector<std::pair<std::string, std::string>>& env = {});
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+  /// False once it has exited (its status then in status()).
+  bool running();
+  /// "exit status N", "killed by signal N" or "running".
+  std::string status();
+  void kill();
+
+ private:
+  int pid_ = -1;
+  int wait_status_ = 0;
+  bool reaped_ = false;
+};
+
 /// SUMO's tools look for their XML schemata under SUMO_HOME: Debian's, where installed.
 std::vector<std::pair<std::string, std::string>> sumo_environment();
 

@@ -4,8 +4,10 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -18,8 +20,12 @@ namespace {
 // TraCI's constants (SUMO's libsumo/TraCIConstants.h).
 constexpr std::uint8_t kCmdSimStep = 0x02, kCmdClose = 0x7F, kCmdGetVehicle = 0xa4, kCmdSetVehicle = 0xc4;
 constexpr std::uint8_t kVarIdList = 0x00, kVarSpeed = 0x40, kVarLanePosition = 0x56, kVarSpeedMode = 0xb3, kVarLaneChangeMode = 0xb6, kCmdChangeLane = 0x13;
-constexpr std::uint8_t kTypeByte = 0x08, kTypeInt = 0x09, kTypeDouble = 0x0B, kTypeStringList = 0x0E,
-                       kTypeCompound = 0x0F;
+constexpr std::uint8_t kTypeByte = 0x08, kTypeInt = 0x09, kTypeDouble = 0x0B, kTypeString = 0x0C, kTypeStringList = 0x0E,
+                       kTypeCompound = 0x0F, kTypePosition2d = 0x01;
+constexpr std::uint8_t kCmdSubscribeJunctionContext = 0x89, kResponseJunctionContext = 0x99, kDomainVehicle = 0xa4;
+constexpr std::uint8_t kVarPosition = 0x42, kVarAngle = 0x43, kVarLength = 0x44, kVarDecel = 0x47, kVarTau = 0x48, kVarWidth = 0x4d,
+                       kVarLaneId = 0x51, kVarAcceleration = 0x72, kVarMoveToXY = 0xb4, kVarHeight = 0xbc, kVarAddFull = 0x85;
+constexpr double kInvalidDouble = -1073741824.0;  // TraCI's INVALID_DOUBLE_VALUE: "from now" / "to the end"
 
 // Big-endian (network order) encoding.
 std::string int32(std::int32_t v) {
@@ -125,13 +131,16 @@ std::string TraciClient::exchange(std::uint8_t command, const std::string& conte
   const std::string msg = int32(static_cast<std::int32_t>(cmd.size() + 4)) + cmd;
   for (std::size_t sent = 0; sent < msg.size();) {
     const ssize_t n = send(fd_, msg.data() + sent, msg.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) throw std::runtime_error("TraCI: SUMO closed the connection");
+    if (n <= 0) throw std::runtime_error(errno == EAGAIN || errno == EWOULDBLOCK ? "TraCI: SUMO did not take a request in time (hung)"
+                                                                               : "TraCI: SUMO closed the connection");
     sent += static_cast<std::size_t>(n);
   }
   const auto receive = [&](std::size_t n) {
     std::string b(n, '\0');
     for (std::size_t got = 0; got < n;) {
       const ssize_t r = recv(fd_, b.data() + got, n - got, 0);
+      if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+        throw std::runtime_error("TraCI: SUMO did not answer in time (hung)");
       if (r <= 0) throw std::runtime_error("TraCI: SUMO closed the connection");
       got += static_cast<std::size_t>(r);
     }
@@ -159,6 +168,99 @@ void TraciClient::step() {
   const std::string rest = exchange(kCmdSimStep, float64(0.0));  // 0: one step
   Reader r{rest};
   if (r.i32() != 0) throw std::runtime_error("TraCI: unexpected subscription results");
+}
+
+std::vector<sim::ExternalVehicle> TraciClient::step_subscribed() {
+  const std::string rest = exchange(kCmdSimStep, float64(0.0));
+  Reader r{rest};
+  const std::int32_t n = r.i32();
+  std::vector<sim::ExternalVehicle> out;
+  for (std::int32_t k = 0; k < n; ++k) {
+    const std::size_t len = r.length();
+    const std::size_t end = r.at + len;
+    const std::uint8_t id = r.u8();
+    if (id != kResponseJunctionContext) {  // not ours (nothing else is subscribed): skip it
+      r.at = end;
+      continue;
+    }
+    r.s();                                 // the junction
+    r.u8();                                // the domain
+    const int vars = r.u8();
+    const std::int32_t objects = r.i32();
+    for (std::int32_t o = 0; o < objects; ++o) {
+      sim::ExternalVehicle v;
+      v.id = r.s();
+      for (int q = 0; q < vars; ++q) {
+        const std::uint8_t var = r.u8();
+        const std::uint8_t status = r.u8();
+        const std::uint8_t type = r.u8();
+        if (status != 0) {  // an error: its value is a string
+          const std::string why = r.s();
+          throw std::runtime_error("TraCI: SUMO could not report vehicle " + v.id + ": " + why);
+        }
+        if (var == kVarPosition) {
+          if (type != kTypePosition2d) throw std::runtime_error("TraCI: a position that is not 2D");
+          v.front.x = r.f64();
+          v.front.y = r.f64();
+        } else if (var == kVarLaneId) {
+          if (type != kTypeString) throw std::runtime_error("TraCI: a lane id that is not a string");
+          v.lane = r.s();
+        } else {
+          if (type != kTypeDouble) throw std::runtime_error("TraCI: a vehicle value that is not a double");
+          const double x = r.f64();
+          if (var == kVarAngle) v.heading_rad = (90.0 - x) * (3.14159265358979323846 / 180.0);
+          else if (var == kVarSpeed) v.speed_mps = x;
+          else if (var == kVarAcceleration) v.accel_mps2 = x;
+          else if (var == kVarLength) v.length_m = x;
+          else if (var == kVarWidth) v.width_m = x;
+        }
+      }
+      out.push_back(std::move(v));
+    }
+    if (r.at != end) throw std::runtime_error("TraCI: a subscription result of unexpected length");
+  }
+  return out;
+}
+
+void TraciClient::subscribe_all(const std::string& junction, double range_m) {
+  const std::uint8_t vars[] = {kVarPosition, kVarAngle, kVarSpeed, kVarAcceleration, kVarLength, kVarWidth, kVarLaneId};
+  std::string c = float64(kInvalidDouble) + float64(kInvalidDouble) + str(junction) + static_cast<char>(kDomainVehicle) + float64(range_m) +
+                  static_cast<char>(sizeof vars);
+  for (std::uint8_t v : vars) c += static_cast<char>(v);
+  exchange(kCmdSubscribeJunctionContext, c);
+}
+
+void TraciClient::add_vehicle(const std::string& v, const std::string& route) {
+  const auto s = [](const std::string& x) { return std::string(1, static_cast<char>(kTypeString)) + str(x); };
+  std::string c = std::string(1, static_cast<char>(kTypeCompound)) + int32(14) + s(route) + s("DEFAULT_VEHTYPE") + s("now") + s("first") +
+                  s("base") + s("0") + s("current") + s("max") + s("current") + s("") + s("") + s("");
+  c += std::string(1, static_cast<char>(kTypeInt)) + int32(0) + std::string(1, static_cast<char>(kTypeInt)) + int32(0);
+  set_vehicle(kVarAddFull, v, c);
+}
+
+void TraciClient::set_double(std::uint8_t variable, const std::string& v, double value) {
+  set_vehicle(variable, v, std::string(1, static_cast<char>(kTypeDouble)) + float64(value));
+}
+void TraciClient::set_tau(const std::string& v, double x) { set_double(kVarTau, v, x); }
+void TraciClient::set_decel(const std::string& v, double x) { set_double(kVarDecel, v, x); }
+void TraciClient::set_length(const std::string& v, double x) { set_double(kVarLength, v, x); }
+void TraciClient::set_width(const std::string& v, double x) { set_double(kVarWidth, v, x); }
+void TraciClient::set_height(const std::string& v, double x) { set_double(kVarHeight, v, x); }
+
+void TraciClient::move_to_xy(const std::string& v, const std::string& edge, int lane, double x, double y, double angle, int keep_route) {
+  set_vehicle(kVarMoveToXY, v,
+              std::string(1, static_cast<char>(kTypeCompound)) + int32(6) + static_cast<char>(kTypeString) + str(edge) +
+                  static_cast<char>(kTypeInt) + int32(lane) + static_cast<char>(kTypeDouble) + float64(x) + static_cast<char>(kTypeDouble) +
+                  float64(y) + static_cast<char>(kTypeDouble) + float64(angle) + static_cast<char>(kTypeByte) +
+                  static_cast<char>(keep_route));
+}
+
+void TraciClient::set_answer_timeout(double seconds) {
+  timeval tv{};
+  tv.tv_sec = static_cast<time_t>(seconds);
+  tv.tv_usec = static_cast<suseconds_t>((seconds - static_cast<double>(tv.tv_sec)) * 1e6);
+  setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
 }
 
 void TraciClient::set_vehicle(std::uint8_t variable, const std::string& vehicle, const std::string& typed_value) {

@@ -1,5 +1,5 @@
 #pragma once
-// The few TraCI commands `interplay calibrate --sumo` needs to script SUMO (the cut-in sweep): a
+// The TraCI commands interplay needs to script SUMO (calibrate's cut-in sweep, the SUMO world): a
 // client of SUMO's TraCI protocol over a loopback socket (SUMO started with --remote-port), so no
 // SUMO library is linked. Protocol: https://sumo.dlr.de/docs/TraCI/Protocol.html
 
@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "interplay/sim/external_traffic.hpp"
 
 namespace interplay::app {
 
@@ -25,7 +27,26 @@ class TraciClient {
   TraciClient(const TraciClient&) = delete;
   TraciClient& operator=(const TraciClient&) = delete;
 
-  void step();                                                  ///< one simulation step
+  void step();                                                  ///< one simulation step (no subscriptions)
+  /// One simulation step; returns the vehicles of the context subscription (subscribe_all()),
+  /// in SUMO's order, with SUMO's angle turned into interplay's heading.
+  std::vector<sim::ExternalVehicle> step_subscribed();
+  /// One context subscription around junction `junction` wide enough for the whole network:
+  /// position (the front bumper), angle, speed, acceleration, length, width and lane of every
+  /// vehicle, delivered with each step.
+  void subscribe_all(const std::string& junction, double range_m);
+  /// vehicle.add(id, routeID=route) with Python TraCI's defaults for the rest (type
+  /// DEFAULT_VEHTYPE, depart now, departSpeed 0), as SMARTS adds an external vehicle.
+  void add_vehicle(const std::string& vehicle, const std::string& route);
+  void set_tau(const std::string& vehicle, double tau_s);
+  void set_decel(const std::string& vehicle, double decel_mps2);
+  void set_length(const std::string& vehicle, double m);
+  void set_width(const std::string& vehicle, double m);
+  void set_height(const std::string& vehicle, double m);
+  /// moveToXY(id, edge, lane, x, y, angle in SUMO's degrees, keepRoute); x, y: the front bumper.
+  void move_to_xy(const std::string& vehicle, const std::string& edge, int lane, double x, double y, double angle_deg, int keep_route);
+  /// Fails every later exchange that waits longer than `seconds` for SUMO (a hung SUMO).
+  void set_answer_timeout(double seconds);
   void set_speed_mode(const std::string& vehicle, int mode);    ///< 0: no checks at all (keeps a commanded speed)
   void set_lane_change_mode(const std::string& vehicle, int mode);  ///< 0: no lane changes of its own, no safety checks
   void set_speed(const std::string& vehicle, double speed_mps);
@@ -43,6 +64,7 @@ class TraciClient {
   // One command in one message; returns the bytes after the status response.
   std::string exchange(std::uint8_t command, const std::string& content);
   void set_vehicle(std::uint8_t variable, const std::string& vehicle, const std::string& typed_value);
+  void set_double(std::uint8_t variable, const std::string& vehicle, double value);
   std::string get_vehicle(std::uint8_t variable, const std::string& vehicle);
   int fd_ = -1;
 };

@@ -80,7 +80,7 @@ std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenar
       return;
     }
     for (std::size_t k = next++; k < seeds.size(); k = next++) try {
-        sim::Episode ep(scenario, params);
+        sim::Episode ep(scenario, params, opt.external);
         ep.reset(seeds[k]);
         if (custom) {
           drive(ep);

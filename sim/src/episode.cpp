@@ -54,8 +54,13 @@ std::uint64_t hash_log(const EpisodeLog& log) {
   return f.h;
 }
 
-Episode::Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params)
-    : scenario_(std::move(scenario)), params_(params) {}
+Episode::Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params, ExternalTrafficFactory external)
+    : scenario_(std::move(scenario)), params_(params), make_external_(std::move(external)) {}
+
+void Episode::step_traffic() {
+  if (external_) world_->step_external(external_->step(), external_->ego_id());
+  else world_->step();
+}
 
 void Episode::record(const Trajectory* plan) {
   EpisodeFrame f;
@@ -68,7 +73,12 @@ void Episode::record(const Trajectory* plan) {
 }
 
 StepResult Episode::reset(std::uint64_t seed) {
+  external_.reset();  // the last episode's simulator, if it is still running
   world_ = std::make_unique<World>(scenario_, seed, params_.world);
+  if (make_external_) {
+    external_ = make_external_();
+    external_->start(*scenario_, world_->flows(), seed);
+  }
   log_ = EpisodeLog{};
   log_.seed = seed;
   log_.scenario = scenario_->name;
@@ -79,16 +89,18 @@ StepResult Episode::reset(std::uint64_t seed) {
   const double dt = scenario_->simulation.step_s;
   const long warmup_steps = std::lround(scenario_->ego.start_time_s / dt);
   for (long k = 0; k < warmup_steps; ++k) {
-    world_->step();
+    step_traffic();
     record(nullptr);
   }
   // SMARTS's ego would appear inside a car overlapping its start: wait until it has moved on
   // (at most an episode's length; then the ego takes that car over).
   for (long k = 0; k < scenario_->simulation.episode_steps && world_->start_blocked(); ++k) {
-    world_->step();
+    step_traffic();
     record(nullptr);
   }
   world_->spawn_ego();
+  // SMARTS syncs the ego into SUMO after its step: it acts on SUMO's next step.
+  if (external_) external_->ego_joined(world_->ego_state(), world_->ego_taken_over(), scenario_->ego.length_m, scenario_->ego.width_m);
   log_.frames.back().ego_present = true;
   log_.frames.back().agents = world_->agents();
   log_.ego_first_frame = static_cast<long>(log_.frames.size()) - 1;
@@ -98,9 +110,12 @@ StepResult Episode::reset(std::uint64_t seed) {
 StepResult Episode::step(const Trajectory& plan) {
   if (done_) return {true, log_.outcome};
   // Traffic and the ego decide from the same snapshot: traffic moves, then the ego executes.
+  // In the SUMO world the traffic steps with the ego where it was last synced, and the ego's new
+  // state is synced after (SMARTS's order: its traffic sees the ego one step late).
   const EgoState before = world_->ego_state();
-  world_->step();
+  step_traffic();
   world_->set_ego(execute_plan(before, plan, params_.execution, scenario_->simulation.step_s));
+  if (external_) external_->move_ego(world_->ego_state());
   ++log_.ego_steps;
   record(&plan);
   return check_events();
@@ -124,6 +139,7 @@ StepResult Episode::check_events() {
   if (e != EpisodeEvent::kNone) {
     done_ = true;
     log_.outcome = e;
+    external_.reset();  // nothing is left running once the episode has ended
   }
   return {done_, e};
 }

@@ -117,6 +117,7 @@ AgentState World::spawn_ego() {
     const Vehicle& v = w.veh[static_cast<std::size_t>(taken)];
     e.pose = v.pose;
     e.v = v.v;
+    w.ego_taken_over = v.ext_id;
     w.veh[static_cast<std::size_t>(taken)].active = false;
     w.compact();
   }

@@ -94,6 +94,7 @@ struct Vehicle {
   Pose2 pose;
   double yaw_offset = 0.0;
   Rng noise;  // its own stream for dawdling, so one car's draws never shift another's
+  std::string ext_id;  // its id in the other simulator (the SUMO world); "" for a World's own car
 };
 
 struct Occ {
@@ -156,6 +157,7 @@ struct World::Impl {
   CollisionIndex collisions;
   std::set<std::pair<AgentId, AgentId>> traffic_contacts;  // pairs in contact at the last step
   std::vector<AgentId> ego_contacts;
+  std::string ego_taken_over;  // the other simulator's id of the car the ego took over ("": none)
 
   // ---------------------------------------------------------------- setup and flows
 
@@ -248,6 +250,8 @@ struct World::Impl {
   void step();
   // Drop despawned cars (slots are renumbered; ids stay).
   void compact();
+  // The SUMO world: a car reported by the other simulator, on the lanes (world_external.cpp).
+  void place_external(Vehicle& v, const ExternalVehicle& x);
   OrientedBox collision_box(const Vehicle& v) const;
   void check_collisions();
   AgentState to_agent(const Vehicle& v) const;

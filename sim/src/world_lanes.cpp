@@ -14,7 +14,9 @@ LaneId World::Impl::secondary_lane(const Vehicle& v, double* s_out) const {
     }
     return kNoLane;
   }
-  if (v.ego && v.lane != kNoLane) {
+  // The ego, and a car of another simulator (its lane change is a lateral move we only see), sit
+  // on a neighbour as far as their body pokes into it.
+  if ((v.ego || !v.ext_id.empty()) && v.lane != kNoLane) {
     const Lane& l = g->lane(v.lane);
     const double reach_out = std::abs(v.d) + 0.5 * v.width - 0.5 * l.width_m;
     if (reach_out > 0.05) {

@@ -3,7 +3,10 @@
 # with the scenario's roads, junction connections and drawn flows (no SUMO needed). Mode
 # "stored": calibrate against the SUMO runs stored in calibration/ (no SUMO needed). Mode "sumo":
 # netconvert builds the network and calibrate --sumo runs SUMO on two flow sets; skipped (exit 77)
-# when SUMO is not installed.
+# when SUMO is not installed. Mode "world": the SUMO world (--world sumo): a short episode of each
+# scenario, identical for 1 and 2 workers, every SUMO car on a lane; a SUMO killed in one episode
+# is that episode's error (naming its seed) and leaves nothing running; SUMO missing is one line
+# with the install hint. Skipped (exit 77) when SUMO is not installed.
 set -eu
 bin="$1"
 mode="$2"
@@ -11,6 +14,73 @@ root="$(cd "$(dirname "$0")/../.." && pwd)"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 case "$mode" in
+  world)
+    sumo_bin=$(command -v sumo || true)
+    netconvert_bin=$(command -v netconvert || true)
+    if [ -z "$sumo_bin" ] || [ -z "$netconvert_bin" ]; then
+      echo "SKIP: SUMO is not installed (apt-get install sumo; scripts/setup installs it)"
+      exit 77
+    fi
+    export TMPDIR="$tmp/t"  # the SUMO world's folders go here: what is left running is findable
+    mkdir -p "$TMPDIR"
+    for s in intersection merge overtake; do
+      "$bin" run "$root/scenarios/$s.yaml" --world sumo --predictor cvtr --seed 0 --episodes 3 --workers 2 --json >"$tmp/$s-a.json"
+      "$bin" run "$root/scenarios/$s.yaml" --world sumo --predictor cvtr --seed 0 --episodes 3 --workers 1 --json \
+        --trajectories "$tmp/$s.csv" >"$tmp/$s-b.json"
+      python3 - "$tmp/$s-a.json" "$tmp/$s-b.json" "$tmp/$s.csv" "$s" <<'PY'
+import csv, json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+s = sys.argv[4]
+assert a["world"] == "sumo", a["world"]
+assert [e["log_hash"] for e in a["episodes"]] == [e["log_hash"] for e in b["episodes"]], "1 and 2 workers differ"
+for e in a["episodes"]:
+    assert e["outcome"] in ("reached_goal", "collision", "timeout", "off_road"), e
+    assert e["vehicles"] > 0, e
+rows = list(csv.DictReader(open(sys.argv[3])))
+cars = [r for r in rows if r["ego"] == "0"]
+assert cars and any(r["ego"] == "1" for r in rows)
+# SUMO's cars are on our lanes: every one has a lane, within its strip.
+off = [r for r in cars if r["lane"] in ("", "none") or abs(float(r["d_m"])) > 2.5]
+assert len(off) <= len(cars) // 100, (len(off), len(cars), off[:3])
+print(f"ok   {s}: {len(a['episodes'])} SUMO-world episodes, {len(cars)} car states on lanes, identical for 1 and 2 workers")
+PY
+    done
+    # A SUMO that dies in an episode: for seed 2 it is killed 0.5 s after it started (the shipped
+    # model's merge episode takes seconds).
+    mkdir -p "$tmp/fake"
+    ln -s "$netconvert_bin" "$tmp/fake/netconvert"
+    cat >"$tmp/fake/sumo" <<SH
+#!/usr/bin/env bash
+case " \$* " in
+  *" --seed 2 "*)
+    "$sumo_bin" "\$@" &
+    p=\$!
+    sleep 0.5
+    kill -9 \$p
+    wait \$p
+    kill -9 \$\$ ;;
+esac
+exec "$sumo_bin" "\$@"
+SH
+    chmod +x "$tmp/fake/sumo"
+    if PATH="$tmp/fake:$PATH" "$bin" run "$root/scenarios/merge.yaml" --world sumo --seed 0 --episodes 4 >"$tmp/killed.txt" 2>&1; then
+      echo "a killed SUMO did not fail the run"; cat "$tmp/killed.txt"; exit 1
+    fi
+    grep -q "seed 2: " "$tmp/killed.txt" || { echo "the error does not name seed 2:"; cat "$tmp/killed.txt"; exit 1; }
+    if grep -q "more episodes failed" "$tmp/killed.txt"; then echo "other episodes failed too:"; cat "$tmp/killed.txt"; exit 1; fi
+    sleep 0.2
+    if pgrep -f "$TMPDIR/interplay-sumo" >/dev/null; then echo "a SUMO is left running:"; pgrep -af "$TMPDIR/interplay-sumo"; exit 1; fi
+    [ -z "$(ls -A "$TMPDIR")" ] || { echo "files left in the temporary folder:"; ls -R "$TMPDIR"; exit 1; }
+    echo "ok   a killed SUMO: $(head -c 300 "$tmp/killed.txt")"
+    # SUMO missing: one line with the install hint.
+    mkdir -p "$tmp/empty"
+    if PATH="$tmp/empty" "$bin" run "$root/scenarios/merge.yaml" --world sumo --predictor cvtr >"$tmp/missing.txt" 2>&1; then
+      echo "ran without SUMO"; exit 1
+    fi
+    grep -q "apt-get install sumo" "$tmp/missing.txt" || { echo "no install hint:"; cat "$tmp/missing.txt"; exit 1; }
+    [ "$(wc -l <"$tmp/missing.txt")" -eq 1 ] || { echo "more than one line:"; cat "$tmp/missing.txt"; exit 1; }
+    echo "ok   SUMO missing: $(cat "$tmp/missing.txt")"
+    ;;
   export)
     for s in intersection merge overtake; do
       PATH=/nonexistent "$bin" export-sumo "$root/scenarios/$s.yaml" --seed 3 -o "$tmp/$s" >"$tmp/$s.txt"

@@ -725,3 +725,73 @@ TEST_CASE("cautious approach (SUMO's minor-link visibility): slow to the speed t
     CHECK(w.counters().traffic_collisions == 0);
   }
 }
+
+TEST_CASE("the SUMO world's mapping: external cars land on the lane, s and d of their front; ids persist; connectors by continuity") {
+  const auto sc = std::make_shared<const Scenario>(load("intersection"));
+  const LaneGraph& g = sc->graph;
+  World w(sc, 0);
+  const LaneId approach = *g.find_lane("from_south/0");
+  const LaneId major = *g.find_lane("from_west/1");
+  const auto at = [&](const std::string& id, LaneId lane, double s, double d, const std::string& sumo_lane) {
+    const Pose2 p = g.pose_at(lane, s, d);
+    ExternalVehicle x;
+    x.id = id;
+    x.front = p.position;
+    x.heading_rad = p.heading_rad;
+    x.speed_mps = 7.5;
+    x.accel_mps2 = -0.5;
+    x.length_m = 5.0;
+    x.width_m = 1.8;
+    x.lane = sumo_lane;
+    return x;
+  };
+  // SUMO's lane ids name ours (EDGE_INDEX for ROAD/INDEX); the front's projection gives s and d.
+  w.step_external({at("south.0", approach, 20.0, 0.3, "from_south_0"), at("west.0", major, 35.0, 0.0, "from_west_1"),
+                   at("ego", major, 60.0, 0.0, "from_west_1")},
+                  "ego");
+  CHECK(w.time_s() == doctest::Approx(sc->simulation.step_s));
+  auto cars = w.agents();
+  REQUIRE(cars.size() == 2);  // "ego" is the ego's entry in SUMO, not traffic
+  // New cars are numbered in the order of their SUMO ids.
+  CHECK(cars[0].lane == approach);
+  CHECK(cars[0].s_m == doctest::Approx(20.0).epsilon(1e-6));
+  CHECK(cars[0].d_m == doctest::Approx(0.3).epsilon(1e-6));
+  CHECK(cars[0].speed_mps == 7.5);
+  CHECK(cars[0].accel_mps2 == -0.5);
+  CHECK(cars[0].length_m == 5.0);
+  // The body's centre is half a length behind the front, along the heading.
+  const Pose2 front = g.pose_at(approach, 20.0, 0.3);
+  CHECK(distance(cars[0].pose.position, front.position) == doctest::Approx(2.5).epsilon(1e-9));
+  CHECK(cars[0].collision_length_m == sc->traffic.vehicle.collision_length_m);
+  CHECK(cars[1].lane == major);
+  CHECK(cars[1].s_m == doctest::Approx(35.0).epsilon(1e-6));
+  const AgentId south = cars[0].id, west = cars[1].id;
+  CHECK(south < west);
+  CHECK(w.counters().spawned == 2);
+
+  // Inside the junction SUMO names an internal lane; several connectors overlap there, so the
+  // car's last lane decides: a successor of from_south/0 wins over any other connector.
+  const Lane& a = g.lane(approach);
+  REQUIRE(!a.successors.empty());
+  for (const LaneId c : a.successors) {
+    World v(sc, 0);
+    v.step_external({at("south.0", approach, a.length_m() - 0.5, 0.0, "from_south_0")}, "");
+    const double s = 0.6 * g.lane(c).length_m();
+    v.step_external({at("south.0", c, s, 0.0, ":centre_0_0")}, "");
+    const auto one = v.agents();
+    REQUIRE(one.size() == 1);
+    CHECK(one[0].lane == c);
+    CHECK(one[0].s_m == doctest::Approx(s).epsilon(1e-3));
+  }
+
+  // A car seen before keeps its id, a car missing has left, a new one gets the next id; two
+  // overlapping cars are a traffic-vs-traffic contact.
+  w.step_external({at("west.0", major, 36.0, 0.0, "from_west_1"), at("west.1", major, 39.0, 0.0, "from_west_1")}, "");
+  cars = w.agents();
+  REQUIRE(cars.size() == 2);
+  CHECK(cars[0].id == west);
+  CHECK(cars[0].s_m == doctest::Approx(36.0).epsilon(1e-6));
+  CHECK(cars[1].id > west);
+  CHECK(w.counters().despawned == 1);
+  CHECK(w.counters().traffic_collisions == 1);
+}

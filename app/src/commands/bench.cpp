@@ -29,7 +29,8 @@ int write_bench(const BenchResult& result, const std::string& out_dir, const Out
       traffic_yaml += "#   --set " + a + "\n";
     }
     write_file((d / "bench.md").string(),
-               table_markdown(result) + (traffic_md.empty() ? "" : "\nTraffic set on the command line, in every scenario: " + traffic_md + "\n"));
+               table_markdown(result) + (traffic_md.empty() ? "" : "\nTraffic set on the command line, in every scenario: " + traffic_md + "\n") +
+                   (result.config.world == "interplay" ? "" : "\nWorld: " + result.config.world + " (`--world " + result.config.world + "`)\n"));
     write_file((d / "episodes.csv").string(), episodes_csv(result));
     write_file((d / "bench.json").string(), to_json(result).dump(2) + "\n");
     RunSettings settings = result.config.settings;
@@ -41,6 +42,7 @@ int write_bench(const BenchResult& result, const std::string& out_dir, const Out
   out.emit(to_json(result), [&] {
     std::printf("%s", table_markdown(result).c_str());
     for (const std::string& a : result.config.traffic_sets) std::printf("traffic: --set %s (every scenario)\n", a.c_str());
+    if (result.config.world != "interplay") std::printf("world: %s\n", result.config.world.c_str());
     std::map<std::string, int> failures;
     for (const auto& e : result.episodes)
       if (e.outcome != "reached_goal") ++failures[e.scenario + ": " + e.outcome];
@@ -72,6 +74,8 @@ void add_bench(CLI::App& cli, Commands& c) {
   cmd->add_option("--policy", o->policies, "RL policies of `interplay train-rl` (policy.pt), one method each (deterministic actions)");
   cmd->add_option("--seeds", o->seeds, "traffic-flow seeds, e.g. 0-49 or 1,5,9");
   cmd->add_option("--workers", o->cfg.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
+  cmd->add_option("--world", o->cfg.world, "whose traffic: interplay (its own) or sumo (Eclipse SUMO's; docs/sumo-world.md)")
+      ->check(CLI::IsMember(world_names()));
   cmd->add_option("--shard", o->shard, "run only shard i of n (i/n); combine with bench-merge");
   cmd->add_option("-o,--out", o->out_dir, "folder for bench.md, episodes.csv, bench.json, config.yaml");
   o->config.add_to(cmd);

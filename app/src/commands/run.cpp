@@ -30,7 +30,7 @@ struct RunOpts {
   std::string render_out, frames_dir, out_dir, trajectories_out, replay_out, video_out;
   std::vector<std::string> compare;
   int frame_every = 5;
-  std::string driver = "planner", predictor = "neural", model, device = "cpu";
+  std::string driver = "planner", predictor = "neural", model, device = "cpu", world = "interplay";
   long render_at = -1;
   RenderOptions render;
   ConfigOptions config;
@@ -94,6 +94,8 @@ void add_run(CLI::App& cli, Commands& c) {
   cmd->add_option("--predictor", r->predictor, "the planner's predictor (default: neural with the shipped model)")
       ->check(CLI::IsMember({"cvtr", "neural"}));
   cmd->add_option("--model", r->model, "neural: a checkpoint (.ipred) or reference weights (.json); default models/interplay.ipred");
+  cmd->add_option("--world", r->world, "whose traffic: interplay (its own) or sumo (Eclipse SUMO's, the ego placed as SMARTS places it; docs/sumo-world.md)")
+      ->check(CLI::IsMember(world_names()));
   cmd->add_option("--device", r->device, "neural: cpu (or cuda where LibTorch has it)");
   cmd->add_option("-o,--out", r->out_dir, "folder for run.json (the result) and config.yaml (the merged configuration)");
   r->config.add_to(cmd);
@@ -115,8 +117,9 @@ void add_run(CLI::App& cli, Commands& c) {
     driver.closed_loop = settings.driving;
     sim::EpisodeLog first;
     std::vector<PlanTrace> traces;
+    const sim::ExternalTrafficFactory external = world_traffic(r->world, sc);
     const auto results = run_episodes(sc, seeds, r->workers > 0 ? r->workers : default_workers(), settings.episode, driver,
-                                      &first, 0, &traces);
+                                      &first, 0, &traces, {}, external);
     draw(*r, *sc, first, traces, driver.label());
     if (!r->replay_out.empty()) {
       std::vector<ReplayRun> runs{{driver.label(), first, traces}};
@@ -125,7 +128,7 @@ void add_run(CLI::App& cli, Commands& c) {
         other.kind = DriverSpec::Kind::kPlanner;
         other.predictor = m == "cvtr" ? "cvtr" : "neural:" + (m == "neural" ? data_file("models/interplay.ipred").string() : m);
         ReplayRun rr{other.label(), {}, {}};
-        (void)run_episodes(sc, {r->seed}, 1, settings.episode, other, &rr.log, 0, &rr.traces);
+        (void)run_episodes(sc, {r->seed}, 1, settings.episode, other, &rr.log, 0, &rr.traces, {}, external);
         runs.push_back(std::move(rr));
       }
       write_replay(*sc, runs, settings.driving.planner.cost.weights, r->replay_out);
@@ -181,6 +184,7 @@ void add_run(CLI::App& cli, Commands& c) {
     nlohmann::json j;
     j["scenario"] = sc->name;
     j["driver"] = driver.label();
+    j["world"] = r->world;
     nlohmann::json eps = nlohmann::json::array();
     for (const auto& e : results)
       eps.push_back({{"seed", e.seed}, {"outcome", sim::to_string(e.outcome)}, {"steps", e.steps}, {"time_s", e.time_s},
@@ -200,8 +204,8 @@ void add_run(CLI::App& cli, Commands& c) {
                  "# merged configuration of this run\n" + sim::dump_yaml(sim::describe(settings), true));
     }
     out.emit(j, [&] {
-      std::printf("%s: %zu episode%s, %s (seeds %llu..%llu)\n", sc->name.c_str(), results.size(), results.size() == 1 ? "" : "s",
-                  driver.label().c_str(), static_cast<unsigned long long>(r->seed),
+      std::printf("%s%s: %zu episode%s, %s (seeds %llu..%llu)\n", sc->name.c_str(), r->world == "sumo" ? " (SUMO world)" : "",
+                  results.size(), results.size() == 1 ? "" : "s", driver.label().c_str(), static_cast<unsigned long long>(r->seed),
                   static_cast<unsigned long long>(r->seed + results.size() - 1));
       if (results.size() <= 20)
         for (const auto& e : results)

@@ -55,6 +55,8 @@ struct EpisodeRunOptions {
   std::size_t keep_index = 0;
   /// Called after each finished episode with the count so far (from workers, serialised).
   std::function<void(std::size_t)> progress;
+  /// The traffic of another simulator (the SUMO world), one per episode; empty: the World's own.
+  sim::ExternalTrafficFactory external;
 };
 
 /// Runs one episode per seed. An exception inside an episode does not end the process: the others

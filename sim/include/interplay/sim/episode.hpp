@@ -3,6 +3,7 @@
 // moves the world 0.1 s and reports what happened. Everything is recorded in the episode log.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -55,9 +56,15 @@ struct StepResult {
   EpisodeEvent event = EpisodeEvent::kNone;
 };
 
+/// Makes one episode's traffic in another simulator (the SUMO world); empty: the World's own.
+using ExternalTrafficFactory = std::function<std::unique_ptr<ExternalTraffic>()>;
+
 class Episode {
  public:
-  Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params = {});
+  /// With `external` the traffic is another simulator's (a new one per reset(), closed as soon as
+  /// the episode ends): the World maps its vehicles onto the lanes every step, and the ego enters
+  /// and is moved there as SMARTS does (SMARTS_SUMO.md).
+  Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params = {}, ExternalTrafficFactory external = {});
 
   StepResult reset(std::uint64_t seed);
   /// Executes the first step of `plan` through the execution model. Call only while !done().
@@ -73,10 +80,13 @@ class Episode {
  private:
   StepResult check_events();
   void record(const Trajectory* plan);
+  void step_traffic();
 
   std::shared_ptr<const Scenario> scenario_;
   EpisodeParams params_;
   std::unique_ptr<World> world_;
+  ExternalTrafficFactory make_external_;
+  std::unique_ptr<ExternalTraffic> external_;
   EpisodeLog log_;
   bool done_ = true;
 };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "interplay/sim/ego_model.hpp"
+#include "interplay/sim/external_traffic.hpp"
 #include "interplay/sim/idm.hpp"
 #include "interplay/sim/scenario.hpp"
 
@@ -98,6 +99,16 @@ class World {
 
   /// Advances traffic by one step (the ego, if any, keeps the state set by set_ego()).
   void step();
+  /// The SUMO world's step: traffic is what another simulator reports after its own step. The
+  /// clock advances one step; every traffic car is replaced by `cars` (a car seen before keeps its
+  /// id, new ones are numbered in id order), each mapped onto the lane graph (lane, s of its front,
+  /// d) through the Frenet index, preferring the lane the other simulator names, then its own last
+  /// lane and that lane's successors; then the collision checks run. Cars missing from `cars` have
+  /// left; the car the ego took over (ego_taken_over()) and `ego_id` are not traffic.
+  void step_external(const std::vector<ExternalVehicle>& cars, const std::string& ego_id);
+  /// The other simulator's id of the car spawn_ego() took over; "" when the ego appeared at its
+  /// start or took over a World's own car.
+  const std::string& ego_taken_over() const;
 
   /// SMARTS's entry (its TrapManager): the ego takes over a traffic car in the capture window of
   /// its start lane (that car's pose and speed), or appears at its start at the start speed.
