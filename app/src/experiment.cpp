@@ -133,7 +133,8 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   for (const MethodInfo& m : kMethods) {
     const MethodSpec* spec = spec_of(c, m.kind);
     if (m.kind == Kind::kCvtr ? !c.cvtr : !spec->enabled) continue;
-    MethodRun run{m.id, m.label, {}, {}, {}, {}, is_rl(m.kind)};
+    const std::string world = world_name(m.kind == Kind::kCvtr ? c.cvtr_world : spec->world);
+    MethodRun run{m.id, world == "interplay" ? m.label : std::string(m.label) + " (" + world + " world)", {}, {}, {}, {}, is_rl(m.kind)};
     std::vector<std::string> train_ids;  // per seed ("" when fixed)
     std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
     if (m.kind == Kind::kCvtr || !spec->fixed.empty()) {
@@ -197,6 +198,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
         bj.args.insert(bj.args.end(), flags[s].begin(), flags[s].end());
         bj.args.insert(bj.args.end(), {"--seeds", c.test_seeds, "--shard", std::to_string(i) + "/" + std::to_string(c.bench_shards)});
         for (const std::string& a : c.traffic_sets) bj.args.insert(bj.args.end(), {"--set", a});
+        if (world != "interplay") bj.args.insert(bj.args.end(), {"--world", world});
         if (c.bench_workers > 0) bj.args.insert(bj.args.end(), {"--workers", std::to_string(c.bench_workers)});
         bj.args.insert(bj.args.end(), {"-o", shard.string()});
         if (!train_ids[s].empty()) bj.after = {train_ids[s]};

@@ -13,15 +13,22 @@
 
 namespace interplay::app {
 
+/// Whose traffic a method's benches run in (bench --world).
+enum class BenchWorld { kInterplay, kSumo };
+inline const char* world_name(BenchWorld w) { return w == BenchWorld::kSumo ? "sumo" : "interplay"; }
+
 /// One method: trained by the experiment (per training seed), or a fixed model or policy file.
 struct MethodSpec {
   bool enabled = true;
   std::string config;  ///< training configuration file ("" = the defaults)
   std::string fixed;   ///< a model (.ipred / .json) or policy (policy.pt) instead of training ("" = train)
+  BenchWorld world = BenchWorld::kInterplay;  ///< whose traffic its benches run in (training is interplay's)
 
   template <class V>
   void visit(V& v) {
     v.field("enabled", enabled, "include this method");
+    v.choice("world", world, {{"interplay", BenchWorld::kInterplay}, {"sumo", BenchWorld::kSumo}},
+             "whose traffic its benches run in: interplay or sumo (bench --world; training always runs in interplay's)");
     v.field("config", config, "training configuration file (empty: the defaults)");
     v.field("fixed", fixed, "a trained model or policy file to use instead of training (empty: train)");
   }
@@ -36,6 +43,7 @@ struct ExperimentConfig {
   int bench_shards = 1;             ///< bench jobs per method and seed
   int bench_workers = 0;            ///< each bench job's workers (0: every core)
   bool cvtr = true;                 ///< the CVTR row (nothing to train)
+  BenchWorld cvtr_world = BenchWorld::kInterplay;  ///< the CVTR row's world
   /// Traffic values for every bench, as `bench --set traffic.driver.KEY=VALUE` (benches only:
   /// training reads the traffic from the scenario files). The shipped experiment pins the traffic
   /// its models were trained in this way.
@@ -52,6 +60,8 @@ struct ExperimentConfig {
     v.field("bench_shards", bench_shards, 1, 100000, "", "bench jobs per method and seed (for a cluster)");
     v.field("bench_workers", bench_workers, 0, 256, "", "worker threads of each bench job (0: every core)");
     v.field("cvtr", cvtr, "the CVTR row (w/ CVTR: the planner with the kinematic predictor)");
+    v.choice("cvtr_world", cvtr_world, {{"interplay", BenchWorld::kInterplay}, {"sumo", BenchWorld::kSumo}},
+             "whose traffic the CVTR row's benches run in: interplay or sumo");
     v.list("traffic_sets", traffic_sets,
            "traffic values for every bench, as bench --set traffic.driver.KEY=VALUE (benches only: a trained method is an error)");
     v.section("ours", ours, "the interaction-aware predictor (interplay train)");

@@ -99,7 +99,7 @@ bool TraciClient::try_connect(int port) {
     return true;
   }
   ::close(fd);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
   return false;
 }
 

@@ -18,7 +18,7 @@ class TraciClient {
   /// says SUMO has exited; throws std::runtime_error when it cannot.
   template <class GaveUp>
   TraciClient(int port, double timeout_s, GaveUp gave_up) {
-    const int tries = static_cast<int>(timeout_s / 0.05);
+    const int tries = static_cast<int>(timeout_s / 0.005);  // SUMO listens within ~30 ms of its start
     for (int k = 0; k < tries && !gave_up(); ++k)
       if (try_connect(port)) return;
     throw std::runtime_error("could not connect to SUMO's TraCI server on port " + std::to_string(port));

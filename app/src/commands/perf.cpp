@@ -17,6 +17,8 @@
 #include "interplay/sim/scenario.hpp"
 #include "paths.hpp"
 #include "perf.hpp"
+#include "bench.hpp"
+#include "sumo_world.hpp"
 #include "interplay/learn/rl_train.hpp"
 
 namespace interplay::app {
@@ -281,6 +283,54 @@ void add_perf_sim(CLI::App* perf, Commands& c) {
   });
 }
 
+void add_perf_world(CLI::App* perf, Commands& c) {
+  struct Opts {
+    std::vector<std::string> files;
+    std::string seeds = "0-9";
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("world", "an episode's wall time in the interplay world and in the SUMO world, and the SUMO world's share in TraCI");
+  shipped_data(cmd->add_option("scenarios", o->files, "scenario files (default: the three paper scenarios)"));
+  cmd->add_option("--seeds", o->seeds, "episodes' seeds (the planner with CVTR drives, 1 worker)");
+  c.add(cmd, [o, &out = c.out] {
+    const std::vector<std::string> files = o->files.empty() ? paper_scenarios() : o->files;
+    const std::vector<std::uint64_t> seeds = parse_seed_list(o->seeds);
+    DriverSpec d;
+    d.predictor = "cvtr";
+    nlohmann::json rows = nlohmann::json::array();
+    for (const std::string& f : files) {
+      auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(f));
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto own = run_episodes(sc, seeds, 1, sim::EpisodeParams{}, d);
+      const double own_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto t1 = std::chrono::steady_clock::now();
+      auto sumo = std::make_shared<const SumoWorld>(sc);
+      const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      const auto t2 = std::chrono::steady_clock::now();
+      const auto theirs = run_episodes(sc, seeds, 1, sim::EpisodeParams{}, d, nullptr, 0, nullptr, {}, SumoWorld::factory(sumo));
+      const double sumo_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+      long own_steps = 0, sumo_steps = 0;
+      for (const auto& e : own) own_steps += e.steps;
+      for (const auto& e : theirs) sumo_steps += e.steps;
+      const double n = static_cast<double>(seeds.size());
+      rows.push_back({{"scenario", sc->name}, {"episodes", seeds.size()}, {"interplay_episode_ms", 1e3 * own_s / n},
+                      {"sumo_episode_ms", 1e3 * sumo_s / n}, {"sumo_network_build_ms", 1e3 * build_s},
+                      {"sumo_traci_share", sumo->traci_seconds() / sumo_s}, {"sumo_traci_steps", sumo->traci_steps()},
+                      {"interplay_ego_steps", own_steps}, {"sumo_ego_steps", sumo_steps}});
+    }
+    out.emit({{"benchmark", "world"}, {"cpu", predictor::cpu_model()}, {"results", rows}}, [&] {
+      std::printf("machine: %s, 1 worker; the planner with CVTR; %zu episodes per scenario and world\n", predictor::cpu_model().c_str(),
+                  seeds.size());
+      for (const auto& r : rows)
+        std::printf("  %-13s interplay world %7.1f ms/episode   SUMO world %7.1f ms/episode (%.0f%% of it in TraCI, SUMO's step "
+                    "included; %ld SUMO steps; network built once in %.0f ms)\n",
+                    r["scenario"].get<std::string>().c_str(), r["interplay_episode_ms"].get<double>(), r["sumo_episode_ms"].get<double>(),
+                    100.0 * r["sumo_traci_share"].get<double>(), r["sumo_traci_steps"].get<long>(), r["sumo_network_build_ms"].get<double>());
+    });
+    return 0;
+  });
+}
+
 }  // namespace
 
 void add_perf_rl(CLI::App* perf, Commands& c) {
@@ -336,6 +386,7 @@ void add_perf(CLI::App& cli, Commands& c) {
   add_perf_train(perf, c);
   add_perf_sim(perf, c);
   add_perf_rl(perf, c);
+  add_perf_world(perf, c);
 }
 
 }  // namespace interplay::app
