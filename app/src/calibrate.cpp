@@ -229,7 +229,6 @@ double median_of(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-constexpr double kOnsetAccel_mps2 = -1.0;  // braking starts where the realised deceleration first passes this
 
 // A point `u` metres along a lane sequence (front bumper), as (lane, s); past the end, on the last.
 std::pair<sim::LaneId, double> along(const sim::LaneGraph& g, const std::vector<sim::LaneId>& lanes, double u) {
@@ -465,7 +464,8 @@ std::string sweep_vehicle(const sim::LaneGraph& g, const char* id, double depart
 
 }  // namespace
 
-SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedEntryPlan& plan, const ForcedEntryPlan::Run& run) {
+SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedEntryPlan& plan, const ForcedEntryPlan::Run& run,
+                                    bool forced_in_routes) {
   const sim::LaneGraph& g = scenario.graph;
   const double length = scenario.traffic.vehicle.length_m;
   const std::vector<sim::LaneId> prio_lanes(std::find(plan.foe_route.begin(), plan.foe_route.end(), run.prio_lane), plan.foe_route.end());
@@ -481,7 +481,7 @@ SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedE
   // SUMO wants vehicles in order of departure.
   const std::string forced = sweep_vehicle(g, kSumoForcedId, 0.0, plan.forced_lanes.front(), length, plan.v_forced, plan.forced_lanes);
   const std::string prio = sweep_vehicle(g, kSumoPriorityId, run.prio_depart_s, run.prio_lane, run.prio_s_m, plan.v_prio, prio_lanes);
-  out.routes += forced + prio + "</routes>\n";
+  out.routes += (forced_in_routes ? forced : std::string()) + prio + "</routes>\n";
   return out;
 }
 

@@ -128,7 +128,12 @@ struct SumoForcedRun {
   double t_prio_s = 0.0;  ///< the priority car's nominal arrival at the shared zone (SUMO's time)
   double end_s = 0.0;     ///< when to stop
 };
-SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedEntryPlan& plan, const ForcedEntryPlan::Run& run);
+/// With `forced_in_routes` false the routes hold the priority car only: the forced car is then a
+/// SMARTS ego, added and moved over TraCI (calibrate --sumo's second forced-entry sweep).
+SumoForcedRun forced_entry_sumo_run(const sim::Scenario& scenario, const ForcedEntryPlan& plan, const ForcedEntryPlan::Run& run,
+                                    bool forced_in_routes = true);
+/// Braking starts where the realised deceleration first passes this (m/s², per step).
+inline constexpr double kOnsetAccel_mps2 = -1.0;
 inline constexpr const char* kSumoForcedId = "forced";
 inline constexpr const char* kSumoPriorityId = "priority";
 

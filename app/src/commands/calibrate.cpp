@@ -165,6 +165,105 @@ std::optional<nlohmann::json> sumo_forced_entry(const std::string& sumo_bin, con
   return j;
 }
 
+// The forced junction entry in SUMO with the forcing car as SMARTS puts its ego in
+// (SMARTS_SUMO.md): added without a route (tau 4 s, decel 6 m/s², the ego's size, no speed checks)
+// and moved every step by moveToXY along the ego's lanes at the connector's limit, synced after
+// SUMO's step as SMARTS does. It announces no approach at the junction's links, so the priority
+// car sees it only once it is a leader on a lane it looks at. On the scenario's own network.
+std::optional<nlohmann::json> sumo_forced_entry_smarts(const std::string& sumo_bin, const fs::path& dir, const sim::Scenario& sc) {
+  const std::optional<ForcedEntryPlan> plan = plan_forced_entry(sc);
+  if (!plan) return std::nullopt;
+  const sim::LaneGraph& g = sc.graph;
+  const double dt = sc.simulation.step_s, length = sc.traffic.vehicle.length_m;
+  Sweep sw;
+  sw.name = "forced junction entry";
+  sw.offset_unit = "s";
+  sw.setup = plan->setup + "; SUMO: the forcing car a SMARTS ego (vehicle.add without a route, tau 4, decel 6, moveToXY every step)";
+  // The forcing car's front along its lanes, t seconds after the start (as the SUMO car departs).
+  const auto front_at = [&](double t) {
+    double s = length + plan->v_forced * t;
+    for (std::size_t k = 0; k < plan->forced_lanes.size(); ++k) {
+      const double l = g.lane(plan->forced_lanes[k]).length_m();
+      if (s <= l || k + 1 == plan->forced_lanes.size()) return g.pose_at(plan->forced_lanes[k], std::min(s, l));
+      s -= l;
+    }
+    return sim::Pose2{};
+  };
+  int not_inserted = 0;
+  for (const ForcedEntryPlan::Run& r : plan->runs) {
+    char tag[40];
+    std::snprintf(tag, sizeof tag, "smarts%+.2f", r.offset);
+    const fs::path rou = dir / (std::string(tag) + ".rou.xml"), coll = dir / (std::string(tag) + "-collisions.xml"),
+                   log = dir / (std::string(tag) + ".log");
+    const SumoForcedRun run = forced_entry_sumo_run(sc, *plan, r, false);
+    write_file(rou.string(), run.routes);
+    const int port = TraciClient::free_port();
+    SweepPoint p;
+    p.offset = r.offset;
+    p.onset_s = std::nan("");
+    bool prio_seen = false;
+    {
+      ChildProcess sumo({sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
+                         std::to_string(dt), "--remote-port", std::to_string(port), "--no-step-log", "true", "--collision.action", "warn",
+                         "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()},
+                        log, sumo_environment());
+      try {
+        TraciClient c(port, 30.0, [&] { return !sumo.running(); });
+        c.set_answer_timeout(60.0);
+        const auto move = [&](double t) {
+          const sim::Pose2 f = front_at(t);
+          double angle = 90.0 - f.heading_rad * 180.0 / 3.14159265358979323846;
+          angle = std::fmod(angle + 720.0, 360.0);
+          c.move_to_xy(kSumoForcedId, "", -1, f.position.x, f.position.y, angle, 0b010);
+          c.set_speed(kSumoForcedId, plan->v_forced);
+        };
+        c.add_vehicle(kSumoForcedId, "");
+        c.set_tau(kSumoForcedId, 4.0);
+        c.set_decel(kSumoForcedId, 6.0);
+        c.set_length(kSumoForcedId, sc.ego.length_m);
+        c.set_width(kSumoForcedId, sc.ego.width_m);
+        c.set_height(kSumoForcedId, 1.4);
+        c.set_speed_mode(kSumoForcedId, 0);
+        move(0.0);
+        double last_v = std::nan("");
+        const int steps = static_cast<int>(std::ceil(run.end_s / dt));
+        for (int k = 1; k <= steps; ++k) {
+          c.step();
+          const double t = k * dt;
+          const std::vector<std::string> ids = c.vehicles();
+          if (std::count(ids.begin(), ids.end(), kSumoPriorityId)) {
+            prio_seen = true;
+            const double v = c.speed(kSumoPriorityId);
+            if (std::isfinite(last_v)) {
+              const double acc = (v - last_v) / dt;
+              p.min_accel_mps2 = std::min(p.min_accel_mps2, acc);
+              if (acc <= kOnsetAccel_mps2 && !std::isfinite(p.onset_s)) p.onset_s = run.t_prio_s - t;
+            }
+            last_v = v;
+          } else if (prio_seen) {
+            break;  // it has left
+          }
+          if (std::count(ids.begin(), ids.end(), kSumoForcedId)) move(t);
+        }
+        c.close();
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error(sc.name + ": SUMO's forced-entry sweep with a SMARTS ego failed (offset " + std::string(tag + 6) + " s): " +
+                                 e.what() + "; sumo (" + sumo.status() + "): " + sim::read_file(log));
+      }
+    }
+    if (!prio_seen) {
+      ++not_inserted;
+      continue;
+    }
+    p.collision = sumo_collided(coll, kSumoForcedId, kSumoPriorityId);
+    sw.points.push_back(p);
+  }
+  nlohmann::json j = sw.summary();
+  j["not_inserted"] = not_inserted;
+  j["forcing"] = "smarts-ego";
+  return j;
+}
+
 // The cut-in in SUMO, on the scenario's network in `dir`: one SUMO run per gap, scripted over
 // TraCI (the cutter keeps its speed and changes lanes when told, without safety checks; SUMO's
 // lane change takes 3 s, --lanechange.duration). The follower's speed is read every step.
@@ -424,6 +523,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         }
         sumo_summary = sumo.summary();
         if (const std::optional<nlohmann::json> fe = sumo_forced_entry(sumo_bin, netconvert, dir, *sc)) sumo_sweeps.push_back(*fe);
+        if (const std::optional<nlohmann::json> fs = sumo_forced_entry_smarts(sumo_bin, dir, *sc)) sumo_sweeps.push_back(*fs);
         if (const std::optional<nlohmann::json> ci = sumo_cut_in(sumo_bin, dir, *sc)) sumo_sweeps.push_back(*ci);
         have_sumo = true;
         if (!o->out_dir.empty()) {
@@ -571,12 +671,13 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         line(have_sumo ? "interplay: " : "", j);
         for (const nlohmann::json& x : sumo_sweeps)
           if (x.is_object() && x.value("name", "") == sw->name) {
+            const bool smarts = x.value("forcing", "") == "smarts-ego";
             try {
-              line("SUMO:      ", x);
+              line(smarts ? "SUMO, forcing car a SMARTS ego: " : "SUMO:      ", x);
             } catch (const nlohmann::json::exception& e) {
               throw std::runtime_error(o->against + ": sweep \"" + sw->name + "\" of " + sc->name + ": " + predictor::json_error_text(e));
             }
-            j["sumo"] = x;
+            j[smarts ? "sumo_smarts_ego" : "sumo"] = x;
           }
         entry["sweeps"].push_back(j);
       }
