@@ -16,6 +16,8 @@ traffic_sets:
   - traffic.driver.junction.foe_visibility_m=0
   - traffic.driver.junction.adjacent_approach_only=false
   - traffic.driver.junction.wait_in_box=false
+  - traffic.driver.idm.krauss_update=euler
+  - traffic.driver.idm.dawdle_on_bounds=false
 cvtr: true
 ours: {fixed: models/interplay.ipred}
 no_interaction: {fixed: models/ablations/no_interaction.ipred}

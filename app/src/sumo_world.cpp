@@ -78,8 +78,8 @@ class SumoTraffic final : public sim::ExternalTraffic {
 
   void start(const sim::Scenario& sc, const std::vector<sim::FlowRealisation>& flows, std::uint64_t seed) override {
     seed_ = seed;
-    static std::atomic<long> serial{0};  // file names only: two episodes of one seed may run at once
-    const std::string tag = sc.name + "-" + std::to_string(seed) + "-" + std::to_string(getpid()) + "-" + std::to_string(serial++);
+    // File names only: two episodes of one seed may run at once.
+    const std::string tag = sc.name + "-" + std::to_string(seed) + "-" + std::to_string(world_->next_episode());
     routes_ = world_->folder() / (tag + ".rou.xml");
     log_ = world_->folder() / (tag + ".log");
     write_text(routes_, sim::export_sumo(sc, flows, sc.name, kFlowsEnd_s).routes);

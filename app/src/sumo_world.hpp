@@ -48,6 +48,8 @@ class SumoWorld {
   /// far (interplay perf's share).
   double traci_seconds() const { return static_cast<double>(traci_ns_.load()) * 1e-9; }
   long traci_steps() const { return traci_steps_.load(); }
+  /// A number for each episode's files, unique within this SumoWorld (its folder is its own).
+  long next_episode() const { return episodes_++; }
   void add_traci_time(std::int64_t ns, long steps) const {
     traci_ns_ += ns;
     traci_steps_ += steps;
@@ -61,6 +63,7 @@ class SumoWorld {
   std::string sumo_, junction_;
   mutable std::atomic<std::int64_t> traci_ns_{0};
   mutable std::atomic<long> traci_steps_{0};
+  mutable std::atomic<long> episodes_{0};
 };
 
 /// "sumo" missing: the one line that says how to install it.

@@ -62,6 +62,33 @@ double krauss_safe_follow_speed(double net_gap, double v_lead, double b_lead, do
   return krauss_safe_stop_speed(net_gap + lead_brake, b, h, dt);
 }
 
+double krauss_safe_stop_speed_ballistic(double gap, double v, double b, double h, double dt, bool inserting) {
+  gap = std::max(0.0, gap - 0.001);  // SUMO's NUMERICAL_EPS
+  if (inserting) {
+    // The car covers nothing until its first step: tau at v0, then braking at b.
+    const double bh = b * h;
+    return -bh + std::sqrt(bh * bh + 2.0 * b * gap);
+  }
+  const double tau = h == 0.0 ? dt : h;
+  const double v0 = std::max(0.0, v);
+  if (v0 * tau >= 2.0 * gap) {
+    // A stop within tau: the even deceleration that stops at the gap.
+    if (gap == 0.0) return 0.0;
+    return v0 - v0 * v0 / (2.0 * gap) * dt;
+  }
+  // Accelerate evenly to v1 over tau (covering tau (v0 + v1) / 2), then brake at b.
+  const double bh2 = 0.5 * b * tau;
+  const double v1 = -bh2 + std::sqrt(bh2 * bh2 + b * (2.0 * gap - tau * v0));
+  return v0 + (v1 - v0) / tau * dt;
+}
+
+double krauss_safe_follow_speed_ballistic(double net_gap, double v, double v_lead, double b_lead, double b, double h, double dt,
+                                          bool inserting) {
+  const double bl = std::max(b, b_lead);
+  const double lead_brake = v_lead > 0.0 ? 0.5 * v_lead * v_lead / bl : 0.0;
+  return krauss_safe_stop_speed_ballistic(net_gap + lead_brake, v, b, h, dt, inserting);
+}
+
 double stop_at_point(const IdmDriver& d, double v, double room) {
   if (d.late_braking) return late_approach(d, v, 0.0, room);
   const double a_idm = idm_stop_at(d, v, room);

@@ -169,8 +169,20 @@ void World::Impl::step() {
       const double noise = v.drv.sigma * v.drv.idm.a_max_mps2 * v.noise.uniform();
       // A car accelerating to Krauss's safe speed (krauss_safe_speed's floor) dawdles there as
       // Krauss's does: it regains the safe speed in the next step, so the noise does not pile up.
-      if (on_safe[static_cast<std::size_t>(i)]) a = std::max(a - noise, -v.drv.idm.emergency_mps2);
-      else a = std::max(std::min(a, idm_free_acceleration(idm_on(v, v.lane), v.v) - noise), -v.drv.idm.emergency_mps2);
+      if (v.drv.dawdle_on_bounds) {
+        // Krauss dawdles its next speed whatever bounds it (MSCFModel_Krauss::dawdle2), below
+        // a_max in proportion to that speed. With SUMO's ballistic update a Krauss car regains
+        // its safe speed only at (v1 - v) / tau per second, so the speed dawdled off piles up:
+        // SMARTS's SUMO keeps 12 % longer gaps than SUMO's default Euler (calibrate: merge
+        // median gap 17.1 m against 15.2 m).
+        const double next = std::max(v.v + a * dt, 0.0);
+        const double scale = next < v.drv.idm.a_max_mps2 ? next / v.drv.idm.a_max_mps2 : 1.0;
+        a = std::max(a - noise * scale, -v.drv.idm.emergency_mps2);
+      } else if (on_safe[static_cast<std::size_t>(i)]) {
+        a = std::max(a - noise, -v.drv.idm.emergency_mps2);
+      } else {
+        a = std::max(std::min(a, idm_free_acceleration(idm_on(v, v.lane), v.v) - noise), -v.drv.idm.emergency_mps2);
+      }
     }
     advance(v, i, a, dt);
   }

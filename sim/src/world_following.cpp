@@ -32,7 +32,9 @@ double World::Impl::follow_accel(const Vehicle& v, LaneId lane, const Leader& l,
     const double u = v.v + d.a_max_mps2 * dt;
     const double b_lead = std::max(d.b_mps2, leader.drv.idm.b_mps2);
     const bool far = (l.gap - d.s0_m) + l.v * l.v / (2.0 * b_lead) - l.v * dt >= u * v.drv.tau + u * u / (2.0 * d.b_mps2) + u * dt;
-    const double safe = far ? kInf : krauss_safe_follow_speed(l.gap - d.s0_m, l.v, leader.drv.idm.b_mps2, d.b_mps2, v.drv.tau, dt);
+    const double safe = far                    ? kInf
+                        : v.drv.krauss_ballistic ? krauss_safe_follow_speed_ballistic(l.gap - d.s0_m, v.v, l.v, leader.drv.idm.b_mps2, d.b_mps2, v.drv.tau, dt)
+                                                 : krauss_safe_follow_speed(l.gap - d.s0_m, l.v, leader.drv.idm.b_mps2, d.b_mps2, v.drv.tau, dt);
     a = std::min(a, std::max((safe - v.v) / dt, -d.b_mps2));
     if (l.v > v.v) {
       const double up = std::min(idm_free_acceleration(d, v.v), (safe - v.v) / dt);
@@ -129,7 +131,8 @@ auto World::Impl::drive(int vi, bool commit, bool lane_change_started) -> Plan {
     bool cautious = false;
     if (v.drv.foe_visibility > 0.0 && v.committed != conn && room > v.drv.foe_visibility && yields_on(conn)) {
       const double vis = v.drv.foe_visibility;
-      const double v_see = krauss_safe_stop_speed(vis, d.b_mps2, 0.0, sc->simulation.step_s);
+      const double v_see = v.drv.krauss_ballistic ? krauss_safe_stop_speed_ballistic(vis, v.v, d.b_mps2, 0.0, sc->simulation.step_s)
+                                                  : krauss_safe_stop_speed(vis, d.b_mps2, 0.0, sc->simulation.step_s);
       // SUMO aims the speed at the visibility point: its cars are down to it there (fcd-output:
       // 6.8-7.0 m/s 3.8-4.6 m before the line at b 4.5, then accelerating). The small margin
       // keeps a car braking at exactly b inside the rule.

@@ -59,6 +59,8 @@ struct Driver {
   bool adjacent_approach_only = false;
   bool krauss_insertion = false;  // SUMO's insertion at Krauss's safe speed (IdmParams::krauss_insertion)
   bool krauss_safe_speed = false;  // following bounded by Krauss's safe speed (IdmParams::krauss_safe_speed)
+  bool krauss_ballistic = false;
+  bool dawdle_on_bounds = false;  // dawdling as Krauss's, whatever bounds the speed (IdmParams::dawdle_on_bounds)  // those Krauss formulas as SUMO's ballistic update has them (IdmParams::krauss_update)
   double tau = 1.0;  // the Krauss tau it stands for (its safe stop speed in the cautious approach)
   double sigma = 0.0;  // dawdling (Krauss's sigma)
   bool lane_changes = true;

@@ -24,6 +24,8 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.idm.krauss_release = p.idm.krauss_release;
   d.krauss_insertion = p.idm.krauss_insertion;
   d.krauss_safe_speed = p.idm.krauss_safe_speed;
+  d.krauss_ballistic = p.idm.krauss_update == UpdateScheme::kBallistic;
+  d.dawdle_on_bounds = p.idm.dawdle_on_bounds;
   d.sigma = p.idm.dawdle_sigma.sample(rng);
   d.politeness = p.mobil.politeness.sample(rng);
   d.threshold = p.mobil.threshold_mps2.sample(rng);
@@ -196,8 +198,10 @@ void World::Impl::spawn_flows() {
       // speed over the gap beyond the min gap, with its tau. SUMO refuses an insertion inside the
       // min gap (entry_free checks the entry lane; a leader farther along is checked here).
       if (gap < v.drv.idm.s0_m) continue;
-      speed = std::min(speed, krauss_safe_follow_speed(gap - v.drv.idm.s0_m, leader_speed, leader_b, v.drv.idm.b_mps2,
-                                                       v.drv.tau, dt));
+      speed = std::min(speed, v.drv.krauss_ballistic
+                                  ? krauss_safe_follow_speed_ballistic(gap - v.drv.idm.s0_m, 0.0, leader_speed, leader_b, v.drv.idm.b_mps2,
+                                                                       v.drv.tau, dt, true)
+                                  : krauss_safe_follow_speed(gap - v.drv.idm.s0_m, leader_speed, leader_b, v.drv.idm.b_mps2, v.drv.tau, dt));
     } else if (gap < kInf && gap > 0.0) {
       IdmDriver d = v.drv.idm;
       d.v0_mps = std::max(0.1, std::min(g->lane(entry).speed_limit_mps * v.drv.speed_factor, v.drv.speed_cap));

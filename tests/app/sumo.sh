@@ -46,7 +46,10 @@ print(f"ok   {s}: {len(a['episodes'])} SUMO-world episodes, {len(cars)} car stat
 PY
     done
     # A SUMO that dies in an episode: for seed 2 it is killed 0.5 s after it started (the shipped
-    # model's merge episode takes seconds).
+    # model's merge episode takes seconds). A build without the neural plugin (the sanitizer
+    # build) drives with CVTR, whose episode can end first: there SUMO is killed at its start.
+    if "$bin" run "$root/scenarios/merge.yaml" --seed 0 >/dev/null 2>&1; then driver=(); kill_after=0.5
+    else driver=(--predictor cvtr); kill_after=0; fi
     mkdir -p "$tmp/fake"
     ln -s "$netconvert_bin" "$tmp/fake/netconvert"
     cat >"$tmp/fake/sumo" <<SH
@@ -55,7 +58,7 @@ case " \$* " in
   *" --seed 2 "*)
     "$sumo_bin" "\$@" &
     p=\$!
-    sleep 0.5
+    sleep $kill_after
     kill -9 \$p
     wait \$p
     kill -9 \$\$ ;;
@@ -63,7 +66,7 @@ esac
 exec "$sumo_bin" "\$@"
 SH
     chmod +x "$tmp/fake/sumo"
-    if PATH="$tmp/fake:$PATH" "$bin" run "$root/scenarios/merge.yaml" --world sumo --seed 0 --episodes 4 >"$tmp/killed.txt" 2>&1; then
+    if PATH="$tmp/fake:$PATH" "$bin" run "$root/scenarios/merge.yaml" --world sumo "${driver[@]}" --seed 0 --episodes 4 >"$tmp/killed.txt" 2>&1; then
       echo "a killed SUMO did not fail the run"; cat "$tmp/killed.txt"; exit 1
     fi
     grep -q "seed 2: " "$tmp/killed.txt" || { echo "the error does not name seed 2:"; cat "$tmp/killed.txt"; exit 1; }
@@ -180,8 +183,11 @@ PY
     grep -q "movement (first lane>last road lane)" "$tmp/m.txt" || { echo "no movements table"; exit 1; }
     grep -q "interplay's traffic-vs-traffic collisions 0" "$tmp/m.txt" || { echo "no collision count"; exit 1; }
     # m0: IDM's early, gentle braking (the traffic before the calibration); m1: Krauss's (the default).
+    # (With dawdle_on_bounds, IDM's early braking has right turners braking at 8+ at their
+    # connector's start: m0 keeps the noise where it was then, on the free-road term.)
     "$bin" calibrate $S --json --samples "$tmp/smp" --set traffic.driver.idm.late_braking=false \
-      --set traffic.driver.idm.brake_onset=0.5 --set traffic.driver.junction.foe_visibility_m=0 >"$tmp/m0.json"
+      --set traffic.driver.idm.brake_onset=0.5 --set traffic.driver.junction.foe_visibility_m=0 \
+      --set traffic.driver.idm.dawdle_on_bounds=false --set traffic.driver.idm.krauss_update=euler >"$tmp/m0.json"
     "$bin" calibrate --flows 4 "$root/scenarios/intersection.yaml" --json --trajectories "$tmp/traj" >"$tmp/tj.json"
     # --trajectories: every car every step per flow set; the cars counted are the cars in them.
     python3 - "$tmp/tj.json" "$tmp/traj" <<'PY'
@@ -209,7 +215,8 @@ samples = json.load(open(sys.argv[3]))
 right = "from_east/0>to_north/0"
 for side in (a["sumo"], b["interplay"]):
     m = side["movements"][right]
-    assert m["cars"] > 0 and m["hard_braking"] == m["cars"], m
+    # SUMO as SMARTS runs it: 292 of 293 (its ballistic update), interplay's: all of them.
+    assert m["cars"] > 0 and m["hard_braking"] >= 0.99 * m["cars"], m
 mine = a["interplay"]["movements"][right]
 assert mine["hard_braking"] <= 0.05 * mine["cars"], mine  # 6 of 291 on flow sets 0-99 (a car behind a slow one)
 assert b["interplay"]["hard_braking_4_5_share"] > a["interplay"]["hard_braking_4_5_share"] + 0.3
@@ -236,7 +243,7 @@ d = json.load(open(sys.argv[1]))
 for s in d["scenarios"]:
     assert s["sumo"]["cars"] > 0
     stored = json.load(open(f"{sys.argv[2]}/sumo-{s['scenario']}.json"))["sweeps"]
-    live = [w["sumo"] for w in s["sweeps"]]
+    live = [w[k] for w in s["sweeps"] for k in ("sumo", "sumo_smarts_ego") if k in w]
     assert live and live == stored, (s["scenario"], [w["name"] for w in live], [w["name"] for w in stored])
 print("ok   calibrate --sumo (statistics; both sweeps as stored)")
 PY

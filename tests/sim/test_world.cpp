@@ -35,6 +35,19 @@ IdmDriver idm(double v0) {
   return d;
 }
 
+// SMARTS's overtake column as an add_vehicle driver: IDM+ with the capped free road, ACC
+// coolness, Krauss's release, T = tau = 1 s, capped at 10 m/s, min gap s0.
+IdmDriver column_driver(double s0) {
+  IdmDriver d = idm(10.0);
+  d.plus = true;
+  d.free_road = FreeRoad::kCapped;
+  d.coolness = 0.99;
+  d.krauss_release = true;
+  d.T_s = 1.0;
+  d.s0_m = s0;
+  return d;
+}
+
 AgentState agent_of(const World& w, AgentId id) {
   const auto a = w.agent(id);
   REQUIRE(a.has_value());
@@ -107,7 +120,7 @@ TEST_CASE("krauss_insertion with krauss_release: a queued car enters at s0 below
   // car ahead. SMARTS's overtake column: min gap 3.79 m, tau 1 s; noise-free so the numbers are exact.
   const std::string flow =
       "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 7200, spacing: even, speed_cap_mps: 10.0, lane_changes: false,\n"
-      "       driver: {idm: {min_gap_m: 3.79, dawdle_sigma: 0.0, desired_speed_factor: 1.0, time_headway_s: 1.0";
+      "       driver: {idm: {min_gap_m: 3.79, dawdle_sigma: 0.0, desired_speed_factor: 1.0, time_headway_s: 1.0, krauss_update: euler";
   struct Entry {
     double speed, gap, leader_speed;
   };
@@ -171,13 +184,7 @@ TEST_CASE("krauss_safe_speed: close behind a leader pulling away, a car rides Kr
   // SMARTS's overtake column: min gap 3.79 m, tau 1 s, cars capped at 10 m/s. The follower starts
   // 4.2 m behind at SUMO's insertion speed (6.63 m/s), noise-free (add_vehicle).
   const double s0 = 3.79, lead_s = 200.0, gap0 = 4.2, dt = 0.1;
-  IdmDriver d = idm(10.0);
-  d.plus = true;
-  d.free_road = FreeRoad::kCapped;
-  d.coolness = 0.99;
-  d.krauss_release = true;
-  d.T_s = 1.0;
-  d.s0_m = s0;
+  const IdmDriver d = column_driver(s0);
   const double v_in = krauss_safe_follow_speed(gap0 - s0, 10.0, 4.5, 4.5, 1.0, dt);
   struct Run {
     double to_13_6 = -1.0;  // seconds until the gap reaches 13.6 m
@@ -186,7 +193,8 @@ TEST_CASE("krauss_safe_speed: close behind a leader pulling away, a car rides Kr
     double end_gap = 0.0;
   };
   const auto run = [&](bool safe_speed) {
-    const std::string drv = std::string("traffic:\n  flows: []\n  driver: {idm: {krauss_safe_speed: ") + (safe_speed ? "true" : "false") + "}}\n";
+    const std::string drv = std::string("traffic:\n  flows: []\n  driver: {idm: {krauss_update: euler, dawdle_on_bounds: false, krauss_safe_speed: ") +
+                            (safe_speed ? "true" : "false") + "}}\n";
     World w(road_scenario(1, 600, drv), 5);
     const AgentId lead = w.add_vehicle(0, {}, lead_s, 10.0, d);
     const AgentId car = w.add_vehicle(0, {}, lead_s - 5.0 - gap0, v_in, d);
@@ -225,7 +233,7 @@ TEST_CASE("krauss_safe_speed with driver noise: a column dawdles on its safe spe
   const std::string flow =
       "traffic:\n  flows:\n    - {id: f, from: r/0, to: r/0, rate_vph: 7200, spacing: even, speed_cap_mps: 10.0, lane_changes: false,\n"
       "       driver: {idm: {min_gap_m: 3.79, dawdle_sigma: 0.5, desired_speed_factor: 1.0, time_headway_s: 1.0,"
-      " krauss_release: true, krauss_insertion: true, krauss_safe_speed: true}}}\n";
+      " krauss_release: true, krauss_insertion: true, krauss_safe_speed: true, krauss_update: euler, dawdle_on_bounds: false}}}\n";
   World w(road_scenario(1, 1200, flow), 6);
   std::vector<double> gaps;
   for (int k = 0; k < 1200; ++k) {
@@ -693,9 +701,13 @@ TEST_CASE("adjacent_approach_only: through traffic on the neighbouring lane coun
 }
 
 TEST_CASE("cautious approach (SUMO's minor-link visibility): slow to the speed that can still stop once it sees, then go") {
+  for (const UpdateScheme update : {UpdateScheme::kEuler, UpdateScheme::kBallistic})
   for (const double visibility : {0.0, 4.5}) {
     CAPTURE(visibility);
-    const auto sc = cautious_intersection(visibility);
+    CAPTURE(static_cast<int>(update));
+    Scenario base = *cautious_intersection(visibility);
+    base.traffic.driver.idm.krauss_update = update;
+    const auto sc = std::make_shared<const Scenario>(std::move(base));
     const LaneId from = *sc->graph.find_lane("from_south/0"), to = *sc->graph.find_lane("to_north/0");
     const double line = sc->graph.lane(from).length_m();
     World w(sc, 3);
@@ -712,10 +724,13 @@ TEST_CASE("cautious approach (SUMO's minor-link visibility): slow to the speed t
     }
     REQUIRE(speed_at_visibility >= 0.0);
     if (visibility > 0.0) {
-      // SUMO's safe stop speed over the 4.5 m with headway 0 (its Euler staircase at b 4.5) is
-      // 6.59 m/s: the car is down to it at the visibility point, then accelerates.
-      CHECK(speed_at_visibility <= 6.59 + 0.3);
-      CHECK(speed_at_visibility > 6.0);
+      // SUMO's safe stop speed over the 4.5 m with headway 0: 6.59 m/s on its Euler staircase at
+      // b 4.5; with the ballistic update the speed v that can stop within 4.5 m after one more
+      // step at v, -b dt + sqrt((b dt)^2 + 2 b g) = 5.93 m/s. The car is down to it at the
+      // visibility point, then accelerates.
+      const double v_see = update == UpdateScheme::kEuler ? 6.59 : 5.93;
+      CHECK(speed_at_visibility <= v_see + 0.3);
+      CHECK(speed_at_visibility > v_see - 0.6);
       CHECK(strongest < -4.4);  // it braked as late as it could, at b
       CHECK(strongest > -5.0);
     } else {
@@ -794,4 +809,36 @@ TEST_CASE("the SUMO world's mapping: external cars land on the lane, s and d of 
   CHECK(cars[1].id > west);
   CHECK(w.counters().despawned == 1);
   CHECK(w.counters().traffic_collisions == 1);
+}
+
+TEST_CASE("krauss_update ballistic (SUMO as SMARTS runs it): a car inserted 4.3 m behind a 10 m/s leader rides SUMO's speeds") {
+  // SUMO 1.15 with --default.action-step-length 0.1 (the ballistic update), noise-free Krauss cars
+  // (accel 2.6, decel 4.5, tau 1, minGap 3.79, maxSpeed 10): the leader at 10 m/s, the follower
+  // inserted with departSpeed="max" 4.3 m behind it. SUMO's fcd-output (2 decimals) for the
+  // follower, one value per 0.1 s from its insertion:
+  const std::vector<double> sumo{6.67, 6.67, 6.69, 6.72, 6.76, 6.82, 6.88, 6.95, 7.02, 7.28, 7.54, 7.80, 8.06, 8.32, 8.58};
+  const double s0 = 3.79, gap0 = 4.3, dt = 0.1, lead_s = 200.0;
+  const double v_in = krauss_safe_follow_speed_ballistic(gap0 - s0, 0.0, 10.0, 4.5, 4.5, 1.0, dt, true);
+  CHECK(v_in == doctest::Approx(6.67).epsilon(0.001));
+  const IdmDriver d = column_driver(s0);
+  World w(road_scenario(1, 600, "traffic:\n  flows: []\n  driver: {idm: {krauss_update: ballistic, krauss_safe_speed: true, dawdle_sigma: 0.0}}\n"), 5);
+  const AgentId lead = w.add_vehicle(0, {}, lead_s, 10.0, d);
+  const AgentId car = w.add_vehicle(0, {}, lead_s - 5.0 - gap0, v_in, d);
+  std::vector<double> ours{agent_of(w, car).speed_mps};
+  for (std::size_t k = 1; k < sumo.size(); ++k) {
+    w.step();
+    ours.push_back(agent_of(w, car).speed_mps);
+  }
+  (void)lead;
+  // The first 0.8 s are SUMO's to the centimetre per second: insertion at the ballistic safe speed,
+  // one step at it, then the ballistic safe speed's slow climb (v + (v1 - v) / tau dt). From 0.9 s
+  // SUMO's car accelerates at a_max although that formula still binds (0.18 m/s below SUMO at
+  // 0.9 s); what releases it there is not modelled (docs/sumo-world.md), and interplay's keeps
+  // climbing along the formula.
+  for (std::size_t k = 0; k <= 8; ++k) {
+    CAPTURE(k);
+    CAPTURE(ours[k]);
+    CHECK(std::abs(ours[k] - sumo[k]) <= 0.006);  // fcd-output rounds to 0.01
+  }
+  for (std::size_t k = 9; k < sumo.size(); ++k) CHECK(ours[k] < sumo[k]);
 }

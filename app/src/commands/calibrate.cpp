@@ -31,6 +31,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// How calibrate runs SUMO. "smarts": with SMARTS's load parameters
+// (SumoTrafficSimulation._base_sumo_load_params; SMARTS_SUMO.md): --default.action-step-length
+// (given at all, it switches SUMO to the ballistic update), --lanechange.duration 3,
+// --time-to-teleport -1 and collision checks inside junctions. "plain": SUMO's defaults (Euler).
+std::vector<std::string> sumo_mode_options(const std::string& mode, double dt, bool lane_change_duration) {
+  if (mode == "plain") return {};
+  std::vector<std::string> o{"--default.action-step-length", std::to_string(dt), "--time-to-teleport", "-1"};
+  if (lane_change_duration) o.insert(o.end(), {"--lanechange.duration", "3.0"});
+  return o;
+}
+
 std::string attribute(const std::string& line, const char* key) {
   const std::string k = std::string(" ") + key + "=\"";
   const auto a = line.find(k);
@@ -126,7 +137,7 @@ bool sumo_collided(const fs::path& file, const std::string& x, const std::string
 // The forced junction entry in SUMO, on the network already built in `dir`: one short SUMO run
 // per offset. Runs where SUMO did not insert both cars at the start are left out (and counted).
 std::optional<nlohmann::json> sumo_forced_entry(const std::string& sumo_bin, const std::string& netconvert_bin, const fs::path& dir,
-                                                const sim::Scenario& sc) {
+                                                const sim::Scenario& sc, const std::string& mode) {
   const std::optional<ForcedEntryPlan> plan = plan_forced_entry(sc);
   if (!plan) return std::nullopt;
   Sweep sw;
@@ -149,10 +160,12 @@ std::optional<nlohmann::json> sumo_forced_entry(const std::string& sumo_bin, con
     write_file(rou.string(), run.routes);
     char end[32];
     std::snprintf(end, sizeof end, "%.1f", run.end_s);
-    if (run_program({sumo_bin, "-n", net, "-r", rou.string(), "--begin", "0", "--end", end, "--step-length",
-                     std::to_string(sc.simulation.step_s), "--fcd-output", fcd.string(), "--no-step-log", "true", "--collision.action",
-                     "warn", "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()},
-                    dir / (std::string(tag) + ".log"), sumo_environment()) != 0)
+    std::vector<std::string> args{sumo_bin, "-n", net, "-r", rou.string(), "--begin", "0", "--end", end, "--step-length",
+                                  std::to_string(sc.simulation.step_s), "--fcd-output", fcd.string(), "--no-step-log", "true", "--collision.action",
+                                  "warn", "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()};
+    const std::vector<std::string> extra = sumo_mode_options(mode, sc.simulation.step_s, true);
+    args.insert(args.end(), extra.begin(), extra.end());
+    if (run_program(args, dir / (std::string(tag) + ".log"), sumo_environment()) != 0)
       throw std::runtime_error(sc.name + ": sumo failed on the forced-entry sweep (offset " + std::string(tag + 5) +
                                " s): " + sim::read_file(dir / (std::string(tag) + ".log")));
     const std::optional<SweepPoint> p =
@@ -170,7 +183,8 @@ std::optional<nlohmann::json> sumo_forced_entry(const std::string& sumo_bin, con
 // and moved every step by moveToXY along the ego's lanes at the connector's limit, synced after
 // SUMO's step as SMARTS does. It announces no approach at the junction's links, so the priority
 // car sees it only once it is a leader on a lane it looks at. On the scenario's own network.
-std::optional<nlohmann::json> sumo_forced_entry_smarts(const std::string& sumo_bin, const fs::path& dir, const sim::Scenario& sc) {
+std::optional<nlohmann::json> sumo_forced_entry_smarts(const std::string& sumo_bin, const fs::path& dir, const sim::Scenario& sc,
+                                                       const std::string& mode) {
   const std::optional<ForcedEntryPlan> plan = plan_forced_entry(sc);
   if (!plan) return std::nullopt;
   const sim::LaneGraph& g = sc.graph;
@@ -203,10 +217,12 @@ std::optional<nlohmann::json> sumo_forced_entry_smarts(const std::string& sumo_b
     p.onset_s = std::nan("");
     bool prio_seen = false;
     {
-      ChildProcess sumo({sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
-                         std::to_string(dt), "--remote-port", std::to_string(port), "--no-step-log", "true", "--collision.action", "warn",
-                         "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()},
-                        log, sumo_environment());
+      std::vector<std::string> args{sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
+                                    std::to_string(dt), "--remote-port", std::to_string(port), "--no-step-log", "true", "--collision.action", "warn",
+                                    "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()};
+      const std::vector<std::string> extra = sumo_mode_options(mode, dt, true);
+      args.insert(args.end(), extra.begin(), extra.end());
+      ChildProcess sumo(args, log, sumo_environment());
       try {
         TraciClient c(port, 30.0, [&] { return !sumo.running(); });
         c.set_answer_timeout(60.0);
@@ -267,7 +283,7 @@ std::optional<nlohmann::json> sumo_forced_entry_smarts(const std::string& sumo_b
 // The cut-in in SUMO, on the scenario's network in `dir`: one SUMO run per gap, scripted over
 // TraCI (the cutter keeps its speed and changes lanes when told, without safety checks; SUMO's
 // lane change takes 3 s, --lanechange.duration). The follower's speed is read every step.
-std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs::path& dir, const sim::Scenario& sc) {
+std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs::path& dir, const sim::Scenario& sc, const std::string& mode) {
   const std::optional<CutInPlan> plan = plan_cut_in(sc);
   if (!plan) return std::nullopt;
   const sim::Lane& lane = sc.graph.lane(plan->lane);
@@ -286,12 +302,14 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
     const int port = TraciClient::free_port();
     std::atomic<bool> done{false}, stop{false};
     int rc = 0;
+    std::vector<std::string> args{sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
+                                  std::to_string(dt), "--remote-port", std::to_string(port), "--lanechange.duration",
+                                  std::to_string(plan->duration_s), "--no-step-log", "true", "--collision.action", "warn",
+                                  "--collision.mingap-factor", "0", "--collision-output", coll.string()};
+    const std::vector<std::string> extra = sumo_mode_options(mode, dt, false);
+    args.insert(args.end(), extra.begin(), extra.end());
     std::thread sumo([&] {
-      rc = run_program({sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
-                        std::to_string(dt), "--remote-port", std::to_string(port), "--lanechange.duration",
-                        std::to_string(plan->duration_s), "--no-step-log", "true", "--collision.action", "warn",
-                        "--collision.mingap-factor", "0", "--collision-output", coll.string()},
-                       log, sumo_environment(), false, &stop);
+      rc = run_program(args, log, sumo_environment(), false, &stop);
       done = true;
     });
     SweepPoint p;
@@ -397,7 +415,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     std::uint64_t seed = 0;
     double sample_every_s = 1.0;
     bool sumo = false, movements = false;
-    std::string against, out_dir, samples_dir, sumo_files, plots_dir, trajectories_dir;
+    std::string against, out_dir, samples_dir, sumo_files, plots_dir, trajectories_dir, sumo_as = "smarts";
     std::vector<std::string> sets;
   };
   auto o = std::make_shared<Opts>();
@@ -409,6 +427,10 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_flag("--sumo", o->sumo, "also run the same flows in SUMO (netconvert and sumo on PATH)");
   cmd->add_flag("--movements", o->movements,
                 "also print each movement's cars and their shares braking at 4.5+ and 8+ m/s^2 (SUMO's beside, where compared): where the hard-braking share comes from");
+  cmd->add_option("--sumo-as", o->sumo_as,
+                  "how SUMO runs: smarts (default: SMARTS's load parameters; its --default.action-step-length switches SUMO to the "
+                  "ballistic update) or plain (SUMO's defaults, the Euler update); --against needs a stored run of the same")
+      ->check(CLI::IsMember({"smarts", "plain"}));
   cmd->add_option("--against", o->against, "compare with a stored SUMO run (the folder --sumo -o wrote)");
   cmd->add_option("-o,--out", o->out_dir, "with --sumo: folder for the stored SUMO runs (sumo-SCENARIO.json), for --against");
   cmd->add_option("--sumo-files", o->sumo_files,
@@ -514,21 +536,24 @@ void add_calibrate(CLI::App& cli, Commands& c) {
           const std::string tag = keep ? "-" + std::to_string(seed) : "";
           const fs::path routes = dir / (sc->name + tag + ".rou.xml"), fcd = dir / ("fcd" + tag + ".xml");
           write_file(routes.string(), x.routes);
-          if (run_program({sumo_bin, "-c", (dir / (sc->name + ".sumocfg")).string(), "-r", routes.string(), "--fcd-output", fcd.string(),
+          std::vector<std::string> sumo_args{sumo_bin, "-c", (dir / (sc->name + ".sumocfg")).string(), "-r", routes.string(), "--fcd-output", fcd.string(),
                          "--fcd-output.acceleration", "true", "--seed", std::to_string(seed), "--no-step-log", "true",
-                         "--collision.action", "warn"},
+                         "--collision.action", "warn"};
+          const std::vector<std::string> mode = sumo_mode_options(o->sumo_as, sc->simulation.step_s, true);
+          sumo_args.insert(sumo_args.end(), mode.begin(), mode.end());
+          if (run_program(sumo_args,
                         dir / ("sumo" + tag + ".log"), sumo_environment()) != 0)
             throw std::runtime_error(f + ": sumo failed on seed " + std::to_string(seed) + " (run export-sumo and sumo to see why)");
           sumo.add(read_fcd(fcd, *sc), sc->simulation.step_s, o->sample_every_s);
         }
         sumo_summary = sumo.summary();
-        if (const std::optional<nlohmann::json> fe = sumo_forced_entry(sumo_bin, netconvert, dir, *sc)) sumo_sweeps.push_back(*fe);
-        if (const std::optional<nlohmann::json> fs = sumo_forced_entry_smarts(sumo_bin, dir, *sc)) sumo_sweeps.push_back(*fs);
-        if (const std::optional<nlohmann::json> ci = sumo_cut_in(sumo_bin, dir, *sc)) sumo_sweeps.push_back(*ci);
+        if (const std::optional<nlohmann::json> fe = sumo_forced_entry(sumo_bin, netconvert, dir, *sc, o->sumo_as)) sumo_sweeps.push_back(*fe);
+        if (const std::optional<nlohmann::json> fs = sumo_forced_entry_smarts(sumo_bin, dir, *sc, o->sumo_as)) sumo_sweeps.push_back(*fs);
+        if (const std::optional<nlohmann::json> ci = sumo_cut_in(sumo_bin, dir, *sc, o->sumo_as)) sumo_sweeps.push_back(*ci);
         have_sumo = true;
         if (!o->out_dir.empty()) {
           nlohmann::json stored{{"scenario", sc->name}, {"flows", o->flows}, {"seed", o->seed}, {"sumo", "Eclipse SUMO 1.15 (Debian 12)"},
-                                {"sumo_input", sumo_input_checksum(sc, o->seed, o->flows, duration)},
+                                {"sumo_input", sumo_input_checksum(sc, o->seed, o->flows, duration)}, {"sumo_as", o->sumo_as},
                                 {"summary", sumo_summary}, {"gaps_m", thin(sumo.gaps_m, 2000)}, {"headways_s", thin(sumo.headways_s, 2000)},
                                 {"speeds_mps", thin(sumo.speeds_mps, 2000)}, {"sweeps", sumo_sweeps}};
           write_file((fs::path(o->out_dir) / ("sumo-" + sc->name + ".json")).string(), stored.dump(1) + "\n");
@@ -556,6 +581,11 @@ void add_calibrate(CLI::App& cli, Commands& c) {
             throw std::runtime_error(p.string() + ": SUMO ran other input than this run would give it (\"sumo_input\" differs): the "
                                      "scenario file changed, or a --set changes what export-sumo writes (min gap, tau, sigma, accel, "
                                      "decel, speed factor, vehicle size); store SUMO's run of these with --sumo -o DIR");
+          // Runs stored before SUMO ran as SMARTS runs it ran it plain.
+          const std::string stored_as = stored.value("sumo_as", std::string("plain"));
+          if (stored_as != o->sumo_as)
+            throw std::runtime_error(p.string() + ": SUMO ran there as \"" + stored_as + "\" (\"sumo_as\"), this run compares against \"" +
+                                     o->sumo_as + "\": run with --sumo-as " + stored_as + ", or store SUMO's run with --sumo -o DIR");
           sumo_summary = stored.at("summary");
           sumo.gaps_m = stored.at("gaps_m").get<std::vector<double>>();
           sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();

@@ -51,4 +51,14 @@ double krauss_safe_stop_speed(double gap_m, double b_mps2, double headway_s, dou
 double krauss_safe_follow_speed(double net_gap_m, double v_lead_mps, double b_lead_mps2, double b_mps2, double headway_s,
                                 double dt_s);
 
+/// The same with SUMO's ballistic update (MSCFModel::maximumSafeStopSpeedBallistic): the speed
+/// after this step from which a car at `v_mps` accelerating evenly for `headway_s` (0: one step)
+/// and then braking at `b_mps2` stops within `gap_m` (less SUMO's 1 mm slack); on insertion
+/// (`inserting`) the car covers nothing before its first step.
+double krauss_safe_stop_speed_ballistic(double gap_m, double v_mps, double b_mps2, double headway_s, double dt_s, bool inserting = false);
+/// SUMO's ballistic safe following speed: the ballistic stop speed over the net gap plus the
+/// leader's ballistic braking distance v_l^2 / (2 max(b, b_l)).
+double krauss_safe_follow_speed_ballistic(double net_gap_m, double v_mps, double v_lead_mps, double b_lead_mps2, double b_mps2,
+                                          double headway_s, double dt_s, bool inserting = false);
+
 }  // namespace interplay::sim

@@ -54,6 +54,17 @@ struct IdmParams {
   /// lags the rising safe speed, falls back and reaches s0 + v T ~3 s early; with this it closes
   /// up as SUMO's car does. Meant with krauss_release and krauss_insertion.
   bool krauss_safe_speed = true;
+  /// Which of SUMO's update methods the Krauss rules above (insertion, safe following and stop
+  /// speeds) take their formulas from. SMARTS runs SUMO with --default.action-step-length, and
+  /// giving that option at all switches SUMO to the ballistic update (measured: its cars then
+  /// follow with 0.17-0.19 s longer median headways, and a car inserted close behind its leader
+  /// holds its speed ~0.8 s before accelerating); SUMO's default is Euler.
+  UpdateScheme krauss_update = UpdateScheme::kBallistic;
+  /// Where driver imperfection (dawdle_sigma) acts: on the free-road term and Krauss's floor only
+  /// (false), or as Krauss dawdles (MSCFModel_Krauss::dawdle2): on the next speed whatever bounds
+  /// it (true). With SUMO's Euler update Krauss regains a dawdled safe speed in one step; with its
+  /// ballistic update only at (v1 - v) / tau, so there the dawdled speed piles up into longer gaps.
+  bool dawdle_on_bounds = true;
 
   template <class V>
   void visit(V& v) {
@@ -78,6 +89,10 @@ struct IdmParams {
             "behind a faster leader the desired gap's dynamic term is Krauss's (v^2 - v_lead^2) / (2 b) instead of IDM's v dv / (2 sqrt(a b)): a car close behind a leader pulling away closes up from below instead of falling back");
     v.field("krauss_insertion", krauss_insertion,
             "insert as SUMO does a Krauss car (departSpeed max): once the gap reaches s0, at Krauss's safe following speed for sumo_tau_s, slower than the leader if need be; false: the fastest speed with an IDM command of -b/2 or more, never slower than the leader");
+    v.choice("krauss_update", krauss_update, {{"euler", UpdateScheme::kEuler}, {"ballistic", UpdateScheme::kBallistic}},
+             "SUMO's update the Krauss rules (insertion, safe following and stop speeds) follow: euler (SUMO's default) or ballistic (SUMO as SMARTS runs it: --default.action-step-length switches it to ballistic)");
+    v.field("dawdle_on_bounds", dawdle_on_bounds,
+            "dawdling as Krauss's: on the next speed whatever bounds it (leaders, stops, junctions), below a_max in proportion to that speed; false: on the free-road term and Krauss's floor only");
     v.field("krauss_safe_speed", krauss_safe_speed,
             "Krauss's safe following speed for sumo_tau_s bounds the following command: never faster (braking for it at b at most) and, behind a faster leader, up to it (dawdling there as Krauss does): a car close behind a leader pulling away closes up as SUMO's does; false: IDM's command alone");
     v.field("dawdle_sigma", dawdle_sigma, 0.0, 1.0, "",
