@@ -18,6 +18,7 @@ traffic_sets:
   - traffic.driver.junction.wait_in_box=false
   - traffic.driver.idm.krauss_update=euler
   - traffic.driver.idm.dawdle_on_bounds=false
+  - traffic.driver.junction.ego_seen_in_zone_only=false
 cvtr: true
 ours: {fixed: models/interplay.ipred}
 no_interaction: {fixed: models/ablations/no_interaction.ipred}

@@ -109,6 +109,15 @@ bool ChildProcess::running() {
   return !reaped_;
 }
 
+bool ChildProcess::wait_exit(double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (running()) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
 std::string ChildProcess::status() {
   if (running()) return "running";
   if (WIFEXITED(wait_status_)) return "exit status " + std::to_string(WEXITSTATUS(wait_status_));

@@ -32,6 +32,9 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
   /// False once it has exited (its status then in status()).
   bool running();
+  /// Waits up to `timeout_s` for it to exit on its own (SUMO writing its outputs after a TraCI
+  /// close); true when it has.
+  bool wait_exit(double timeout_s);
   /// "exit status N", "killed by signal N" or "running".
   std::string status();
   void kill();

@@ -82,29 +82,23 @@ class SumoTraffic final : public sim::ExternalTraffic {
     const std::string tag = sc.name + "-" + std::to_string(seed) + "-" + std::to_string(world_->next_episode());
     routes_ = world_->folder() / (tag + ".rou.xml");
     log_ = world_->folder() / (tag + ".log");
-    write_text(routes_, sim::export_sumo(sc, flows, sc.name, kFlowsEnd_s).routes);
+    // The marker names this process and episode: a connection that reached another SUMO (a lost
+    // race for the port) does not see it.
+    const std::string marker = "interplay-" + std::to_string(getpid()) + "-" + tag;
+    write_text(routes_, with_marker_vtype(sim::export_sumo(sc, flows, sc.name, kFlowsEnd_s).routes, marker));
     const std::string dt = std::to_string(sc.simulation.step_s);
-    // A port taken between free_port() and SUMO's bind makes SUMO exit at once: try another.
-    for (int attempt = 0;; ++attempt) {
-      const int port = TraciClient::free_port();
-      // SMARTS's load parameters (SumoTrafficSimulation._base_sumo_load_params), our seed.
-      process_ = std::make_unique<ChildProcess>(
-          std::vector<std::string>{world_->sumo_binary(), "--net-file", world_->network().string(), "--route-files", routes_.string(),
-                                   "--remote-port", std::to_string(port), "--no-step-log", "true", "--no-warnings", "true", "--seed",
-                                   std::to_string(sumo_seed(seed)), "--time-to-teleport", "-1", "--collision.check-junctions", "true",
-                                   "--collision.action", "none", "--lanechange.duration", "3.0", "--step-length", dt,
-                                   "--default.action-step-length", dt, "--begin", "0", "--end", "31536000"},
-          log_, sumo_environment());
-      try {
-        client_ = std::make_unique<TraciClient>(port, world_->options().connect_timeout_s, [&] { return !process_->running(); });
-        break;
-      } catch (const std::runtime_error& e) {
-        const std::string why = "SUMO did not start (" + process_->status() + "): " + log_tail(log_);
-        process_.reset();
-        if (attempt >= 2) throw std::runtime_error(why);
-      }
-    }
-    client_->set_answer_timeout(world_->options().answer_timeout_s);
+    // SMARTS's load parameters (SumoTrafficSimulation._base_sumo_load_params), our seed.
+    SumoConnection c = connect_sumo(
+        [&](int port) {
+          return std::vector<std::string>{world_->sumo_binary(), "--net-file", world_->network().string(), "--route-files", routes_.string(),
+                                          "--remote-port", std::to_string(port), "--no-step-log", "true", "--no-warnings", "true", "--seed",
+                                          std::to_string(sumo_seed(seed)), "--time-to-teleport", "-1", "--collision.check-junctions", "true",
+                                          "--collision.action", "none", "--lanechange.duration", "3.0", "--step-length", dt,
+                                          "--default.action-step-length", dt, "--begin", "0", "--end", "31536000"};
+        },
+        log_, marker, world_->options().connect_timeout_s, world_->options().answer_timeout_s);
+    process_ = std::move(c.process);
+    client_ = std::move(c.client);
     timed([&] { client_->subscribe_all(world_->junction(), kSubscriptionRange_m); }, 0);
   }
 
@@ -185,6 +179,33 @@ class SumoTraffic final : public sim::ExternalTraffic {
 };
 
 }  // namespace
+
+SumoConnection::SumoConnection() = default;
+SumoConnection::SumoConnection(SumoConnection&&) noexcept = default;
+SumoConnection& SumoConnection::operator=(SumoConnection&&) noexcept = default;
+SumoConnection::~SumoConnection() = default;
+
+SumoConnection connect_sumo(const std::function<std::vector<std::string>(int port)>& argv_for_port, const fs::path& log,
+                            const std::string& marker, double connect_timeout_s, double answer_timeout_s) {
+  // A port taken between free_port() and SUMO's bind makes SUMO exit at once, or this client
+  // reach the SUMO that took it: try another port.
+  std::string why;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    SumoConnection c;
+    const int port = TraciClient::free_port();
+    c.process = std::make_unique<ChildProcess>(argv_for_port(port), log, sumo_environment());
+    try {
+      c.client = std::make_unique<TraciClient>(port, connect_timeout_s, [&] { return !c.process->running(); });
+      c.client->set_answer_timeout(answer_timeout_s);
+      if (c.client->has_vehicle_type(marker)) return c;
+      c.client->disconnect();  // another run's SUMO: leave it be
+      why = "SUMO lost its port to another SUMO five times";
+    } catch (const std::runtime_error&) {
+      why = "SUMO did not start (" + c.process->status() + "): " + log_tail(log);
+    }
+  }
+  throw std::runtime_error(why);
+}
 
 std::string sumo_install_hint() {
   return "the SUMO world needs Eclipse SUMO's sumo and netconvert on PATH: apt-get install sumo (scripts/setup installs it)";

@@ -11,6 +11,8 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <vector>
 #include <memory>
 #include <string>
 
@@ -65,6 +67,27 @@ class SumoWorld {
   mutable std::atomic<long> traci_steps_{0};
   mutable std::atomic<long> episodes_{0};
 };
+
+class ChildProcess;
+class TraciClient;
+
+/// A sumo serving TraCI and the client connected to it.
+struct SumoConnection {
+  std::unique_ptr<ChildProcess> process;
+  std::unique_ptr<TraciClient> client;
+  SumoConnection();
+  SumoConnection(SumoConnection&&) noexcept;
+  SumoConnection& operator=(SumoConnection&&) noexcept;
+  ~SumoConnection();
+};
+
+/// Starts sumo with `argv_for_port(port)` on a free loopback port, its output into `log`, and
+/// connects. The routes SUMO loads must hold the vehicle type `marker` (with_marker_vtype): two
+/// SUMOs started at once can race for one port, and a connection that reached the other one is
+/// dropped (without ending that one) and the start retried on another port. Throws
+/// std::runtime_error with SUMO's status and log when it does not start.
+SumoConnection connect_sumo(const std::function<std::vector<std::string>(int port)>& argv_for_port, const std::filesystem::path& log,
+                            const std::string& marker, double connect_timeout_s, double answer_timeout_s);
 
 /// "sumo" missing: the one line that says how to install it.
 std::string sumo_install_hint();

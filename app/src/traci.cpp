@@ -231,7 +231,12 @@ void TraciClient::subscribe_all(const std::string& junction, double range_m) {
 }
 
 void TraciClient::add_vehicle(const std::string& v, const std::string& route) {
-  const auto s = [](const std::string& x) { return std::string(1, static_cast<char>(kTypeString)) + str(x); };
+  const auto s = [](const std::string& x) {
+    std::string o;
+    o.push_back(static_cast<char>(kTypeString));
+    o += str(x);
+    return o;
+  };
   std::string c = std::string(1, static_cast<char>(kTypeCompound)) + int32(14) + s(route) + s("DEFAULT_VEHTYPE") + s("now") + s("first") +
                   s("base") + s("0") + s("current") + s("max") + s("current") + s("") + s("") + s("");
   c += std::string(1, static_cast<char>(kTypeInt)) + int32(0) + std::string(1, static_cast<char>(kTypeInt)) + int32(0);
@@ -306,6 +311,33 @@ std::vector<std::string> TraciClient::vehicles() {
   if (r.u8() != kTypeStringList) throw std::runtime_error("TraCI: the id list is not a string list");
   std::vector<std::string> o(static_cast<std::size_t>(std::max(r.i32(), 0)));
   for (std::string& s : o) s = r.s();
+  return o;
+}
+
+bool TraciClient::has_vehicle_type(const std::string& type_id) {
+  constexpr std::uint8_t kCmdGetVehicleType = 0xa5, kResponseGetVehicleType = 0xb5;
+  const std::string rest = exchange(kCmdGetVehicleType, std::string(1, static_cast<char>(kVarIdList)) + str(""));
+  Reader r{rest};
+  r.length();
+  if (r.u8() != kResponseGetVehicleType || r.u8() != kVarIdList) throw std::runtime_error("TraCI: an unexpected answer from SUMO");
+  r.s();
+  if (r.u8() != kTypeStringList) throw std::runtime_error("TraCI: the type list is not a string list");
+  const std::int32_t n = r.i32();
+  for (std::int32_t k = 0; k < n; ++k)
+    if (r.s() == type_id) return true;
+  return false;
+}
+
+void TraciClient::disconnect() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+std::string with_marker_vtype(const std::string& routes, const std::string& marker) {
+  const auto at = routes.find("<routes>");
+  if (at == std::string::npos) throw std::logic_error("with_marker_vtype: no <routes> element");
+  std::string o = routes;
+  o.insert(at + 8, "\n  <vType id=\"" + marker + "\"/>");
   return o;
 }
 

@@ -54,6 +54,12 @@ class TraciClient {
   double speed(const std::string& vehicle);
   double lane_position(const std::string& vehicle);            ///< its front along its lane
   std::vector<std::string> vehicles();                          ///< ids of the vehicles in the network
+  /// Whether the SUMO at the other end loaded a vehicle type of this id. Two SUMOs started at once
+  /// can race for one free port: the loser exits and its client reaches the winner. A marker type
+  /// in each run's routes (sumo_marker_vtype()) tells whose SUMO a connection reached.
+  bool has_vehicle_type(const std::string& type_id);
+  /// Closes the socket without ending the simulation (a SUMO that is not ours).
+  void disconnect();
   void close();                                                 ///< ends the simulation (SUMO exits)
 
   /// A free TCP port on loopback (bound and released: SUMO binds it next).
@@ -68,5 +74,9 @@ class TraciClient {
   std::string get_vehicle(std::uint8_t variable, const std::string& vehicle);
   int fd_ = -1;
 };
+
+/// `routes` (a .rou.xml) with an unused vehicle type `marker` added: TraciClient::has_vehicle_type
+/// then checks a connection reached the SUMO that loaded it.
+std::string with_marker_vtype(const std::string& routes, const std::string& marker);
 
 }  // namespace interplay::app

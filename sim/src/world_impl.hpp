@@ -57,6 +57,7 @@ struct Driver {
   double foe_visibility = 0.0;
   bool wait_in_box = false;
   bool adjacent_approach_only = false;
+  bool ego_seen_in_zone_only = false;  // JunctionParams::ego_seen_in_zone_only
   bool krauss_insertion = false;  // SUMO's insertion at Krauss's safe speed (IdmParams::krauss_insertion)
   bool krauss_safe_speed = false;  // following bounded by Krauss's safe speed (IdmParams::krauss_safe_speed)
   bool krauss_ballistic = false;

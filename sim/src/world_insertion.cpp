@@ -40,6 +40,7 @@ Driver draw_driver(const DriverParams& p, const FlowSpec* flow, Rng& rng) {
   d.foe_visibility = p.junction.foe_visibility_m;
   d.wait_in_box = p.junction.wait_in_box;
   d.adjacent_approach_only = p.junction.adjacent_approach_only;
+  d.ego_seen_in_zone_only = p.junction.ego_seen_in_zone_only;
   d.tau = p.idm.sumo_tau_s;
   if (flow) {
     if (flow->speed_cap_mps) d.speed_cap = *flow->speed_cap_mps;

@@ -98,6 +98,8 @@ double World::Impl::box_foe_gap(const Vehicle& me, int self, LaneId C, double di
     // `along`: the foe's front relative to the start of its connector (negative: approaching).
     const auto consider = [&](int vi, double along) {
       const Vehicle& f = veh[static_cast<std::size_t>(vi)];
+      // SMARTS's ego announces nothing: SUMO's car sees it once its front is in the zone.
+      if (f.ego && me.drv.ego_seen_in_zone_only && along < cv.foe_begin) return;
       // A car waiting at its in-box waiting point for this zone's traffic (SUMO's internal
       // junction: it yields there) is not ahead of me in it until it decides to go on.
       const double f_wait = wait_point(f, cv.foe);

@@ -42,7 +42,10 @@ TEST_CASE("forced entry: both simulators' schedule, a major-road car going strai
 }
 
 TEST_CASE("world.ego_lane: front makes priority cars see a car entering the box when a traffic car would be seen") {
-  const sim::Scenario sc = intersection();
+  // Priority cars that see the ego as any car on a connector (not only once it is in the zone, as
+  // SUMO's cars see SMARTS's ego): where it counts as on the connector is what ego_lane decides.
+  sim::Scenario sc = intersection();
+  sc.traffic.driver.junction.ego_seen_in_zone_only = false;
   const auto centre = app::forced_entry_sweep(sc);
   sim::WorldOptions front_opts;
   front_opts.ego_lane = sim::EgoLane::kFront;

@@ -19,6 +19,7 @@
 #include "commands.hpp"
 #include "plot.hpp"
 #include "process.hpp"
+#include "sumo_world.hpp"
 #include "traci.hpp"
 #include "traffic_sets.hpp"
 #include "interplay/sim/scenario.hpp"
@@ -210,22 +211,25 @@ std::optional<nlohmann::json> sumo_forced_entry_smarts(const std::string& sumo_b
     const fs::path rou = dir / (std::string(tag) + ".rou.xml"), coll = dir / (std::string(tag) + "-collisions.xml"),
                    log = dir / (std::string(tag) + ".log");
     const SumoForcedRun run = forced_entry_sumo_run(sc, *plan, r, false);
-    write_file(rou.string(), run.routes);
-    const int port = TraciClient::free_port();
+    const std::string marker = "interplay-" + std::to_string(getpid()) + "-" + tag;
+    write_file(rou.string(), with_marker_vtype(run.routes, marker));
     SweepPoint p;
     p.offset = r.offset;
     p.onset_s = std::nan("");
     bool prio_seen = false;
     {
-      std::vector<std::string> args{sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
-                                    std::to_string(dt), "--remote-port", std::to_string(port), "--no-step-log", "true", "--collision.action", "warn",
-                                    "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()};
-      const std::vector<std::string> extra = sumo_mode_options(mode, dt, true);
-      args.insert(args.end(), extra.begin(), extra.end());
-      ChildProcess sumo(args, log, sumo_environment());
+      const auto argv = [&](int port) {
+        std::vector<std::string> args{sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
+                                      std::to_string(dt), "--remote-port", std::to_string(port), "--no-step-log", "true", "--collision.action", "warn",
+                                      "--collision.check-junctions", "true", "--collision.mingap-factor", "0", "--collision-output", coll.string()};
+        const std::vector<std::string> extra = sumo_mode_options(mode, dt, true);
+        args.insert(args.end(), extra.begin(), extra.end());
+        return args;
+      };
+      SumoConnection session;
       try {
-        TraciClient c(port, 30.0, [&] { return !sumo.running(); });
-        c.set_answer_timeout(60.0);
+        session = connect_sumo(argv, log, marker, 30.0, 60.0);
+        TraciClient& c = *session.client;
         const auto move = [&](double t) {
           const sim::Pose2 f = front_at(t);
           double angle = 90.0 - f.heading_rad * 180.0 / 3.14159265358979323846;
@@ -262,9 +266,11 @@ std::optional<nlohmann::json> sumo_forced_entry_smarts(const std::string& sumo_b
           if (std::count(ids.begin(), ids.end(), kSumoForcedId)) move(t);
         }
         c.close();
+        session.process->wait_exit(30.0);  // it writes its collision-output as it ends
       } catch (const std::runtime_error& e) {
         throw std::runtime_error(sc.name + ": SUMO's forced-entry sweep with a SMARTS ego failed (offset " + std::string(tag + 6) + " s): " +
-                                 e.what() + "; sumo (" + sumo.status() + "): " + sim::read_file(log));
+                                 e.what() + "; sumo (" + (session.process ? session.process->status() : std::string("not started")) +
+                                 "): " + sim::read_file(log));
       }
     }
     if (!prio_seen) {
@@ -298,27 +304,26 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
     std::snprintf(tag, sizeof tag, "cutin%02.0f", gap);
     const fs::path rou = dir / (std::string(tag) + ".rou.xml"), coll = dir / (std::string(tag) + "-collisions.xml"),
                    log = dir / (std::string(tag) + ".log");
-    write_file(rou.string(), cut_in_sumo_routes(sc, *plan, gap));
-    const int port = TraciClient::free_port();
-    std::atomic<bool> done{false}, stop{false};
-    int rc = 0;
-    std::vector<std::string> args{sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
-                                  std::to_string(dt), "--remote-port", std::to_string(port), "--lanechange.duration",
-                                  std::to_string(plan->duration_s), "--no-step-log", "true", "--collision.action", "warn",
-                                  "--collision.mingap-factor", "0", "--collision-output", coll.string()};
-    const std::vector<std::string> extra = sumo_mode_options(mode, dt, false);
-    args.insert(args.end(), extra.begin(), extra.end());
-    std::thread sumo([&] {
-      rc = run_program(args, log, sumo_environment(), false, &stop);
-      done = true;
-    });
+    const std::string marker = "interplay-" + std::to_string(getpid()) + "-" + tag;
+    write_file(rou.string(), with_marker_vtype(cut_in_sumo_routes(sc, *plan, gap), marker));
+    const auto argv = [&](int port) {
+      std::vector<std::string> args{sumo_bin, "-n", (dir / (sc.name + ".net.xml")).string(), "-r", rou.string(), "--begin", "0", "--step-length",
+                                    std::to_string(dt), "--remote-port", std::to_string(port), "--lanechange.duration",
+                                    std::to_string(plan->duration_s), "--no-step-log", "true", "--collision.action", "warn",
+                                    "--collision.mingap-factor", "0", "--collision-output", coll.string()};
+      const std::vector<std::string> extra = sumo_mode_options(mode, dt, false);
+      args.insert(args.end(), extra.begin(), extra.end());
+      return args;
+    };
     SweepPoint p;
     p.offset = gap;
     p.onset_s = std::nan("");
     bool inserted = false;
-    std::string failure;
+    std::string failure, status;
+    SumoConnection session;
     try {
-      TraciClient c(port, 30.0, [&] { return done.load(); });
+      session = connect_sumo(argv, log, marker, 30.0, 60.0);
+      TraciClient& c = *session.client;
       // Departures at t = 0 are in the network after the first step.
       for (int k = 0; k < 3 && !inserted; ++k) {
         c.step();
@@ -344,12 +349,13 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
         }
       }
       c.close();
+      if (!session.process->wait_exit(30.0)) failure = "SUMO did not end after the close";  // it writes its collision-output as it ends
+      else if (session.process->status() != "exit status 0") failure = "SUMO ended with " + session.process->status();
     } catch (const std::runtime_error& e) {
       failure = e.what();
-      stop = true;  // SUMO may still be waiting for a client (say, another program held the port): interrupt it
     }
-    sumo.join();
-    if (!failure.empty() || rc != 0)
+    session = SumoConnection();  // a SUMO still running is killed
+    if (!failure.empty())
       throw std::runtime_error(sc.name + ": SUMO's cut-in sweep failed (gap " + std::string(tag + 5) + " m): " +
                                (failure.empty() ? "" : failure + "; ") + "sumo: " + sim::read_file(log));
     if (!inserted) {

@@ -155,6 +155,12 @@ struct JunctionParams {
   /// and on its parallel internal lane it is no link leader. false: also while it is in the
   /// junction, until it has cleared the zone.
   bool adjacent_approach_only = true;
+  /// The ego as SMARTS puts it into SUMO: a vehicle without a route announces no approach at any
+  /// link, and SUMO's car holds for a car on a foe internal lane only once that car's front has
+  /// entered the crossing point (MSLink::getLeaderInfo, "inTheWay"); before, an unannounced car
+  /// is ignored. So a car in the junction holds for the ego only once the ego's front is in the
+  /// zone they share. false: as for any car, once it is on the foe connector.
+  bool ego_seen_in_zone_only = true;
 
   template <class V>
   void visit(V& v) {
@@ -165,6 +171,8 @@ struct JunctionParams {
             "a car whose connector has priority over every zone before the first one where it gives way (a major-road left turn) enters and waits inside the junction, 1 m before that zone (SUMO's internal junction); false = at its line");
     v.field("adjacent_approach_only", adjacent_approach_only,
             "a car entering a multi-lane priority road yields to through traffic on the neighbouring lane only while that traffic approaches its line, not once it is in the junction (SUMO's link foes); false = until it has cleared the zone");
+    v.field("ego_seen_in_zone_only", ego_seen_in_zone_only,
+            "a car at a crossing holds for the ego in the junction only once the ego's front is in the zone they share (SMARTS's route-less ego in SUMO); false = once the ego is on the foe connector, as for any car");
     v.field("critical_gap_s", critical_gap_s, 0.0, 20.0, "s", "least time an approaching priority foe may be away when a car goes ahead of it, besides the window (0 = SUMO's windows only)");
   }
 };
