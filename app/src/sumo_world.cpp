@@ -217,6 +217,7 @@ SumoWorld::SumoWorld(std::shared_ptr<const sim::Scenario> scenario, SumoWorldOpt
   const std::string netconvert = find_on_path("netconvert");
   if (sumo_.empty() || netconvert.empty()) throw std::runtime_error(sumo_install_hint());
   if (options_.folder.empty()) {
+    // mkdtemp's template: it replaces the six X with a unique name.
     std::string t = (fs::temp_directory_path() / "interplay-sumo-XXXXXX").string();
     if (!mkdtemp(t.data())) throw std::runtime_error("could not make a temporary folder for SUMO's files");
     folder_ = t;

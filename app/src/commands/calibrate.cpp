@@ -357,7 +357,7 @@ std::optional<nlohmann::json> sumo_cut_in(const std::string& sumo_bin, const fs:
     session = SumoConnection();  // a SUMO still running is killed
     if (!failure.empty())
       throw std::runtime_error(sc.name + ": SUMO's cut-in sweep failed (gap " + std::string(tag + 5) + " m): " +
-                               (failure.empty() ? "" : failure + "; ") + "sumo: " + sim::read_file(log));
+                               failure + "; sumo: " + sim::read_file(log));
     if (!inserted) {
       ++not_inserted;
       continue;
