@@ -2,7 +2,7 @@
 # the LibTorch model, its kernels, parity and benchmarks are an object library that goes into
 # libinterplay_neural (learn/), the shared library the binary loads only when a command needs it.
 # weights_format (the checked layout of weight files) is here too, so the fuzzers read it without LibTorch.
-add_library(interplay_predictor STATIC src/cvtr.cpp src/kernel_set.cpp src/weights_format.cpp)
+add_library(interplay_predictor STATIC src/cvtr.cpp src/oracle.cpp src/kernel_set.cpp src/weights_format.cpp)
 target_include_directories(interplay_predictor PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(interplay_predictor PUBLIC interplay_sim PRIVATE nlohmann_json::nlohmann_json interplay_warnings)
 

@@ -7,6 +7,7 @@ add_library(interplay_sim
   src/ego_driver.cpp
   src/ego_model.cpp
   src/episode.cpp
+  src/counterfactual.cpp
   src/fcd.cpp
   src/observation.cpp
   src/polynomial.cpp

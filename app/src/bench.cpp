@@ -85,6 +85,7 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
     scenarios.push_back(std::make_shared<const sim::Scenario>(with_traffic_sets(sim::load_scenario(f), cfg.traffic_sets)));
     r.scenario_names.push_back(scenarios.back()->name);
   }
+  for (const std::string& m : cfg.methods) check_world_method(cfg.world, m);
   // The SUMO world's network, once per scenario (its episodes each start their own sumo).
   std::vector<sim::ExternalTrafficFactory> external;
   for (const auto& sc : scenarios) external.push_back(world_traffic(cfg.world, sc));

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "interplay/predictor/cvtr.hpp"
+#include "interplay/predictor/oracle.hpp"
 #include "neural_plugin.hpp"
 #include "sumo_world.hpp"
 
@@ -12,8 +13,9 @@ namespace interplay::app {
 
 std::unique_ptr<sim::Predictor> make_predictor(const std::string& method, const std::string& device) {
   if (method == "cvtr") return std::make_unique<predictor::CvtrPredictor>();
+  if (method == "oracle") return std::make_unique<predictor::OraclePredictor>();
   if (method.rfind("neural:", 0) == 0) return neural().load_predictor(method.substr(7), device);
-  throw std::runtime_error("unknown predictor \"" + method + "\": expected cvtr or neural (with --model FILE)");
+  throw std::runtime_error("unknown predictor \"" + method + "\": expected cvtr, oracle or neural (with --model FILE)");
 }
 
 bool is_policy_method(const std::string& method) { return method.rfind("policy:", 0) == 0; }
@@ -22,6 +24,7 @@ std::string DriverSpec::label() const { return kind == Kind::kRuleBased ? "rule-
 
 std::string method_label(const std::string& m) {
   if (m == "cvtr") return "w/ CVTR";
+  if (m == "oracle") return "oracle (privileged: true futures)";
   if (m.rfind("neural:", 0) == 0) return "neural (" + std::filesystem::path(m.substr(7)).filename().string() + ")";
   if (is_policy_method(m)) return "RL policy (" + std::filesystem::path(m.substr(7)).parent_path().filename().string() + "/" +
                                    std::filesystem::path(m.substr(7)).filename().string() + ")";
@@ -59,6 +62,12 @@ std::vector<EpisodeSummary> run_episodes(std::shared_ptr<const sim::Scenario> sc
   o.keep_traces = keep_traces;
   o.progress = progress;
   return planner::run_episodes(scenario, seeds, params, driver.driver(), o);
+}
+
+void check_world_method(const std::string& world, const std::string& method) {
+  if (method == "oracle" && world != "interplay")
+    throw std::runtime_error("--predictor oracle forks the interplay world at every planning cycle; the " + world +
+                             " world's traffic is another process and cannot be forked (use --world interplay)");
 }
 
 sim::ExternalTrafficFactory world_traffic(const std::string& world, const std::shared_ptr<const sim::Scenario>& scenario) {

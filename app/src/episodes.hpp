@@ -26,10 +26,14 @@ struct DriverSpec {
   planner::EpisodeDriver driver() const;
 };
 
-/// A predictor from a method string: "cvtr", or "neural:FILE" (an interplay checkpoint or the
+/// A predictor from a method string: "cvtr", "oracle" (privileged: every candidate's true futures
+/// from a fork of the world), or "neural:FILE" (an interplay checkpoint or the
 /// reference's weights.json). `device` is "cpu" (or "cuda" where LibTorch has it). Throws
 /// std::runtime_error naming the problem.
 std::unique_ptr<sim::Predictor> make_predictor(const std::string& method, const std::string& device = "cpu");
+/// Throws std::runtime_error when `method` cannot drive in `world` (the oracle needs the
+/// interplay world, whose state it forks).
+void check_world_method(const std::string& world, const std::string& method);
 /// True for "policy:FILE" (an RL baseline of `interplay train-rl`, not the planner).
 bool is_policy_method(const std::string& method);
 /// "w/ CVTR", "neural (model.ipred)", "ppo (policy.pt)".

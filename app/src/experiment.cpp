@@ -34,7 +34,7 @@ namespace {
 
 constexpr const char* kDoneMarker = ".experiment-done";
 
-enum class Kind { kOurs, kNoInteraction, kNoExploration, kCvtr, kPpo, kSac, kTd3 };
+enum class Kind { kOurs, kNoInteraction, kNoExploration, kCvtr, kPpo, kSac, kTd3, kCounterfactual, kOracle };
 
 struct MethodInfo {
   Kind kind;
@@ -47,7 +47,12 @@ constexpr MethodInfo kMethods[] = {{Kind::kOurs, "ours", "Ours"},
                                    {Kind::kCvtr, "cvtr", "w/ CVTR"},
                                    {Kind::kPpo, "ppo", "PPO"},
                                    {Kind::kSac, "sac", "SAC"},
-                                   {Kind::kTd3, "td3", "TD3"}};
+                                   {Kind::kTd3, "td3", "TD3"},
+                                   {Kind::kCounterfactual, "counterfactual", "Ours + counterfactual data"},
+                                   {Kind::kOracle, "oracle", "Oracle (privileged: true futures)"}};
+
+// Rows with nothing to train: CVTR and the oracle.
+bool is_fixed_predictor(Kind k) { return k == Kind::kCvtr || k == Kind::kOracle; }
 
 bool is_rl(Kind k) { return k == Kind::kPpo || k == Kind::kSac || k == Kind::kTd3; }
 
@@ -59,7 +64,9 @@ const MethodSpec* spec_of(const ExperimentConfig& c, Kind k) {
     case Kind::kPpo: return &c.ppo;
     case Kind::kSac: return &c.sac;
     case Kind::kTd3: return &c.td3;
-    case Kind::kCvtr: return nullptr;
+    case Kind::kCounterfactual: return &c.counterfactual;
+    case Kind::kCvtr:
+    case Kind::kOracle: return nullptr;
   }
   return nullptr;
 }
@@ -108,7 +115,7 @@ void check_traffic_sets(const ExperimentConfig& c) {
   (void)with_traffic_sets(sim::load_scenario(c.scenario_files.front()), c.traffic_sets);
   for (const MethodInfo& m : kMethods) {
     const MethodSpec* spec = spec_of(c, m.kind);
-    if (m.kind != Kind::kCvtr && spec && spec->enabled && spec->fixed.empty())
+    if (!is_fixed_predictor(m.kind) && spec && spec->enabled && spec->fixed.empty())
       throw std::runtime_error(std::string("traffic_sets: apply to benches only, and ") + m.id +
                                " is trained (training reads the traffic from the scenario files: put the values there, or use a fixed model)");
   }
@@ -132,18 +139,19 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   std::vector<ExperimentJob> train, bench, merge;
   for (const MethodInfo& m : kMethods) {
     const MethodSpec* spec = spec_of(c, m.kind);
-    if (m.kind == Kind::kCvtr ? !c.cvtr : !spec->enabled) continue;
-    const std::string world = world_name(m.kind == Kind::kCvtr ? c.cvtr_world : spec->world);
+    if (m.kind == Kind::kCvtr ? !c.cvtr : m.kind == Kind::kOracle ? !c.oracle : !spec->enabled) continue;
+    // The oracle forks the interplay world: it has no other.
+    const std::string world = world_name(m.kind == Kind::kCvtr ? c.cvtr_world : m.kind == Kind::kOracle ? BenchWorld::kInterplay : spec->world);
     MethodRun run{m.id, world == "interplay" ? m.label : std::string(m.label) + " (" + world + " world)", {}, {}, {}, {}, is_rl(m.kind)};
     std::vector<std::string> train_ids;  // per seed ("" when fixed)
     std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
-    if (m.kind == Kind::kCvtr || !spec->fixed.empty()) {
+    if (is_fixed_predictor(m.kind) || !spec->fixed.empty()) {
       run.seeds = {"fixed"};
       run.training = {fs::path()};
       train_ids = {""};
-      if (m.kind == Kind::kCvtr) flags.push_back({"--predictor", "cvtr"});
+      if (is_fixed_predictor(m.kind)) flags.push_back({"--predictor", m.id});
       else flags.push_back({is_rl(m.kind) ? "--policy" : "--model", spec->fixed});
-      run.products.push_back(m.kind == Kind::kCvtr ? std::string() : spec->fixed);
+      run.products.push_back(is_fixed_predictor(m.kind) ? std::string() : spec->fixed);
     } else {
       if (c.training_seeds.empty()) throw std::runtime_error("training_seeds: needed to train " + std::string(m.id));
       for (int seed : c.training_seeds) {
@@ -169,6 +177,7 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
           j.args.insert(j.args.end(), {"--seed", std::to_string(seed), "--episodes", std::to_string(c.train_episodes)});
           if (m.kind == Kind::kNoInteraction) j.args.push_back("--no-interaction");
           if (m.kind == Kind::kNoExploration) j.args.push_back("--no-exploration");
+          if (m.kind == Kind::kCounterfactual) j.args.insert(j.args.end(), {"--counterfactual", std::to_string(c.counterfactual_branches)});
           j.args.insert(j.args.end(), {"-o", dir.string()});
           j.resume_args = {"train", "--resume", dir.string()};
           flags.push_back({"--model", (dir / "model.ipred").string()});
@@ -552,7 +561,12 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
   // Nothing benched yet (a report between sittings): no tables, the training figures still.
   if (!rows.empty()) {
     for (const TableSpec& t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
-                               TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
+                               TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)},
+                               // The counterfactual comparison (docs/counterfactual.md): only where its rows exist.
+                               TableSpec{"table_counterfactual", {"oracle", "cvtr", "ours", "counterfactual"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
+      if (t.name == "table_counterfactual" &&
+          std::none_of(rows.begin(), rows.end(), [](const Row& r) { return r.id == "oracle" || r.id == "counterfactual"; }))
+        continue;
       const auto f = write_table(t, rows, scenarios, note, out);
       files.insert(files.end(), f.begin(), f.end());
     }

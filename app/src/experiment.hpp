@@ -34,6 +34,12 @@ struct MethodSpec {
   }
 };
 
+inline MethodSpec disabled_method() {
+  MethodSpec m;
+  m.enabled = false;
+  return m;
+}
+
 struct ExperimentConfig {
   std::vector<std::string> scenario_files{"scenarios/intersection.yaml", "scenarios/merge.yaml", "scenarios/overtake.yaml"};
   std::string test_seeds = "0-49";  ///< the bench's flows, as `bench --seeds` reads them
@@ -43,12 +49,15 @@ struct ExperimentConfig {
   int bench_shards = 1;             ///< bench jobs per method and seed
   int bench_workers = 0;            ///< each bench job's workers (0: every core)
   bool cvtr = true;                 ///< the CVTR row (nothing to train)
+  bool oracle = false;              ///< the oracle row (privileged: true futures; the interplay world)
+  int counterfactual_branches = 1;  ///< the counterfactual method's branches per planning cycle
   BenchWorld cvtr_world = BenchWorld::kInterplay;  ///< the CVTR row's world
   /// Traffic values for every bench, as `bench --set traffic.driver.KEY=VALUE` (benches only:
   /// training reads the traffic from the scenario files). The shipped experiment pins the traffic
   /// its models were trained in this way.
   std::vector<std::string> traffic_sets;
   MethodSpec ours, no_interaction, no_exploration, ppo, sac, td3;
+  MethodSpec counterfactual = disabled_method();  ///< not part of the paper's protocol: off unless asked for
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +69,9 @@ struct ExperimentConfig {
     v.field("bench_shards", bench_shards, 1, 100000, "", "bench jobs per method and seed (for a cluster)");
     v.field("bench_workers", bench_workers, 0, 256, "", "worker threads of each bench job (0: every core)");
     v.field("cvtr", cvtr, "the CVTR row (w/ CVTR: the planner with the kinematic predictor)");
+    v.field("oracle", oracle, "the oracle row: the planner with every candidate's true futures from a fork of the world (privileged; its benches run in the interplay world)");
+    v.field("counterfactual_branches", counterfactual_branches, 1, 64, "",
+            "the counterfactual method: candidates the ego did not execute, per planning cycle, rolled out as training samples (train --counterfactual)");
     v.choice("cvtr_world", cvtr_world, {{"interplay", BenchWorld::kInterplay}, {"sumo", BenchWorld::kSumo}},
              "whose traffic the CVTR row's benches run in: interplay or sumo");
     v.list("traffic_sets", traffic_sets,
@@ -70,6 +82,8 @@ struct ExperimentConfig {
     v.section("ppo", ppo, "PPO (interplay train-rl --algo ppo)");
     v.section("sac", sac, "SAC (interplay train-rl --algo sac)");
     v.section("td3", td3, "TD3 (interplay train-rl --algo td3)");
+    v.section("counterfactual", counterfactual,
+              "ours trained with counterfactual data (interplay train --counterfactual; docs/counterfactual.md); off by default");
   }
 };
 

@@ -11,6 +11,8 @@
 #include "checkpoint_dir.hpp"
 #include "interplay/learn/run_state.hpp"
 #include "interplay/planner/closed_loop.hpp"
+#include "interplay/sim/counterfactual.hpp"
+#include "interplay/sim/observation.hpp"
 #include "interplay/sim/files.hpp"
 #include "interplay/sim/config_error.hpp"
 #include "interplay/sim/scenario.hpp"
@@ -77,7 +79,23 @@ void loop(Run& run, const std::function<void(const EpisodeReport&)>& progress, c
     sim::Episode ep(sc, c.episode);
     ep.reset(seed);
     sim::Rng rng(sim::derive_seed(seed, 0x504C414E));
-    planner::drive_episode(ep, *run.model, cl, rng);
+    // Counterfactual branches: their own stream, so the episode itself is what it would be without.
+    sim::Rng branch_rng(sim::derive_seed(seed, 0x43464143));
+    std::vector<sim::EpisodeLog> branches;
+    const auto on_plan = [&](const planner::PlanResult& r, const sim::Observation&) {
+      if (c.counterfactual_branches <= 0 || r.chosen < 0) return;
+      std::vector<int> others;
+      for (int j = 0; j < static_cast<int>(r.candidates.size()); ++j)
+        if (j != r.chosen) others.push_back(j);
+      for (int b = 0; b < c.counterfactual_branches && !others.empty(); ++b) {
+        const auto pick = static_cast<std::size_t>(branch_rng.below(others.size()));
+        const int j = others[pick];
+        others.erase(others.begin() + static_cast<std::ptrdiff_t>(pick));
+        branches.push_back(sim::branch_log(ep, r.candidates[static_cast<std::size_t>(j)].trajectory, c.counterfactual_steps,
+                                           sim::Observation::kHistory));
+      }
+    };
+    planner::drive_episode(ep, *run.model, cl, rng, on_plan);
     const sim::EpisodeLog& log = ep.log();
     EpisodeReport r;
     r.episode = k + 1;
@@ -95,10 +113,16 @@ void loop(Run& run, const std::function<void(const EpisodeReport&)>& progress, c
     write_episode_record(blog, log, static_cast<int>(si));
     blog.flush();
     run.buffer.add(sc, log, static_cast<int>(si));
+    for (sim::EpisodeLog& b : branches) {
+      write_episode_record(blog, b, static_cast<int>(si));
+      run.buffer.add(sc, std::move(b), static_cast<int>(si));
+    }
+    blog.flush();
+    r.branches = static_cast<long>(branches.size());
     elog << r.episode << "," << r.timesteps << "," << (log.outcome == sim::EpisodeEvent::kCollision) << "," << success << ","
          << r.success_rate << "\n";
     // Training: once enough episodes are stored, steps on batches drawn across episodes.
-    if (static_cast<int>(run.buffer.episodes()) >= c.min_buffer_episodes && run.buffer.samples() > 0) {
+    if (k + 1 >= c.min_buffer_episodes && run.buffer.samples() > 0) {  // real episodes: branches do not count
       for (int s = 0; s < c.steps_per_episode; ++s) {
         const StepStats st = run.trainer->step(run.buffer.sample(c.batch, run.sample_rng));
         r.loss += st.loss / c.steps_per_episode;

@@ -97,7 +97,10 @@ TrainState parse_train_state(const std::string& text, const std::string& file) {
     key = "recent";
     st.recent = read_recent(s, st.next_episode);
     key = "buffer_records";
-    st.buffer_records = static_cast<std::size_t>(integer(s.at("buffer_records"), 0, st.next_episode));
+    // One record per episode; with counterfactual data, its branches after it (at most one set per
+    // planning cycle, and an episode has fewer than 100000 steps).
+    const long long per_episode = 1 + static_cast<long long>(st.config.counterfactual_branches) * 100000;
+    st.buffer_records = static_cast<std::size_t>(integer(s.at("buffer_records"), 0, st.next_episode * per_episode));
     st.bytes = read_bytes(s, {"predictor_log.csv", "planner_log.csv", "buffer.bin"}, key);
     key.clear();
   });

@@ -151,6 +151,7 @@ sim::PlanBatch to_plan_batch(const std::vector<Candidate>& candidates, const sim
   b.count = static_cast<int>(candidates.size());
   b.data.assign(static_cast<std::size_t>(b.count) * sim::PlanBatch::kSteps * sim::PlanBatch::kDim, 0.0f);
   for (int k = 0; k < b.count; ++k) {
+    b.exact.push_back(&candidates[static_cast<std::size_t>(k)].trajectory);
     float* out = b.plan(k);
     const auto& pts = candidates[static_cast<std::size_t>(k)].trajectory.points;
     for (int t = 0; t < sim::PlanBatch::kSteps && t < static_cast<int>(pts.size()); ++t) {

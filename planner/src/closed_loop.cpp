@@ -12,6 +12,7 @@ void drive_episode(sim::Episode& ep, sim::Predictor& predictor, const ClosedLoop
     if (since >= params.replan_every || since >= static_cast<int>(current.points.size())) {
       const sim::Observation obs = sim::observe(ep.log(), ep.log().frames.size() - 1, ep.scenario(), 120.0,
                                                 params.planner.path_lanes == PathLanes::kRoad);
+      predictor.see_episode(ep);
       PlanResult r = plan(obs, ep.world().ego_state(), ep.scenario(), predictor, params.planner, rng);
       if (on_plan) on_plan(r, obs);
       current = r.chosen >= 0 ? r.plan() : sim::Trajectory{};

@@ -56,6 +56,10 @@ PlanTrace trace_of(const PlanResult& r, const sim::Observation& obs) {
   return t;
 }
 
+int runner_workers(const EpisodeRunOptions& opt, std::size_t seeds) {
+  return std::max(1, std::min<int>(opt.workers, static_cast<int>(seeds)));
+}
+
 std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenario>& scenario,
                                          const std::vector<std::uint64_t>& seeds, const sim::EpisodeParams& params,
                                          const EpisodeDriver& driver, const EpisodeRunOptions& opt) {
@@ -69,7 +73,7 @@ std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenar
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
-  auto work = [&] {
+  auto work = [&](int worker) {
     std::unique_ptr<sim::Predictor> predictor;
     std::function<void(sim::Episode&)> drive;
     try {
@@ -92,12 +96,14 @@ std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenar
           std::vector<PlanTrace> traces;
           const bool keep = opt.keep_traces && k == opt.keep_index;
           drive_episode(ep, *predictor, driver.closed_loop, rng, [&](const PlanResult& r, const sim::Observation& o) {
+            if (opt.on_cycle) opt.on_cycle(ep, r, o, k, worker);
             if (!keep) return;
             traces.push_back(trace_of(r, o));
             traces.back().frame = ep.log().frames.size() - 1;
           });
           if (keep) *opt.keep_traces = std::move(traces);  // written by exactly one worker
         }
+        if (opt.on_end) opt.on_end(ep, k, worker);
         const sim::EpisodeLog& log = ep.log();
         EpisodeSummary& s = out[k];
         s.seed = seeds[k];
@@ -118,10 +124,10 @@ std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenar
         errors[k] = e.what();
       }
   };
-  const int workers = std::max(1, std::min<int>(opt.workers, static_cast<int>(seeds.size())));
+  const int workers = runner_workers(opt, seeds.size());
   std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  work(0);
   for (auto& th : pool) th.join();
   const auto failed = static_cast<std::size_t>(std::count_if(errors.begin(), errors.end(), [](const std::string& e) { return !e.empty(); }));
   for (std::size_t k = 0; k < seeds.size(); ++k)

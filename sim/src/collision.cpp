@@ -100,6 +100,11 @@ struct CollisionIndex::Impl {
 };
 
 CollisionIndex::CollisionIndex() : impl_(std::make_unique<Impl>()) {}
+CollisionIndex::CollisionIndex(const CollisionIndex& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+CollisionIndex& CollisionIndex::operator=(const CollisionIndex& other) {
+  if (this != &other) *impl_ = *other.impl_;
+  return *this;
+}
 CollisionIndex::CollisionIndex(CollisionIndex&&) noexcept = default;
 CollisionIndex& CollisionIndex::operator=(CollisionIndex&&) noexcept = default;
 CollisionIndex::~CollisionIndex() = default;

@@ -3,7 +3,9 @@
 #include "interplay/sim/hash.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
+#include <stdexcept>
 
 namespace interplay::sim {
 
@@ -56,6 +58,37 @@ std::uint64_t hash_log(const EpisodeLog& log) {
 
 Episode::Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params, ExternalTrafficFactory external)
     : scenario_(std::move(scenario)), params_(params), make_external_(std::move(external)) {}
+
+Episode Episode::fork() const {
+  if (external_ || (make_external_ && !done_))
+    throw std::logic_error("Episode::fork: the SUMO world's traffic is another process and cannot be forked");
+  if (!world_) throw std::logic_error("Episode::fork: the episode has not been reset");
+  Episode e(scenario_, params_);
+  e.world_ = std::make_unique<World>(world_->fork());
+  e.log_ = log_;
+  e.done_ = done_;
+  return e;
+}
+
+Episode Episode::fork(std::size_t keep_frames) const {
+  if (external_ || (make_external_ && !done_))
+    throw std::logic_error("Episode::fork: the SUMO world's traffic is another process and cannot be forked");
+  if (!world_) throw std::logic_error("Episode::fork: the episode has not been reset");
+  Episode e(scenario_, params_);
+  e.world_ = std::make_unique<World>(world_->fork());
+  const std::size_t n = log_.frames.size(), keep = std::min(n, std::max<std::size_t>(1, keep_frames)), drop = n - keep;
+  e.log_.seed = log_.seed;
+  e.log_.scenario = log_.scenario;
+  e.log_.flows = log_.flows;
+  e.log_.frames.assign(log_.frames.begin() + static_cast<std::ptrdiff_t>(drop), log_.frames.end());
+  e.log_.ego_first_frame = log_.ego_first_frame < 0 ? -1 : std::max(0L, log_.ego_first_frame - static_cast<long>(drop));
+  e.log_.outcome = log_.outcome;
+  e.log_.ego_steps = log_.ego_steps;
+  e.log_.collided_with = log_.collided_with;
+  e.log_.traffic_collisions = log_.traffic_collisions;
+  e.done_ = done_;
+  return e;
+}
 
 void Episode::step_traffic() {
   if (external_) world_->step_external(external_->step(), external_->ego_id());

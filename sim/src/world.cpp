@@ -285,6 +285,13 @@ World::World(std::shared_ptr<const Scenario> scenario, std::uint64_t seed, World
   impl_->draw_flows();
 }
 
+World::World(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+World World::fork() const {
+  // Every member of Impl is a value (the scenario is shared and immutable; `g` points into it).
+  return World(std::make_unique<Impl>(*impl_));
+}
+
 World::World(World&&) noexcept = default;
 
 World& World::operator=(World&&) noexcept = default;

@@ -12,6 +12,7 @@
 #include "interplay/learn/trainer.hpp"
 #include "interplay/sim/ego_driver.hpp"
 #include "interplay/sim/hash.hpp"
+#include "interplay/sim/observation.hpp"
 
 namespace fs = std::filesystem;
 using namespace interplay;
@@ -279,4 +280,64 @@ TEST_CASE("replay buffer records: counts, flags, outcomes and lanes are checked 
   std::memcpy(big.data() + 4, &size, 8);
   std::ofstream(file, std::ios::binary) << big;
   CHECK_THROWS_WITH(read(), doctest::Contains("claims 1125899906842624 bytes, the file has"));
+}
+
+TEST_CASE("counterfactual data: branches beside each episode, the episodes themselves unchanged, resume exact") {
+  learn::TrainConfig c;
+  c.scenario_files = {(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "merge.yaml").string()};
+  c.episodes = 4;
+  c.min_buffer_episodes = 3;  // no gradient step before episode 3: episodes 1-3 see the same model in both runs
+  c.steps_per_episode = 2;
+  c.batch = 4;
+  c.seed = 5;
+  c.checkpoint_every = 100;
+  learn::TrainConfig cf = c;
+  cf.counterfactual_branches = 2;
+  const fs::path plain = fs::temp_directory_path() / "interplay_cf_plain", full = fs::temp_directory_path() / "interplay_cf_full",
+                 part = fs::temp_directory_path() / "interplay_cf_part";
+  for (const auto& d : {plain, full, part}) fs::remove_all(d);
+  learn::run_training(c, plain, {});
+  learn::run_training(cf, full, {});
+  std::atomic<bool> stop{false};
+  learn::run_training(cf, part, [&](const learn::EpisodeReport& r) { if (r.episode == 2) stop = true; }, &stop);
+  learn::resume_training(part, 0, 0, {});
+  auto read = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  CHECK(read(full / "model.ipred") == read(part / "model.ipred"));
+  CHECK(read(full / "buffer.bin") == read(part / "buffer.bin"));
+  // The buffer: each real episode, then its branches (two per planning cycle).
+  const auto sc = scenario("merge");
+  learn::ReplayBuffer pb, fb;
+  learn::read_episode_records(plain / "buffer.bin", 4, {sc}, pb);
+  const std::size_t records = pb.episodes();
+  CHECK(records == 4);
+  // Count the counterfactual run's records by reading until the file ends.
+  std::size_t n = 4;
+  for (;; ++n) {
+    learn::ReplayBuffer probe;
+    try {
+      learn::read_episode_records(full / "buffer.bin", n + 1, {sc}, probe);
+    } catch (const std::runtime_error&) {
+      break;
+    }
+  }
+  learn::read_episode_records(full / "buffer.bin", n, {sc}, fb);
+  std::size_t real = 0, branches = 0;
+  for (const auto& s : fb.stored()) {
+    if (s.log.ego_first_frame == static_cast<long>(sim::Observation::kHistory) - 1 &&
+        s.log.frames.size() <= sim::Observation::kHistory + 30u) {
+      ++branches;
+      CHECK(s.log.ego_steps > 0);
+    } else {
+      // The real episodes of the first three (before any gradient step) equal the plain run's.
+      if (real < 3) CHECK(sim::hash_log(s.log) == sim::hash_log(pb.stored()[real].log));
+      ++real;
+    }
+  }
+  CHECK(real == 4);
+  // merge episodes take > 100 steps: at least 7 cycles of 15 steps each, two branches per cycle.
+  CHECK(branches >= 4 * 7 * 2);
+  CHECK(fb.samples() > 2 * pb.samples());
 }

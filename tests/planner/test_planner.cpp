@@ -8,6 +8,8 @@
 #include "interplay/planner/episode_runner.hpp"
 #include "interplay/planner/planner.hpp"
 #include "interplay/predictor/cvtr.hpp"
+#include "interplay/predictor/oracle.hpp"
+#include "interplay/sim/observation.hpp"
 #include "lane_graph_builder.hpp"
 #include "interplay/sim/polynomial.hpp"
 #include "interplay/sim/scenario.hpp"
@@ -406,4 +408,134 @@ TEST_CASE("episode runner: same results for 1 and 2 workers; an exception names 
   // A planner driver without a factory is a programming error, reported before any thread starts.
   d.make_predictor = nullptr;
   CHECK_THROWS_AS(planner::run_episodes(sc, seeds, {}, d, one), std::invalid_argument);
+}
+
+namespace {
+
+// The closed loop by hand (drive_episode's schedule), so that a test can fork between steps.
+struct ManualLoop {
+  planner::ClosedLoopParams params;
+  predictor::CvtrPredictor cvtr;
+  sim::Rng rng{5};
+  sim::Trajectory current;
+  int since = 1 << 20;
+
+  sim::Trajectory next(const sim::Episode& ep) {
+    if (since >= params.replan_every || since >= static_cast<int>(current.points.size())) {
+      const sim::Observation obs = sim::observe(ep.log(), ep.log().frames.size() - 1, ep.scenario());
+      const planner::PlanResult r = planner::plan(obs, ep.world().ego_state(), ep.scenario(), cvtr, params.planner, rng);
+      current = r.chosen >= 0 ? r.plan() : sim::Trajectory{};
+      since = 0;
+    }
+    sim::Trajectory rest;
+    if (since < static_cast<int>(current.points.size())) rest.points.assign(current.points.begin() + since, current.points.end());
+    ++since;
+    return rest;
+  }
+};
+
+std::shared_ptr<const sim::Scenario> paper_scenario(const std::string& name) {
+  return std::make_shared<const sim::Scenario>(sim::load_scenario(INTERPLAY_SOURCE_DIR "/scenarios/" + name + ".yaml"));
+}
+
+}  // namespace
+
+TEST_CASE("a fork of the episode, stepped with the ego's plans, logs exactly what the original logs") {
+  for (const char* name : {"intersection", "merge", "overtake"}) {
+    const auto sc = paper_scenario(name);
+    for (const std::uint64_t seed : {1ull, 12ull}) {
+      CAPTURE(name);
+      CAPTURE(seed);
+      // The reference: the same episode never forked.
+      sim::Episode plain(sc);
+      plain.reset(seed);
+      ManualLoop lp;
+      while (!plain.done()) plain.step(lp.next(plain));
+      // Forks at three instants (mid-replanning too), each stepped on alongside the original.
+      for (const long at : {0L, 23L, 61L}) {
+        CAPTURE(at);
+        sim::Episode ep(sc);
+        ep.reset(seed);
+        ManualLoop la;
+        for (long k = 0; k < at && !ep.done(); ++k) ep.step(la.next(ep));
+        if (ep.done()) continue;
+        sim::Episode fork = ep.fork();
+        // A second fork driven elsewhere (braking) must not disturb either.
+        sim::Episode other = ep.fork();
+        for (int k = 0; k < 20 && !other.done(); ++k) other.step(sim::Trajectory{});
+        while (!ep.done()) {
+          const sim::Trajectory plan = la.next(ep);
+          ep.step(plan);
+          REQUIRE_FALSE(fork.done());
+          fork.step(plan);
+        }
+        CHECK(fork.done());
+        CHECK(fork.log().frames.size() == ep.log().frames.size());
+        CHECK(sim::hash_log(fork.log()) == sim::hash_log(ep.log()));
+        CHECK(sim::hash_log(ep.log()) == sim::hash_log(plain.log()));
+        CHECK(fork.world().counters().traffic_collisions == ep.world().counters().traffic_collisions);
+      }
+    }
+  }
+}
+
+TEST_CASE("the oracle: its future for the executed candidate is what happened up to the next replanning") {
+  for (const char* name : {"intersection", "merge", "overtake"}) {
+    const auto sc = paper_scenario(name);
+    CAPTURE(name);
+    sim::Episode ep(sc);
+    ep.reset(3);
+    predictor::OraclePredictor oracle;
+    planner::ClosedLoopParams params;
+    sim::Rng rng(9);
+    struct Cycle {
+      std::size_t frame;
+      sim::Observation obs;
+      sim::Prediction prediction;
+      int chosen;
+      bool collides;
+    };
+    std::vector<Cycle> cycles;
+    planner::drive_episode(ep, oracle, params, rng, [&](const planner::PlanResult& r, const sim::Observation& o) {
+      REQUIRE(oracle.rollouts().size() == r.candidates.size());
+      cycles.push_back({ep.log().frames.size() - 1, o, r.prediction, r.chosen, oracle.rollouts()[static_cast<std::size_t>(r.chosen)].collides()});
+    });
+    REQUIRE(cycles.size() > 3);
+    const auto& frames = ep.log().frames;
+    long compared = 0;
+    for (const Cycle& c : cycles) {
+      for (int t = 0; t < params.replan_every && c.frame + 1 + static_cast<std::size_t>(t) < frames.size(); ++t) {
+        const sim::EpisodeFrame& f = frames[c.frame + 1 + static_cast<std::size_t>(t)];
+        for (int slot = 0; slot < sim::Prediction::kAgents; ++slot) {
+          const sim::AgentId id = c.obs.neighbor_ids[static_cast<std::size_t>(slot)];
+          if (id < 0) continue;
+          CHECK(c.prediction.valid[static_cast<std::size_t>(slot)]);
+          const auto it = std::find_if(f.agents.begin(), f.agents.end(), [&](const sim::AgentState& a) { return a.id == id; });
+          if (it == f.agents.end()) continue;  // it left: the oracle extrapolates
+          const float* p = c.prediction.at(c.chosen, slot) + 3 * t;
+          const sim::Vec2 q = sim::to_ego_frame(c.obs.frame, it->pose.position);
+          CHECK(p[0] == static_cast<float>(q.x));
+          CHECK(p[1] == static_cast<float>(q.y));
+          CHECK(p[2] == static_cast<float>(sim::wrap_angle(it->pose.heading_rad - c.obs.frame.heading_rad)));
+          ++compared;
+        }
+      }
+    }
+    CHECK(compared > 50);
+    // The ego's contact in the executed rollout is the episode's own collision, and only then.
+    const Cycle& last = cycles.back();
+    const bool ended_in_contact = ep.log().outcome == sim::EpisodeEvent::kCollision;
+    if (frames.size() - 1 - last.frame <= static_cast<std::size_t>(params.replan_every)) CHECK(last.collides == ended_in_contact);
+  }
+}
+
+TEST_CASE("the oracle refuses the SUMO world and a plan batch without exact trajectories") {
+  const auto sc = paper_scenario("merge");
+  sim::Episode ep(sc, {}, [] { return std::unique_ptr<sim::ExternalTraffic>(); });
+  predictor::OraclePredictor oracle;
+  CHECK_THROWS_AS(oracle.see_episode(ep), std::invalid_argument);
+  sim::Observation obs;
+  sim::PlanBatch plans;
+  plans.count = 1;
+  CHECK_THROWS_AS(oracle.predict(obs, plans), std::logic_error);
 }

@@ -68,8 +68,9 @@ void add_bench(CLI::App& cli, Commands& c) {
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("bench", "scenarios x methods x seeded flows, the paper's table");
   shipped_data(cmd->add_option("scenarios", o->cfg.scenario_files, "scenario files (default: the three paper scenarios)"));
-  cmd->add_option("--predictor", o->predictors, "methods: cvtr and/or neural (each --model is one neural method)")
-      ->check(CLI::IsMember({"cvtr", "neural"}));
+  cmd->add_option("--predictor", o->predictors,
+                  "methods: cvtr, oracle (privileged: true futures from a fork of the world) and/or neural (each --model is one neural method)")
+      ->check(CLI::IsMember({"cvtr", "oracle", "neural"}));
   cmd->add_option("--model", o->models, "checkpoints (.ipred) or reference weights (.json), one method each");
   cmd->add_option("--policy", o->policies, "RL policies of `interplay train-rl` (policy.pt), one method each (deterministic actions)");
   cmd->add_option("--seeds", o->seeds, "traffic-flow seeds, e.g. 0-49 or 1,5,9");
@@ -94,6 +95,7 @@ void add_bench(CLI::App& cli, Commands& c) {
     if (neural && models.empty()) models = {data_file("models/interplay.ipred").string()};
     cfg.methods.clear();
     if (std::find(predictors.begin(), predictors.end(), "cvtr") != predictors.end()) cfg.methods.push_back("cvtr");
+    if (std::find(predictors.begin(), predictors.end(), "oracle") != predictors.end()) cfg.methods.push_back("oracle");
     for (const auto& f : models) cfg.methods.push_back("neural:" + f);
     for (const auto& f : o->policies) cfg.methods.push_back("policy:" + f);
     cfg.seeds = parse_seed_list(o->seeds);

@@ -88,11 +88,12 @@ void add_run(CLI::App& cli, Commands& c) {
                   "CSV of every vehicle's state at every step of the first episode (docs/traffic.md)");
   cmd->add_option("--replay", r->replay_out, "a self-contained HTML replay of the first episode (open it in a browser)");
   cmd->add_option("--compare", r->compare,
-                  "with --replay: the same flow with other predictors side by side (cvtr, neural, or a model file; repeatable)");
+                  "with --replay: the same flow with other predictors side by side (cvtr, oracle, neural, or a model file; repeatable)");
   cmd->add_option("--video", r->video_out, "a video of the first episode (.mp4, .webm or .gif; needs ffmpeg), one frame per --frame-every steps");
   cmd->add_option("--driver", r->driver, "who drives the ego")->check(CLI::IsMember({"planner", "rule"}));
-  cmd->add_option("--predictor", r->predictor, "the planner's predictor (default: neural with the shipped model)")
-      ->check(CLI::IsMember({"cvtr", "neural"}));
+  cmd->add_option("--predictor", r->predictor,
+                  "the planner's predictor (default: neural with the shipped model); oracle: privileged, every candidate's true futures from a fork of the world")
+      ->check(CLI::IsMember({"cvtr", "oracle", "neural"}));
   cmd->add_option("--model", r->model, "neural: a checkpoint (.ipred) or reference weights (.json); default models/interplay.ipred");
   cmd->add_option("--world", r->world, "whose traffic: interplay (its own) or sumo (Eclipse SUMO's, the ego placed as SMARTS places it; docs/sumo-world.md)")
       ->check(CLI::IsMember(world_names()));
@@ -117,6 +118,7 @@ void add_run(CLI::App& cli, Commands& c) {
     driver.closed_loop = settings.driving;
     sim::EpisodeLog first;
     std::vector<PlanTrace> traces;
+    if (driver.kind == DriverSpec::Kind::kPlanner) check_world_method(r->world, driver.predictor);
     const sim::ExternalTrafficFactory external = world_traffic(r->world, sc);
     const auto results = run_episodes(sc, seeds, r->workers > 0 ? r->workers : default_workers(), settings.episode, driver,
                                       &first, 0, &traces, {}, external);
@@ -126,7 +128,8 @@ void add_run(CLI::App& cli, Commands& c) {
       for (const std::string& m : r->compare) {
         DriverSpec other = driver;
         other.kind = DriverSpec::Kind::kPlanner;
-        other.predictor = m == "cvtr" ? "cvtr" : "neural:" + (m == "neural" ? data_file("models/interplay.ipred").string() : m);
+        other.predictor = m == "cvtr" || m == "oracle" ? m : "neural:" + (m == "neural" ? data_file("models/interplay.ipred").string() : m);
+        check_world_method(r->world, other.predictor);
         ReplayRun rr{other.label(), {}, {}};
         (void)run_episodes(sc, {r->seed}, 1, settings.episode, other, &rr.log, 0, &rr.traces, {}, external);
         runs.push_back(std::move(rr));

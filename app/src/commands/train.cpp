@@ -39,6 +39,8 @@ void add_train(CLI::App& cli, Commands& c) {
   a.alias(cmd, "--threads", "threads", "torch threads for the gradient steps (default: every core; planning uses 1)");
   a.alias_flag(cmd, "--no-interaction", "use_interaction", "false", "ablation: the decoder does not see the plan");
   a.alias_flag(cmd, "--no-exploration", "exploration", "false", "ablation: epsilon = 0");
+  a.alias(cmd, "--counterfactual", "counterfactual_branches",
+          "per planning cycle, candidates the ego did not execute rolled out in forks of the world as training samples (docs/counterfactual.md)");
   c.add(cmd, [o, cmd, &out = c.out] {
     learn::TrainConfig cfg;
     cfg.scenario_files = paper_scenarios();
@@ -49,7 +51,7 @@ void add_train(CLI::App& cli, Commands& c) {
     if (!o->resume.empty()) {
       // A resumed run keeps its own configuration: only the length and the thread count may change.
       for (const char* f : {"--config", "--set", "--steps-per-episode", "--min-buffer", "--batch", "--seed", "--checkpoint-every",
-                            "--no-interaction", "--no-exploration", "scenarios"})
+                            "--no-interaction", "--no-exploration", "--counterfactual", "scenarios"})
         if (cmd->count(f)) throw std::runtime_error(std::string(f) + ": not with --resume (the run keeps its saved configuration)");
       if (cmd->count("--episodes")) episodes_override = cfg.episodes;
       if (cmd->count("--threads")) threads_override = cfg.threads;
@@ -74,7 +76,7 @@ void add_train(CLI::App& cli, Commands& c) {
       if (out.json) {
         reports.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"outcome", r.outcome}, {"epsilon", r.epsilon},
                            {"success_rate", r.success_rate}, {"gradient_steps", r.gradient_steps}, {"loss", r.loss},
-                           {"ade", r.ade}, {"fde", r.fde}, {"seconds", r.seconds}});
+                           {"ade", r.ade}, {"fde", r.fde}, {"branches", r.branches}, {"seconds", r.seconds}});
       } else if (tty || r.episode % 10 == 0 || r.episode == total) {
         const std::string of = total > 0 ? "/" + std::to_string(total) : "";
         const std::string eta_text = total > 0 ? ", ETA " + std::to_string(static_cast<int>(eta / 60.0 + 0.5)) + " min" : "";

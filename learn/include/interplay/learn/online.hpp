@@ -32,6 +32,12 @@ struct TrainConfig {
   std::uint64_t seed = 1;
   int checkpoint_every = 50;      ///< episodes between model checkpoints
   int threads = 0;                ///< torch threads for gradient steps (0: every core); planning keeps 1
+  /// Counterfactual data (docs/counterfactual.md): at every planning cycle of a training episode,
+  /// this many candidates the ego did not execute are each rolled out in a fork of the world
+  /// (sim::branch_log: the ego executing the candidate, traffic reacting) and stored as training
+  /// samples beside the episode. 0: the paper's protocol (only what the ego did).
+  int counterfactual_branches = 0;
+  int counterfactual_steps = 30;  ///< the steps of each branch (its first sample's future)
   OptimParams optim;
   sim::EpisodeParams episode;     ///< world stepping and the ego's execution in training episodes
   planner::PlannerParams planner; ///< the planner of training episodes (exploration_epsilon follows the schedule)
@@ -52,6 +58,9 @@ struct TrainConfig {
     v.field("seed", seed, 0.0, 9.0e15, "run seed: traffic, exploration, initial weights, sampling");
     v.field("checkpoint_every", checkpoint_every, 1, 10000000, "", "episodes between checkpoints");
     v.field("threads", threads, 0, 256, "", "torch threads for gradient steps; 0 = every core (planning uses 1)");
+    v.field("counterfactual_branches", counterfactual_branches, 0, 64, "",
+            "per planning cycle: candidates the ego did not execute, rolled out in forks of the world and stored as training samples (0: the paper's protocol)");
+    v.field("counterfactual_steps", counterfactual_steps, 1, 300, "steps", "length of each counterfactual branch (30: a full 3 s future for its first sample)");
     v.section("optim", optim, "the paper's optimisation");
     v.section("world", episode.world, "traffic stepping in training episodes");
     v.section("execution", episode.execution, "how the ego follows its plan in training episodes");
@@ -78,6 +87,7 @@ struct EpisodeReport {
   long gradient_steps = 0;
   double loss = 0.0, ade = 0.0, fde = 0.0, learning_rate = 0.0;  ///< means over this episode's steps (0 before training starts)
   double seconds = 0.0;        ///< wall time of the episode and its training
+  long branches = 0;           ///< counterfactual branches stored beside it
 };
 
 /// Runs the protocol, writing into `run_dir`: config.yaml (the merged configuration),

@@ -57,11 +57,20 @@ struct EpisodeRunOptions {
   std::function<void(std::size_t)> progress;
   /// The traffic of another simulator (the SUMO world), one per episode; empty: the World's own.
   sim::ExternalTrafficFactory external;
+  /// Planner drivers: called at every planning cycle of every episode, at the cycle's instant
+  /// (before the plan is executed), from the worker thread running it (0 .. workers - 1) with
+  /// the episode's index into the seeds. `interplay evaluate` forks the episode here.
+  std::function<void(const sim::Episode&, const PlanResult&, const sim::Observation&, std::size_t episode, int worker)> on_cycle;
+  /// Called from the worker when an episode has ended.
+  std::function<void(const sim::Episode&, std::size_t episode, int worker)> on_end;
 };
 
 /// Runs one episode per seed. An exception inside an episode does not end the process: the others
 /// finish, then one std::runtime_error names the scenario, the seed and the cause (and how many
 /// more failed).
+/// The worker count run_episodes() uses for `seeds` episodes (on_cycle's worker indexes are below it).
+int runner_workers(const EpisodeRunOptions& options, std::size_t seeds);
+
 std::vector<EpisodeSummary> run_episodes(const std::shared_ptr<const sim::Scenario>& scenario,
                                          const std::vector<std::uint64_t>& seeds, const sim::EpisodeParams& params,
                                          const EpisodeDriver& driver, const EpisodeRunOptions& options = {});

@@ -18,6 +18,14 @@ struct PlanResult {
   const sim::Trajectory& plan() const { return candidates[static_cast<std::size_t>(chosen)].trajectory; }
 };
 
+/// plan()'s choice among given candidates under given futures: every candidate's cost, the
+/// cheapest non-emergency one, emergency braking when all of them collide (unless `explored`, which
+/// also zeroes the safety weights). `interplay evaluate` scores the same candidates under each
+/// predictor's futures and under the true ones.
+PlanResult score_candidates(const sim::Observation& observation, const sim::Scenario& scenario,
+                            std::vector<Candidate> candidates, sim::Prediction prediction, const PlannerParams& params,
+                            bool explored);
+
 /// Plans from an observation. `rng` draws the exploration switch (used only when epsilon > 0).
 PlanResult plan(const sim::Observation& observation, const sim::EgoState& ego, const sim::Scenario& scenario,
                 sim::Predictor& predictor, const PlannerParams& params, sim::Rng& rng);

@@ -28,6 +28,9 @@ bool boxes_overlap(const OrientedBox& a, const OrientedBox& b);
 class CollisionIndex {
  public:
   CollisionIndex();
+  /// A copy keeps the sweep order too, so a copied world's checks run exactly as the original's.
+  CollisionIndex(const CollisionIndex& other);
+  CollisionIndex& operator=(const CollisionIndex& other);
   CollisionIndex(CollisionIndex&&) noexcept;
   CollisionIndex& operator=(CollisionIndex&&) noexcept;
   ~CollisionIndex();

@@ -67,10 +67,20 @@ class Episode {
   Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params = {}, ExternalTrafficFactory external = {});
 
   StepResult reset(std::uint64_t seed);
+  /// A fork of a reset episode: its world (World::fork()) and its log so far, stepping on its
+  /// own; stepped with the same plans it logs exactly what the original does. The interplay
+  /// world only: std::logic_error for the SUMO world's (another process's state cannot be copied).
+  Episode fork() const;
+  /// The same with only the last `keep_frames` frames of the log (the history an observation
+  /// needs, at least 1): a cheap branch for counterfactual data. Its ego_first_frame counts in
+  /// the kept frames (0 when the ego appeared before them).
+  Episode fork(std::size_t keep_frames) const;
   /// Executes the first step of `plan` through the execution model. Call only while !done().
   StepResult step(const Trajectory& plan);
 
   bool done() const { return done_; }
+  /// Whether the traffic is another simulator's (the SUMO world).
+  bool external() const { return static_cast<bool>(make_external_); }
   const World& world() const { return *world_; }
   World& world() { return *world_; }
   const EpisodeLog& log() const { return log_; }

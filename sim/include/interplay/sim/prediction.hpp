@@ -18,6 +18,10 @@ struct PlanBatch {
   static constexpr int kDim = 5;
   int count = 0;
   std::vector<float> data;  ///< count * kSteps * kDim
+  /// The same candidates in the world frame, in double, as the ego would execute them (for the
+  /// privileged oracle, which executes them in a fork of the world). They point into the
+  /// caller's candidates, which outlive the predict() call; empty when the caller has none.
+  std::vector<const Trajectory*> exact;
   float* plan(int k) { return data.data() + static_cast<std::size_t>(k) * kSteps * kDim; }
   const float* plan(int k) const { return data.data() + static_cast<std::size_t>(k) * kSteps * kDim; }
 };
@@ -46,6 +50,9 @@ class Predictor {
  public:
   virtual ~Predictor() = default;
   virtual Prediction predict(const Observation& observation, const PlanBatch& plans) = 0;
+  /// Privileged predictors (the oracle) read the true episode: the closed loop calls this before
+  /// every planning cycle. Every predictor a car could have ignores it.
+  virtual void see_episode(const Episode& /*episode*/) {}
   virtual std::string name() const = 0;
 };
 

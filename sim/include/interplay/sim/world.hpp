@@ -93,6 +93,13 @@ class World {
   World(std::shared_ptr<const Scenario> scenario, std::uint64_t seed, WorldOptions options = {});
   World(const World&) = delete;
   World& operator=(const World&) = delete;
+  /// A fork: a copy of the whole state (every car with its driver, route, lane change, junction
+  /// commitment and noise stream; the flows' streams and queues; the occupancy and collision
+  /// indexes; the ego) that steps on its own. Stepped as the original is (the same set_ego()
+  /// states), it stays bit-identical to it: counterfactual futures (the oracle predictor,
+  /// `interplay evaluate`) try other ego plans from the same instant. Explicit, not a copy
+  /// constructor, because it costs a few microseconds per car.
+  World fork() const;
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
   ~World();
@@ -148,6 +155,7 @@ class World {
 
  private:
   struct Impl;
+  explicit World(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 
