@@ -46,7 +46,7 @@ if(INTERPLAY_NEURAL)
   endforeach()
 endif()
 set(INTERPLAY_TEST_LIBS interplay_app)
-interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp app/test_plot.cpp app/test_training_runs.cpp app/test_calibrate.cpp)
+interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp app/test_plot.cpp app/test_training_runs.cpp app/test_calibrate.cpp app/test_evaluate.cpp)
 target_link_libraries(test_app PRIVATE PkgConfig::CAIRO)  # reads the plots back
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_errors.sh $<TARGET_FILE:interplay>)
 add_test(NAME config_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/config_docs.sh $<TARGET_FILE:interplay>)

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   cli.set_version_flag("--version", app::version_text());
   app::Commands commands{out, {}};
   for (auto add : {app::add_validate, app::add_render, app::add_run, app::add_bench, app::add_bench_merge, app::add_train, app::add_train_rl, app::add_experiment,
-                   app::add_follow, app::add_check_parity, app::add_perf, app::add_config, app::add_export_sumo, app::add_calibrate})
+                   app::add_follow, app::add_check_parity, app::add_perf, app::add_config, app::add_export_sumo, app::add_calibrate, app::add_evaluate})
     add(cli, commands);
   try {
     cli.parse(argc, argv);

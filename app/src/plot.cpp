@@ -151,6 +151,16 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
   cairo_set_line_width(c, 1.8);
   for (const Series& s : series) {
     cairo_set_source_rgb(c, s.rgb[0], s.rgb[1], s.rgb[2]);
+    if (s.markers) {
+      cairo_set_source_rgba(c, s.rgb[0], s.rgb[1], s.rgb[2], 0.45);
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+        if (!shown(s.y[i])) continue;
+        cairo_new_sub_path(c);
+        cairo_arc(c, px(s.x[i]), py(s.y[i]), 1.6, 0.0, 6.283185307179586);
+      }
+      cairo_fill(c);
+      continue;
+    }
     bool drawing = false;
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!shown(s.y[i])) {

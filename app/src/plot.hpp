@@ -1,6 +1,7 @@
 #pragma once
 // Line plots (training curves) as SVG or PNG through cairo: axes with ticks, one line per series,
-// a legend. Enough for the paper's Figure 5, not a plotting library.
+// a legend; or scatters (markers). Enough for the paper's Figure 5 and the evaluation's figure, not
+// a plotting library.
 
 #include <array>
 #include <filesystem>
@@ -13,6 +14,7 @@ struct Series {
   std::string label;
   std::vector<double> x, y;
   std::array<double, 3> rgb{0.2, 0.2, 0.2};
+  bool markers = false;  ///< a scatter: a small dot per point, no line
 };
 
 struct PlotOptions {

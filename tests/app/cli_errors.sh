@@ -183,6 +183,15 @@ else
   echo "ok   run --set KEY=VALUE SCENARIO"
 fi
 
+# The oracle forks the interplay world; evaluate's own inputs.
+expect_error "bench --predictor oracle --world sumo" 1 "--predictor oracle forks the interplay world at every planning cycle; the sumo world's traffic is another process and cannot be forked (use --world interplay)" \
+  "$bin" bench --predictor oracle --world sumo --seeds 0 -o "$tmp/b_oracle"
+expect_error "run --predictor oracle --world sumo" 1 "cannot be forked (use --world interplay)" "$bin" run "$scenario" --predictor oracle --world sumo
+expect_error "evaluate --predictor oracle" 1 "--predictor oracle: the oracle is always evaluated" "$bin" evaluate --predictor oracle --seeds 0
+expect_error "evaluate --drive a missing model" 1 "$tmp/none.ipred: cannot open" "$bin" evaluate --drive "$tmp/none.ipred" --seeds 0
+expect_error "evaluate --every 0" 2 "--every: Value 0 not in range 1 to 1000" "$bin" evaluate --every 0
+expect_error "evaluate --seeds x" 1 "x" "$bin" evaluate --seeds x
+
 if [ "$fails" -ne 0 ]; then
   echo "$fails failed"
   exit 1

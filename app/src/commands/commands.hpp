@@ -36,6 +36,7 @@ void add_perf(CLI::App& cli, Commands& c);
 void add_config(CLI::App& cli, Commands& c);
 void add_export_sumo(CLI::App& cli, Commands& c);
 void add_calibrate(CLI::App& cli, Commands& c);
+void add_evaluate(CLI::App& cli, Commands& c);
 
 struct RenderOptions;
 /// --conflicts, --lane-names, --scale for the commands that draw.
