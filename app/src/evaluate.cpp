@@ -147,6 +147,17 @@ ScenarioEval evaluate_scenario(const EvaluateConfig& cfg, const std::string& dri
     rec.chosen_predicted_safe = r.costs[static_cast<std::size_t>(r.chosen)].collision == 0.0;
     rec.any_safe = std::any_of(real.begin(), real.end(), [](const sim::Rollout& x) { return !x.collides(); });
     rec.truth_choice_collides = truth_scored.chosen >= 0 && real[static_cast<std::size_t>(truth_scored.chosen)].collides();
+    if (rec.truth_choice_collides) {
+      for (const sim::AgentId id : real[static_cast<std::size_t>(truth_scored.chosen)].contacts)
+        rec.truth_choice_unobserved |= std::find(obs.neighbor_ids.begin(), obs.neighbor_ids.end(), id) == obs.neighbor_ids.end();
+      rec.truth_choice_flagged = truth_scored.costs[static_cast<std::size_t>(truth_scored.chosen)].collision > 0.0;
+      const sim::Rollout& rr = real[static_cast<std::size_t>(truth_scored.chosen)];
+      const auto& pts = r.candidates[static_cast<std::size_t>(truth_scored.chosen)].trajectory.points;
+      for (int t = 0; t <= rr.first_contact && t < static_cast<int>(pts.size()); ++t)
+        rec.truth_choice_tracking_m = std::max(rec.truth_choice_tracking_m,
+                                               sim::distance(rr.ego[static_cast<std::size_t>(t)].pose.position,
+                                                             sim::Vec2{pts[static_cast<std::size_t>(t)].x_m, pts[static_cast<std::size_t>(t)].y_m}));
+    }
     e.records.push_back(rec);
     const bool evaluate = e.cycles % cfg.every == 0;
     ++e.cycles;
@@ -279,7 +290,11 @@ FailureCause attribute_failure(const std::vector<CycleRecord>& records, sim::Epi
   }
   f.at_s = last_safe->time_s;
   if (!last_safe->chosen_collides) f.cause = "beyond_cycle";
-  else if (last_safe->truth_choice_collides) f.cause = "cost";
+  else if (last_safe->truth_choice_collides) {
+    f.cause = "cost";
+    f.detail = last_safe->truth_choice_unobserved ? "unobserved" : last_safe->truth_choice_flagged ? "flagged" : "blind";
+    f.tracking_m = last_safe->truth_choice_tracking_m;
+  }
   else if (last_safe->chosen_predicted_safe) f.cause = "prediction_miss";
   else f.cause = "prediction_alarm";
   return f;
@@ -369,13 +384,13 @@ std::string evaluate_markdown(const EvaluateResult& r) {
     o << "\nEach failure:";
     for (const ScenarioEval& s : d.scenarios)
       for (const FailureCause& f : s.failures)
-        o << " " << s.scenario << " seed " << f.seed << " " << f.cause << (f.at_s >= 0 ? " (cycle at " + fmt(f.at_s, 1) + " s)" : "")
+        o << " " << s.scenario << " seed " << f.seed << " " << f.cause << (f.detail.empty() ? "" : " (" + f.detail + ", the ego " + fmt(f.tracking_m) + " m off the plan)") << (f.at_s >= 0 ? " (cycle at " + fmt(f.at_s, 1) + " s)" : "")
           << (f.oracle_outcome.empty() ? "" : ", oracle " + f.oracle_outcome) << ";";
     o << "\n";
   }
   o << "\nCauses: no_safe_candidate: no candidate's true future was free of contact at any cycle of the last " << fmt(c.window_s, 1)
     << " s (the candidate set or the world); beyond_cycle: at the last cycle that had a safe candidate the chosen one was safe for 3 s (the trap lay "
-       "beyond the horizon); cost: the true futures under the same cost choose a colliding candidate too; prediction_miss: the predictor called the chosen "
+       "beyond the horizon); cost: the true futures under the same cost choose a colliding candidate too (unobserved: it hits a car that is not among the five neighbours any predictor sees; blind: the collision feature sees no contact in the true futures; flagged: every candidate was flagged); prediction_miss: the predictor called the chosen "
        "candidate collision-free and its true future collides; prediction_alarm: every candidate was predicted colliding (emergency braking) while one "
        "was truly safe.\n";
   return o.str();
@@ -404,7 +419,7 @@ nlohmann::json to_json(const EvaluateResult& r) {
       }
       js["failures"] = nlohmann::json::array();
       for (const FailureCause& f : s.failures)
-        js["failures"].push_back({{"seed", f.seed}, {"outcome", f.outcome}, {"cause", f.cause}, {"at_s", f.at_s}, {"oracle_outcome", f.oracle_outcome}});
+        js["failures"].push_back({{"seed", f.seed}, {"outcome", f.outcome}, {"cause", f.cause}, {"detail", f.detail}, {"tracking_m", f.tracking_m}, {"at_s", f.at_s}, {"oracle_outcome", f.oracle_outcome}});
       jd["scenarios"].push_back(js);
     }
     j["drivers"].push_back(jd);

@@ -88,6 +88,11 @@ struct FailureCause {
   /// predicted colliding, as every candidate was: emergency braking into a contact a safe candidate
   /// avoided); timeout: timeout.
   std::string cause;
+  /// For cost: unobserved (the car it hits is not among the five neighbours any predictor sees),
+  /// blind (the collision feature sees no contact in the true futures) or flagged (every
+  /// candidate was flagged, the emergency braking collides too).
+  std::string detail;
+  double tracking_m = 0.0;      ///< cost: how far the executed ego strayed from the chosen plan's points before the contact
   double at_s = 0.0;            ///< time since the ego appeared of the deciding cycle (-1: none)
   std::string oracle_outcome;   ///< the oracle driving the same seed ("": the driver is the oracle)
 };
@@ -99,6 +104,9 @@ struct CycleRecord {
   bool chosen_predicted_safe = false;  ///< the driver's own cost saw no collision for it
   bool any_safe = false;               ///< some candidate's true future is free of contact
   bool truth_choice_collides = false;  ///< the choice under the true futures (same cost) collides
+  bool truth_choice_unobserved = false;  ///< ... with a car that is not among the observation's five neighbours
+  bool truth_choice_flagged = false;     ///< ... and the cost's collision feature flagged it (chosen as every candidate was)
+  double truth_choice_tracking_m = 0.0;  ///< the most the executed ego strays from that candidate's planned points before the contact
 };
 
 /// The cause of a failed episode (outcome and end time since the ego appeared) from its cycles:

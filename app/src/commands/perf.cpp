@@ -9,7 +9,12 @@
 #include "interplay/predictor/kernel_set.hpp"
 #include "episodes.hpp"
 #include "interplay/planner/candidates.hpp"
+#include "interplay/planner/closed_loop.hpp"
 #include "interplay/planner/cost.hpp"
+#include "interplay/planner/planner.hpp"
+#include "interplay/predictor/cvtr.hpp"
+#include "interplay/predictor/oracle.hpp"
+#include "interplay/sim/counterfactual.hpp"
 #include "neural_plugin.hpp"
 #include "interplay/sim/config.hpp"
 #include "interplay/sim/ego_driver.hpp"
@@ -331,6 +336,79 @@ void add_perf_world(CLI::App* perf, Commands& c) {
   });
 }
 
+void add_perf_fork(CLI::App* perf, Commands& c) {
+  struct Opts {
+    std::vector<std::string> files;
+    std::string seeds = "0-9";
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = perf->add_subcommand("fork", "the cost of a fork of the world, of a candidate's 3 s rollout, and of the oracle's planning cycle against CVTR's");
+  shipped_data(cmd->add_option("scenarios", o->files, "scenario files (default: the three paper scenarios)"));
+  cmd->add_option("--seeds", o->seeds, "episodes' seeds (the planner with CVTR drives; every planning cycle is timed)");
+  c.add(cmd, [o, &out = c.out] {
+    const std::vector<std::string> files = o->files.empty() ? paper_scenarios() : o->files;
+    const std::vector<std::uint64_t> seeds = parse_seed_list(o->seeds);
+    using Clock = std::chrono::steady_clock;
+    const auto us = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::micro>(b - a).count(); };
+    nlohmann::json rows = nlohmann::json::array();
+    for (const std::string& f : files) {
+      auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(f));
+      std::vector<double> fork_us, rollout_us, oracle_us, cvtr_us;
+      std::vector<double> cars, candidates;
+      const planner::ClosedLoopParams cl;
+      predictor::CvtrPredictor cvtr;
+      predictor::OraclePredictor oracle;
+      for (const std::uint64_t seed : seeds) {
+        sim::Episode ep(sc);
+        ep.reset(seed);
+        sim::Rng rng(1);
+        planner::drive_episode(ep, cvtr, cl, rng, [&](const planner::PlanResult& r, const sim::Observation& obs) {
+          if (r.candidates.empty()) return;
+          cars.push_back(static_cast<double>(ep.world().vehicle_count()));
+          candidates.push_back(static_cast<double>(r.candidates.size()));
+          auto t0 = Clock::now();
+          std::size_t sink = 0;
+          {
+            const sim::World copy = ep.world().fork();
+            sink += copy.vehicle_count();
+          }  // the copy's release counts too
+          auto t1 = Clock::now();
+          fork_us.push_back(us(t0, t1));
+          if (sink != ep.world().vehicle_count()) throw std::logic_error("a fork lost cars");
+          t0 = Clock::now();
+          (void)sim::roll_out(ep.world(), r.candidates.front().trajectory, ep.params().execution, sc->simulation.step_s, {});
+          t1 = Clock::now();
+          rollout_us.push_back(us(t0, t1));
+          sim::Rng prng(2);
+          t0 = Clock::now();
+          (void)planner::plan(obs, ep.world().ego_state(), *sc, cvtr, cl.planner, prng);
+          t1 = Clock::now();
+          oracle.see_episode(ep);
+          (void)planner::plan(obs, ep.world().ego_state(), *sc, oracle, cl.planner, prng);
+          const auto t2 = Clock::now();
+          cvtr_us.push_back(us(t0, t1));
+          oracle_us.push_back(us(t1, t2));
+        });
+      }
+      if (fork_us.empty()) throw std::runtime_error(f + ": no planning cycle to time");
+      rows.push_back({{"scenario", sc->name}, {"cycles", fork_us.size()}, {"median_cars", median(cars)}, {"median_candidates", median(candidates)},
+                      {"fork_us", median(fork_us)}, {"rollout_3s_us", median(rollout_us)}, {"oracle_cycle_us", median(oracle_us)},
+                      {"oracle_cycle_p95_us", p95(oracle_us)}, {"cvtr_cycle_us", median(cvtr_us)}});
+    }
+    out.emit({{"benchmark", "fork"}, {"cpu", predictor::cpu_model()}, {"results", rows}}, [&] {
+      std::printf("machine: %s, 1 thread; every planning cycle of %zu episodes per scenario (the planner with CVTR drives); medians\n",
+                  predictor::cpu_model().c_str(), seeds.size());
+      for (const auto& r : rows)
+        std::printf("  %-13s %5zu cycles, %2.0f cars, %2.0f candidates: fork %6.1f us, a candidate's 3 s rollout %7.1f us, "
+                    "oracle cycle %8.1f us (p95 %8.1f), CVTR cycle %6.1f us\n",
+                    r["scenario"].get<std::string>().c_str(), r["cycles"].get<std::size_t>(), r["median_cars"].get<double>(),
+                    r["median_candidates"].get<double>(), r["fork_us"].get<double>(), r["rollout_3s_us"].get<double>(),
+                    r["oracle_cycle_us"].get<double>(), r["oracle_cycle_p95_us"].get<double>(), r["cvtr_cycle_us"].get<double>());
+    });
+    return 0;
+  });
+}
+
 }  // namespace
 
 void add_perf_rl(CLI::App* perf, Commands& c) {
@@ -387,6 +465,7 @@ void add_perf(CLI::App& cli, Commands& c) {
   add_perf_sim(perf, c);
   add_perf_rl(perf, c);
   add_perf_world(perf, c);
+  add_perf_fork(perf, c);
 }
 
 }  // namespace interplay::app
