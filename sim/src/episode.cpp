@@ -59,16 +59,7 @@ std::uint64_t hash_log(const EpisodeLog& log) {
 Episode::Episode(std::shared_ptr<const Scenario> scenario, EpisodeParams params, ExternalTrafficFactory external)
     : scenario_(std::move(scenario)), params_(params), make_external_(std::move(external)) {}
 
-Episode Episode::fork() const {
-  if (external_ || (make_external_ && !done_))
-    throw std::logic_error("Episode::fork: the SUMO world's traffic is another process and cannot be forked");
-  if (!world_) throw std::logic_error("Episode::fork: the episode has not been reset");
-  Episode e(scenario_, params_);
-  e.world_ = std::make_unique<World>(world_->fork());
-  e.log_ = log_;
-  e.done_ = done_;
-  return e;
-}
+Episode Episode::fork() const { return fork(log_.frames.size()); }
 
 Episode Episode::fork(std::size_t keep_frames) const {
   if (external_ || (make_external_ && !done_))
