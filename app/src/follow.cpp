@@ -11,20 +11,6 @@ namespace interplay::app {
 
 namespace {
 
-double parse_double(const std::string& text, const std::string& where) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  while (used < text.size() && std::isspace(static_cast<unsigned char>(text[used]))) ++used;
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw std::runtime_error(where + ": expected a number, got \"" + text + "\"");
-  return v;
-}
-
 std::vector<std::string> split(const std::string& line, char sep) {
   std::vector<std::string> out;
   std::stringstream ss(line);
@@ -38,6 +24,21 @@ std::vector<std::string> split(const std::string& line, char sep) {
 }
 
 }  // namespace
+
+double parse_finite(const std::string& text, const std::string& where) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  while (used < text.size() && std::isspace(static_cast<unsigned char>(text[used]))) ++used;
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw std::runtime_error(where + ": expected a number, got \"" + text + "\"");
+  return v;
+}
+
 
 std::vector<LeaderSample> read_leader_csv(const std::string& file) {
   std::istringstream in(sim::read_file(file));
@@ -58,8 +59,8 @@ std::vector<LeaderSample> read_leader_csv(const std::string& file) {
       continue;
     }
     if (cols.size() != 3) throw std::runtime_error(where + ": expected 3 columns t,position,speed, got " + std::to_string(cols.size()));
-    LeaderSample s{parse_double(cols[0], where + ": t"), parse_double(cols[1], where + ": position"),
-                   parse_double(cols[2], where + ": speed")};
+    LeaderSample s{parse_finite(cols[0], where + ": t"), parse_finite(cols[1], where + ": position"),
+                   parse_finite(cols[2], where + ": speed")};
     if (s.speed_mps < 0) throw std::runtime_error(where + ": speed: expected >= 0");
     if (rows.size() >= 10'000'000) throw std::runtime_error(where + ": more than 10000000 samples (the limit)");
     if (!rows.empty()) {
@@ -106,7 +107,7 @@ sim::IdmDriver parse_idm_spec(const std::string& spec) {
     const auto it = keys.find(k);
     if (it == keys.end())
       throw std::runtime_error("--idm: unknown key \"" + k + "\": expected v0, a, b, T, s0, delta or bmax");
-    const double v = parse_double(item.substr(eq + 1), "--idm " + k);
+    const double v = parse_finite(item.substr(eq + 1), "--idm " + k);
     if (v < it->second.lo || v > it->second.hi) {
       std::ostringstream m;
       m << "--idm " << k << ": expected a value in [" << it->second.lo << ", " << it->second.hi << "], got " << v;

@@ -10,6 +10,10 @@
 
 namespace interplay::app {
 
+/// A whole string as one finite number (surrounding blanks allowed): "5abc", "nan" and "-inf" are
+/// std::runtime_error naming `where` and the text.
+double parse_finite(const std::string& text, const std::string& where);
+
 struct LeaderSample {
   double t_s = 0.0;
   double position_m = 0.0;  ///< front bumper along the lane

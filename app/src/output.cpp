@@ -21,7 +21,8 @@ CLI::Option* shipped_data(CLI::Option* option) {
 }
 
 void Output::emit(const nlohmann::json& doc, const std::function<void()>& text) const {
-  if (json) std::cout << doc.dump(2) << "\n";
+  // Always valid UTF-8: a byte that is not (a file name given on the command line, say) becomes U+FFFD.
+  if (json) std::cout << doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   else text();
 }
 

@@ -1,5 +1,8 @@
 #include "yaml_reader.hpp"
 
+#include <cstdint>
+#include <cstdio>
+
 #include <cmath>
 #include <sstream>
 
@@ -35,7 +38,45 @@ ConfigError::ConfigError(SourceRef where, const std::string& message)
 YamlReader::YamlReader(YAML::Node node, std::string path, std::shared_ptr<const std::string> file)
     : node_(std::move(node)), path_(std::move(path)), file_(std::move(file)) {}
 
+namespace {
+
+// YAML files are UTF-8 text (YAML 1.2, 5.2); yaml-cpp reads other bytes without a word, and
+// they would reach every JSON output as invalid strings. The first invalid sequence is refused,
+// with its line and column.
+void require_utf8(const std::string& text, const std::string& file_label) {
+  int line = 1;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+    std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = n > 0 && i + n <= text.size();
+    std::uint32_t cp = n == 1 ? c : n == 2 ? (c & 0x1Fu) : n == 3 ? (c & 0x0Fu) : (c & 0x07u);
+    for (std::size_t k = 1; ok && k < n; ++k) {
+      const auto d = static_cast<unsigned char>(text[i + k]);
+      ok = (d >> 6) == 0x2;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    // Overlong forms, UTF-16 surrogates and code points past U+10FFFF are not UTF-8 either.
+    ok = ok && !(n == 2 && cp < 0x80) && !(n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) &&
+         !(n == 4 && (cp < 0x10000 || cp > 0x10FFFF));
+    if (!ok) {
+      char b[8];
+      std::snprintf(b, sizeof b, "0x%02X", c);
+      throw ConfigError({file_label, line, ""}, "not UTF-8 text: byte " + std::string(b) + " at column " +
+                                                    std::to_string(i - line_start + 1) + " (YAML files are UTF-8)");
+    }
+    i += n;
+  }
+}
+
+}  // namespace
+
 YamlReader YamlReader::parse(const std::string& text, const std::string& file_label) {
+  require_utf8(text, file_label);
   auto file = std::make_shared<const std::string>(file_label);
   try {
     YAML::Node root = YAML::Load(text);
@@ -48,6 +89,7 @@ YamlReader YamlReader::parse(const std::string& text, const std::string& file_la
 }
 
 YamlReader YamlReader::parse_allow_empty(const std::string& text, const std::string& file_label) {
+  require_utf8(text, file_label);
   auto file = std::make_shared<const std::string>(file_label);
   try {
     return YamlReader(YAML::Load(text), "", file);
@@ -57,6 +99,7 @@ YamlReader YamlReader::parse_allow_empty(const std::string& text, const std::str
 }
 
 YamlReader YamlReader::parse_value(const std::string& text, const std::string& origin, const std::string& key_path) {
+  require_utf8(text, origin);
   auto file = std::make_shared<const std::string>(origin);
   try {
     YAML::Node n = YAML::Load(text);

@@ -192,6 +192,23 @@ expect_error "evaluate --drive a missing model" 1 "$tmp/none.ipred: cannot open"
 expect_error "evaluate --every 0" 2 "--every: Value 0 not in range 1 to 1000" "$bin" evaluate --every 0
 expect_error "evaluate --seeds x" 1 "x" "$bin" evaluate --seeds x
 
+# A newcomer's first contacts: an unknown command is named with the nearest ones; follow's start
+# state must be two finite numbers; a scenario that is not UTF-8 is refused at its line (so --json
+# output stays valid UTF-8).
+expect_error "unknown command" 2 "unknown command 'frobnicate'; the nearest:" "$bin" frobnicate
+expect_error "misspelt command" 2 "unknown command 'evalute'; the nearest: evaluate" "$bin" evalute
+printf 't,position,speed\n0,20,10\n0.1,21,10\n' >"$tmp/lead.csv"
+for start in nan,5 -inf,5 5abc,10xyz 5,nan; do
+  expect_error "follow --follower-start $start" 1 "--follower-start: " "$bin" follow "$tmp/lead.csv" "--follower-start=$start"
+done
+printf 'name: caf\xe9\nnetwork:\n  roads: []\n' >"$tmp/latin1.yaml"
+expect_error "validate --json: a Latin-1 scenario" 2 "latin1.yaml:1: not UTF-8 text: byte 0xE9 at column 10" "$bin" validate "$tmp/latin1.yaml" --json
+if "$bin" >"$tmp/overview" 2>&1 && grep -q "Run and look:" "$tmp/overview" && grep -q "First steps:" "$tmp/overview"; then
+  echo "ok   interplay alone: the commands in groups and the first steps"
+else
+  echo "FAIL interplay alone: expected exit 0 with the command groups"; cat "$tmp/overview"; fails=$((fails + 1))
+fi
+
 if [ "$fails" -ne 0 ]; then
   echo "$fails failed"
   exit 1

@@ -168,6 +168,14 @@ TEST_CASE("YAML syntax errors and empty files") {
   }
 }
 
+TEST_CASE("text that is not UTF-8 is refused at its line; UTF-8 names are kept") {
+  check_error(replace(kGood, "name: tiny", "name: caf\xe9"), {1, "", "not UTF-8 text: byte 0xE9 at column 10"});
+  check_error(replace(kGood, "name: tiny", "name: tiny\n# \xc0\xaf overlong"), {2, "", "not UTF-8 text: byte 0xC0 at column 3"});
+  check_error(replace(kGood, "name: tiny", "name: tiny\n# \xed\xa0\x80 a surrogate"), {2, "", "not UTF-8 text: byte 0xED"});
+  check_error(replace(kGood, "name: tiny", "name: t\xf0\x9f"), {1, "", "not UTF-8 text: byte 0xF0 at column 8"});
+  CHECK(parse_scenario(replace(kGood, "name: tiny", "name: caf\xc3\xa9 \xf0\x9f\x9a\x97"), "ok.yaml").name == "caf\xc3\xa9 \xf0\x9f\x9a\x97");
+}
+
 TEST_CASE("a file that cannot be opened") {
   CHECK_THROWS_WITH_AS(load_scenario("/nonexistent/x.yaml"), doctest::Contains("/nonexistent/x.yaml: cannot open"),
                        ConfigError);

@@ -33,7 +33,7 @@ void add_evaluate(CLI::App& cli, Commands& c) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = cli.add_subcommand("evaluate",
-                                 "prediction quality against the true futures of every candidate (forks of the world), and why each failed episode failed");
+                                 "each predictor against every candidate's true future (forks of the world); why failed episodes failed");
   shipped_data(cmd->add_option("scenarios", o->cfg.scenario_files, "scenario files (default: the three paper scenarios)"));
   cmd->add_option("--drive", o->drivers,
                   "who drives the test episodes: cvtr, oracle, ours (the shipped model), no_interaction or a model file (repeatable; default ours)");

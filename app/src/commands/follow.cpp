@@ -27,11 +27,8 @@ void add_follow(CLI::App& cli, Commands& c) {
     if (!o->start.empty()) {
       const auto comma = o->start.find(',');
       if (comma == std::string::npos) throw std::runtime_error("--follower-start: expected POSITION,SPEED");
-      try {
-        fs = {std::stod(o->start.substr(0, comma)), std::stod(o->start.substr(comma + 1))};
-      } catch (const std::exception&) {
-        throw std::runtime_error("--follower-start: expected POSITION,SPEED as numbers, got \"" + o->start + "\"");
-      }
+      fs = {parse_finite(o->start.substr(0, comma), "--follower-start: POSITION of \"" + o->start + "\""),
+            parse_finite(o->start.substr(comma + 1), "--follower-start: SPEED of \"" + o->start + "\"")};
       if (fs->second < 0) throw std::runtime_error("--follower-start: the speed must be >= 0");
     }
     const auto rows = follow_leader(leader, idm, o->scheme == "euler" ? sim::UpdateScheme::kEuler : sim::UpdateScheme::kBallistic,
