@@ -56,6 +56,9 @@ if(INTERPLAY_NEURAL)
   # interplay experiment end to end on a tiny configuration (train, train-rl, bench shards, merge,
   # tables, figures, resume, Slurm scripts).
   add_test(NAME experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/experiment.sh $<TARGET_FILE:interplay>)
+  # Diagnostics through the logger: levels, interplay.log in every kind of run folder (appended on
+  # resume, errors in it), --json stdout valid at any level, no library prints.
+  add_test(NAME logging COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/logging.sh $<TARGET_FILE:interplay>)
   # SIGKILL at pseudo-random moments and inside checkpoint writes: train and train-rl resume to the
   # uninterrupted run's files; a killed bench leaves nothing partial.
   add_test(NAME kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/kill_resume.sh $<TARGET_FILE:interplay>)

@@ -95,9 +95,16 @@ int main(int argc, char** argv) {
   cli.require_subcommand(1);
   cli.fallthrough();  // --json is the top level's and applies to every subcommand
   app::Output out;
+  app::Log log;
+  log.set_command_line(argc, argv);
   cli.add_flag("--json", out.json, "print one JSON document on stdout");
+  bool quiet = false, verbose = false;
+  std::string log_level;
+  cli.add_flag("-q,--quiet", quiet, "diagnostics on stderr: warnings and errors only");
+  cli.add_flag("-v,--verbose", verbose, "diagnostics on stderr: also debug lines");
+  cli.add_option("--log-level", log_level, "diagnostics on stderr: trace, debug, info (default), warn, error or off (a run folder's interplay.log always has debug)");
   cli.set_version_flag("--version", app::version_text());
-  app::Commands commands{out, {}};
+  app::Commands commands{out, log, {}};
   for (auto add : {app::add_validate, app::add_render, app::add_run, app::add_bench, app::add_bench_merge, app::add_train, app::add_train_rl, app::add_experiment,
                    app::add_follow, app::add_check_parity, app::add_perf, app::add_config, app::add_export_sumo, app::add_calibrate, app::add_evaluate})
     add(cli, commands);
@@ -118,30 +125,36 @@ int main(int argc, char** argv) {
     std::sort(near.begin(), near.end());
     std::string hint;
     for (std::size_t k = 0; k < near.size() && k < 3; ++k) hint += (hint.empty() ? "" : ", ") + near[k].second;
-    std::cerr << "interplay: error: unknown command '" << word << "'; the nearest: " << hint << " (interplay alone lists them all)\n";
+    log.error("unknown command '" + word + "'; the nearest: " + hint + " (interplay alone lists them all)");
     return 2;
   }
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return cli.exit(e);  // --help
-    std::cerr << "interplay: error: " << e.what() << " (see interplay --help)\n";
+    log.error(std::string(e.what()) + " (see interplay --help)");
+    return 2;
+  }
+  try {
+    log.set_level(!log_level.empty() ? app::parse_log_level(log_level) : quiet ? app::LogLevel::kWarn : verbose ? app::LogLevel::kDebug : app::LogLevel::kInfo);
+  } catch (const std::exception& e) {
+    log.error(e.what());
     return 2;
   }
   try {
     (void)predictor::default_kernel_set();  // a bad INTERPLAY_KERNELS is an error for every command
   } catch (const std::invalid_argument& e) {
-    std::cerr << "interplay: error: " << e.what() << "\n";
+    log.error(e.what());
     return 2;
   }
   try {
     for (const app::Command& c : commands.list)
       if (c.app->parsed()) return c.run();
   } catch (const sim::ConfigError& e) {
-    std::cerr << "interplay: error: " << e.what() << "\n";
+    log.error(e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "interplay: error: " << e.what() << "\n";
+    log.error(e.what());
     return 1;
   }
   return 1;

@@ -3,7 +3,6 @@
 #include "output.hpp"
 #include "traffic_sets.hpp"
 
-#include <unistd.h>
 
 #include <charconv>
 #include <cstdio>
@@ -26,7 +25,6 @@ void Output::emit(const nlohmann::json& doc, const std::function<void()>& text) 
   else text();
 }
 
-bool Output::progress() const { return !json && isatty(2); }
 
 void ConfigOptions::add_to(CLI::App* cmd) {
   cmd->add_option("--config", file_, "YAML file of configuration keys (interplay config --dump lists them)");

@@ -20,8 +20,6 @@ class Output {
   bool json = false;
   /// Prints `doc` as JSON, or runs `text` (which prints with printf/cout).
   void emit(const nlohmann::json& doc, const std::function<void()>& text) const;
-  /// Progress on stderr, only on a terminal and never in JSON mode.
-  bool progress() const;
 };
 
 /// A scenario argument (or a list of them): a path that does not exist from the working directory

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -82,7 +83,7 @@ void add_bench(CLI::App& cli, Commands& c) {
   o->config.add_to(cmd);
   o->config.take_traffic_sets();
   o->config.alias(cmd, "--replan-every", "replan_every", "steps between plans");
-  c.add(cmd, [o, &out = c.out] {
+  c.add(cmd, [o, &out = c.out, &log = c.log] {
     BenchConfig cfg = o->cfg;
     o->config.apply(sim::describe(cfg.settings));
     cfg.traffic_sets = o->config.traffic_sets();
@@ -105,11 +106,16 @@ void add_bench(CLI::App& cli, Commands& c) {
       if (is_policy_method(m)) (void)app::neural().load_policy(m.substr(7), 1);
       else (void)make_predictor(m);
     }
-    const bool tty = out.progress();
+    if (!o->out_dir.empty()) {
+      sim::make_folder(o->out_dir);
+      log.open_folder(o->out_dir);
+    }
+    std::optional<Progress> progress;
     const auto result = run_bench(cfg, [&](std::size_t done, std::size_t total) {
-      if (tty) std::fprintf(stderr, "\r[bench] %zu/%zu episodes", done, total);
+      if (!progress) progress.emplace(log, "bench", total);
+      progress->update(done, "episodes");
     });
-    if (tty) std::fprintf(stderr, "\n");
+    if (progress) progress->finish();
     return write_bench(result, o->out_dir, out);
   });
 }

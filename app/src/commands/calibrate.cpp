@@ -454,7 +454,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
   cmd->add_option("--trajectories", o->trajectories_dir,
                   "folder for interplay's traffic per flow set, every car every step (SCENARIO-SEED.csv: time_s, vehicle, lane, "
                   "connector, pos_m, speed_mps, accel_mps2), the counterpart of SUMO's fcd-output under --sumo-files");
-  c.add(cmd, [o, &out = c.out] {
+  c.add(cmd, [o, &out = c.out, &log = c.log] {
     if (o->sumo && !o->against.empty()) throw std::runtime_error("--sumo and --against: choose one");
     if (!o->sumo_files.empty() && !o->sumo) throw std::runtime_error("--sumo-files needs --sumo");
     std::string sumo_bin, netconvert;
@@ -465,6 +465,10 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         throw std::runtime_error("--sumo needs sumo and netconvert on PATH (Debian: apt-get install sumo)");
     }
     const std::vector<std::string> files = o->files.empty() ? paper_scenarios() : o->files;
+    if (!o->out_dir.empty()) {
+      sim::make_folder(o->out_dir);
+      log.open_folder(o->out_dir);
+    }
     check_calibrate_sets(o->sets);
     const sim::WorldOptions world_options = world_sets(o->sets);
     nlohmann::json doc;
@@ -478,7 +482,9 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       const double duration = sc->ego.start_time_s + sc->simulation.episode_steps * sc->simulation.step_s;
       TrafficStats ours, sumo;
       long collisions = 0;
+      Progress own(log, "calibrate " + sc->name + ": interplay", static_cast<std::size_t>(o->flows));
       for (int k = 0; k < o->flows; ++k) {
+        own.update(static_cast<std::size_t>(k), "flow sets");
         long c = 0;
         const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(k);
         const std::vector<TrafficSample> run = interplay_traffic(sc, seed, duration, world_options, &c);
@@ -496,6 +502,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         ours.add(run, sc->simulation.step_s, o->sample_every_s);
         collisions += c;
       }
+      own.update(static_cast<std::size_t>(o->flows), "flow sets");
+      own.finish();
       nlohmann::json entry{{"scenario", sc->name}, {"duration_s", duration}, {"interplay", ours.summary()}};
       entry["interplay"]["traffic_collisions"] = collisions;
       if (!o->samples_dir.empty()) {
@@ -526,7 +534,9 @@ void add_calibrate(CLI::App& cli, Commands& c) {
             if (!p.empty()) fs::remove_all(p, ec);
           }
         } cleanup{keep ? fs::path() : dir};
+        Progress theirs(log, "calibrate " + sc->name + ": SUMO", static_cast<std::size_t>(o->flows));
         for (int k = 0; k < o->flows; ++k) {
+          theirs.update(static_cast<std::size_t>(k), "flow sets");
           const std::uint64_t seed = o->seed + static_cast<std::uint64_t>(k);
           const sim::World world(sc, seed);
           const sim::SumoExport x = sim::export_sumo(*sc, world.flows(), sc->name, duration);
@@ -552,6 +562,9 @@ void add_calibrate(CLI::App& cli, Commands& c) {
             throw std::runtime_error(f + ": sumo failed on seed " + std::to_string(seed) + " (run export-sumo and sumo to see why)");
           sumo.add(read_fcd(fcd, *sc), sc->simulation.step_s, o->sample_every_s);
         }
+        theirs.update(static_cast<std::size_t>(o->flows), "flow sets");
+        theirs.finish();
+        log.info("[calibrate] " + sc->name + ": SUMO's scripted sweeps");
         sumo_summary = sumo.summary();
         if (const std::optional<nlohmann::json> fe = sumo_forced_entry(sumo_bin, netconvert, dir, *sc, o->sumo_as)) sumo_sweeps.push_back(*fe);
         if (const std::optional<nlohmann::json> fs = sumo_forced_entry_smarts(sumo_bin, dir, *sc, o->sumo_as)) sumo_sweeps.push_back(*fs);

@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "log.hpp"
 #include "output.hpp"
 
 namespace interplay::app {
@@ -15,9 +16,11 @@ struct Command {
   std::function<int()> run;
 };
 
-/// Everything main() wires together: the commands and the shared printer.
+/// Everything main() wires together: the commands, the shared printer (results) and the log
+/// (diagnostics).
 struct Commands {
   Output& out;
+  Log& log;
   std::vector<Command> list;
   void add(CLI::App* app, std::function<int()> run) { list.push_back({app, std::move(run)}); }
 };

@@ -1,5 +1,6 @@
 // interplay evaluate: prediction quality where it matters, and every failure attributed
 // (docs/counterfactual.md).
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
@@ -50,7 +51,7 @@ void add_evaluate(CLI::App& cli, Commands& c) {
   o->config.add_to(cmd);
   o->config.take_traffic_sets();
   o->config.alias(cmd, "--replan-every", "replan_every", "steps between plans");
-  c.add(cmd, [o, &out = c.out] {
+  c.add(cmd, [o, &out = c.out, &log = c.log] {
     EvaluateConfig cfg = o->cfg;
     o->config.apply(sim::describe(cfg.settings));
     cfg.traffic_sets = o->config.traffic_sets();
@@ -61,13 +62,17 @@ void add_evaluate(CLI::App& cli, Commands& c) {
     for (const auto& d : o->drivers) cfg.drivers.push_back(method_of(d));
     for (const auto& p : o->predictors) cfg.predictors.push_back(method_of(p));
     if (cfg.workers <= 0) cfg.workers = default_workers();
-    const bool tty = out.progress();
+    if (!o->out_dir.empty()) {
+      sim::make_folder(o->out_dir);
+      log.open_folder(o->out_dir);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
     const EvaluateResult r = run_evaluate(cfg, [&](const std::string& what) {
-      if (tty) std::fprintf(stderr, "[evaluate] %s\n", what.c_str());
+      log.info("[evaluate] " + what + " (" + std::to_string(static_cast<int>(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count())) +
+               " s so far)");
     });
     const std::string md = evaluate_markdown(r);
     if (!o->out_dir.empty()) {
-      sim::make_folder(o->out_dir);
       const std::filesystem::path d(o->out_dir);
       sim::write_file_atomic(d / "evaluate.md", md);
       sim::write_file_atomic(d / "evaluate.json", to_json(r).dump(2) + "\n");

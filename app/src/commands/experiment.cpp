@@ -36,7 +36,7 @@ void add_experiment(CLI::App& cli, Commands& c) {
   cmd->add_flag("--dry-run", o->dry_run, "print the planned jobs, run nothing");
   cmd->add_flag("--status", o->status, "print how far each job and training run has got (episodes, curves, wall time), run nothing");
   o->config.add_to(cmd);
-  c.add(cmd, [o, &out = c.out] {
+  c.add(cmd, [o, &out = c.out, &log = c.log] {
     ExperimentConfig cfg;
     const sim::Schema schema = sim::describe(cfg);
     sim::load_yaml_file(schema, o->config_file);
@@ -95,6 +95,15 @@ void add_experiment(CLI::App& cli, Commands& c) {
       lock.emplace(dir, "an interplay experiment");
       std::size_t todo = 0;
       for (const auto& j : plan.jobs) todo += !job_done(j);
+      log.open_folder(dir, todo < plan.jobs.size() ? "continuing: " + std::to_string(plan.jobs.size() - todo) + " of " +
+                                                         std::to_string(plan.jobs.size()) + " jobs already done"
+                                                   : "");
+      for (const auto& j : plan.jobs)
+        log.debug(std::string(job_done(j) ? "done " : "todo ") + j.id + ": interplay " + [&] {
+          std::string a;
+          for (const auto& x : j.args) a += (a.empty() ? "" : " ") + x;
+          return a;
+        }());
       double work = 0.0;
       std::size_t finished = 0;
       // Ctrl-C or SIGTERM: no job starts, the running ones are told to stop (training checkpoints).
@@ -105,8 +114,10 @@ void add_experiment(CLI::App& cli, Commands& c) {
             ++finished;
             work += seconds;
             const double eta = finished ? work / static_cast<double>(finished) * static_cast<double>(todo - finished) / o->jobs : 0.0;
-            if (!out.json)
-              std::fprintf(stderr, "[experiment] %zu/%zu %s (%.0f s), ETA %.0f min\n", done, total, j.id.c_str(), seconds, eta / 60.0);
+            char line[512];
+            std::snprintf(line, sizeof line, "[experiment] %zu/%zu %s (%.0f s), ETA %.0f min", done, total, j.id.c_str(), seconds, eta / 60.0);
+            if (out.json) log.debug(line);
+            else log.info(line);
           },
           stop);
       if (!finished_all) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <iostream>
 
@@ -104,7 +105,7 @@ void add_run(CLI::App& cli, Commands& c) {
   r->config.alias(cmd, "--scheme", "world.scheme", "IDM update scheme: ballistic or euler");
   r->config.alias(cmd, "--replan-every", "replan_every", "steps between plans");
   add_render_flags(cmd, r->render);
-  c.add(cmd, [r, &out = c.out] {
+  c.add(cmd, [r, &out = c.out, &log = c.log] {
     RunSettings settings;
     r->config.apply(sim::describe(settings));
     auto sc = std::make_shared<const sim::Scenario>(sim::load_scenario(r->file));
@@ -120,8 +121,19 @@ void add_run(CLI::App& cli, Commands& c) {
     std::vector<PlanTrace> traces;
     if (driver.kind == DriverSpec::Kind::kPlanner) check_world_method(r->world, driver.predictor);
     const sim::ExternalTrafficFactory external = world_traffic(r->world, sc);
+    if (!r->out_dir.empty()) {
+      sim::make_folder(r->out_dir);
+      log.open_folder(r->out_dir);
+    }
+    std::optional<Progress> progress;
+    if (seeds.size() > 1) progress.emplace(log, "run", seeds.size());
     const auto results = run_episodes(sc, seeds, r->workers > 0 ? r->workers : default_workers(), settings.episode, driver,
-                                      &first, 0, &traces, {}, external);
+                                      &first, 0, &traces, [&](std::size_t done) {
+                                        if (progress) progress->update(done, "episodes");
+                                      },
+                                      external);
+    if (progress) progress->finish();
+    for (const auto& e : results) log.debug("seed " + std::to_string(e.seed) + ": " + e.reason);
     draw(*r, *sc, first, traces, driver.label());
     if (!r->replay_out.empty()) {
       std::vector<ReplayRun> runs{{driver.label(), first, traces}};

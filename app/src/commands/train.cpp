@@ -41,7 +41,7 @@ void add_train(CLI::App& cli, Commands& c) {
   a.alias_flag(cmd, "--no-exploration", "exploration", "false", "ablation: epsilon = 0");
   a.alias(cmd, "--counterfactual", "counterfactual_branches",
           "per planning cycle, candidates the ego did not execute rolled out in forks of the world as training samples (docs/counterfactual.md)");
-  c.add(cmd, [o, cmd, &out = c.out] {
+  c.add(cmd, [o, cmd, &out = c.out, &log = c.log] {
     learn::TrainConfig cfg;
     cfg.scenario_files = paper_scenarios();
     const sim::Schema schema = sim::describe(cfg);
@@ -58,7 +58,6 @@ void add_train(CLI::App& cli, Commands& c) {
     }
     // Ctrl-C or SIGTERM: the loop polls the flag between episodes, saves and returns.
     const std::atomic<bool>* stop = stop_on_signals();
-    const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
     int total = o->resume.empty() ? cfg.episodes : episodes_override;  // a resumed run's: from its first report
@@ -73,26 +72,34 @@ void add_train(CLI::App& cli, Commands& c) {
       const int trained = first_trained ? r.episode - first_trained + 1 : 0;
       const double pace = trained ? (elapsed - elapsed_at_first) / trained : r.seconds;
       const double eta = total > 0 ? pace * (total - r.episode) : 0.0;
-      if (out.json) {
+      if (out.json)
         reports.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"outcome", r.outcome}, {"epsilon", r.epsilon},
                            {"success_rate", r.success_rate}, {"gradient_steps", r.gradient_steps}, {"loss", r.loss},
                            {"ade", r.ade}, {"fde", r.fde}, {"branches", r.branches}, {"seconds", r.seconds}});
-      } else if (tty || r.episode % 10 == 0 || r.episode == total) {
-        const std::string of = total > 0 ? "/" + std::to_string(total) : "";
-        const std::string eta_text = total > 0 ? ", ETA " + std::to_string(static_cast<int>(eta / 60.0 + 0.5)) + " min" : "";
-        std::fprintf(stderr,
-                     "%s[train] episode %d%s %-12s %-12s eps %.2f success(60) %.2f steps %ld loss %.4f ADE %.2f FDE %.2f  %.1f s/ep%s%s",
-                     tty ? "\r" : "", r.episode, of.c_str(), r.scenario.c_str(), r.outcome.c_str(), r.epsilon, r.success_rate,
-                     r.gradient_steps, r.loss, r.ade, r.fde, r.seconds, eta_text.c_str(), tty ? "" : "\n");
+      const std::string of = total > 0 ? "/" + std::to_string(total) : "";
+      const std::string eta_text = total > 0 ? ", ETA " + std::to_string(static_cast<int>(eta / 60.0 + 0.5)) + " min" : "";
+      char line[512];
+      std::snprintf(line, sizeof line, "[train] episode %d%s %-12s %-12s eps %.2f success(60) %.2f steps %ld loss %.4f ADE %.2f FDE %.2f  %.1f s/ep%s",
+                    r.episode, of.c_str(), r.scenario.c_str(), r.outcome.c_str(), r.epsilon, r.success_rate, r.gradient_steps, r.loss, r.ade,
+                    r.fde, r.seconds, eta_text.c_str());
+      // Every episode in the folder's log; on stderr in place on a terminal, else every 10th.
+      if (!out.json && log.live()) {
+        log.live_line(line);
+        log.to_file(line);
+      } else if (!out.json && (r.episode % 10 == 0 || r.episode == total)) {
+        log.info(line);
+      } else {
+        log.debug(line);
       }
     };
     const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
     // One training per folder (a resume of a missing folder fails below, naming it).
     std::optional<FolderLock> lock;
     if (o->resume.empty() || std::filesystem::is_directory(dir)) lock.emplace(dir, "a training");
+    if (lock) log.open_folder(dir, o->resume.empty() ? "" : "resumed from " + dir + "'s last checkpoint");
     if (o->resume.empty()) neural().run_training(cfg, o->out_dir, report, stop);
     else neural().resume_training(o->resume, episodes_override, threads_override, report, stop);
-    if (tty && !out.json) std::fprintf(stderr, "\n");
+    log.end_live_line();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}, {"commit", build_commit()}}, [&] {
       std::printf("%s after %.1f s (code: %s): %s/model.ipred, predictor_log.csv, planner_log.csv, config.yaml, checkpoint/\n",

@@ -36,7 +36,7 @@ void add_train_rl(CLI::App& cli, Commands& c) {
   a.alias(cmd, "--budget", "budget_steps", "simulator steps of training (default: those of the shipped model's training)");
   a.alias(cmd, "--checkpoint-every", "checkpoint_every", "episodes between checkpoints");
   a.alias(cmd, "--threads", "threads", "torch intra-op threads");
-  c.add(cmd, [o, cmd, &out = c.out] {
+  c.add(cmd, [o, cmd, &out = c.out, &log = c.log] {
     learn::RlTrainConfig cfg;
     cfg.scenario_files = paper_scenarios();
     o->config.apply(sim::describe(cfg));
@@ -54,30 +54,38 @@ void add_train_rl(CLI::App& cli, Commands& c) {
     }
     // Ctrl-C or SIGTERM: the loop polls the flag between episodes, saves and returns.
     const std::atomic<bool>* stop = stop_on_signals();
-    const bool tty = isatty(2);
     const auto start = std::chrono::steady_clock::now();
     nlohmann::json reports = nlohmann::json::array();
     const auto report = [&](const learn::RlEpisodeReport& r) {
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (out.json) {
+      if (out.json)
         reports.push_back({{"episode", r.episode}, {"scenario", r.scenario}, {"outcome", r.outcome}, {"timesteps", r.timesteps},
                            {"sim_steps", r.sim_steps}, {"return", r.episode_return}, {"success_rate", r.success_rate},
                            {"updates", r.updates}, {"seconds", r.seconds}});
-      } else if (tty || r.episode % 10 == 0 || r.sim_steps >= r.budget) {
-        const double frac = r.budget > 0 ? static_cast<double>(r.sim_steps) / static_cast<double>(r.budget) : 0.0;
-        const double eta = frac > 0.0 ? elapsed * (1.0 - frac) / frac : 0.0;
-        std::fprintf(stderr, "%s[train-rl] episode %d %-12s %-12s return %8.1f success(60) %.2f steps %ld/%ld updates %ld  %.1f s/ep, ETA %d min%s",
-                     tty ? "\r" : "", r.episode, r.scenario.c_str(), r.outcome.c_str(), r.episode_return, r.success_rate, r.sim_steps,
-                     r.budget, r.updates, r.seconds, static_cast<int>(eta / 60.0 + 0.5), tty ? "" : "\n");
+      const double frac = r.budget > 0 ? static_cast<double>(r.sim_steps) / static_cast<double>(r.budget) : 0.0;
+      const double eta = frac > 0.0 ? elapsed * (1.0 - frac) / frac : 0.0;
+      char line[512];
+      std::snprintf(line, sizeof line, "[train-rl] episode %d %-12s %-12s return %8.1f success(60) %.2f steps %ld/%ld updates %ld  %.1f s/ep, ETA %d min",
+                    r.episode, r.scenario.c_str(), r.outcome.c_str(), r.episode_return, r.success_rate, r.sim_steps, r.budget, r.updates,
+                    r.seconds, static_cast<int>(eta / 60.0 + 0.5));
+      // Every episode in the folder's log; on stderr in place on a terminal, else every 10th.
+      if (!out.json && log.live()) {
+        log.live_line(line);
+        log.to_file(line);
+      } else if (!out.json && (r.episode % 10 == 0 || r.sim_steps >= r.budget)) {
+        log.info(line);
+      } else {
+        log.debug(line);
       }
     };
     const std::string dir = o->resume.empty() ? o->out_dir : o->resume;
     // One training per folder (a resume of a missing folder fails below, naming it).
     std::optional<FolderLock> lock;
     if (o->resume.empty() || std::filesystem::is_directory(dir)) lock.emplace(dir, "a training");
+    if (lock) log.open_folder(dir, o->resume.empty() ? "" : "resumed from " + dir + "'s last checkpoint");
     if (o->resume.empty()) neural().run_rl_training(cfg, o->out_dir, report, stop);
     else neural().resume_rl_training(o->resume, budget_override, report, stop);
-    if (tty && !out.json) std::fprintf(stderr, "\n");
+    log.end_live_line();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out.emit({{"run_dir", dir}, {"episodes", reports}, {"wall_s", wall}, {"interrupted", stop_requested()}, {"commit", build_commit()}}, [&] {
       std::printf("%s after %.1f s (code: %s): %s/policy.pt, planner_log.csv, rl_log.csv, config.yaml, checkpoint/\n",
