@@ -48,7 +48,7 @@ target_compile_options(interplay_warnings INTERFACE -Wall -Wextra -Wpedantic)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(spdlog REQUIRED)  # the app's diagnostics (app/src/log.cpp); the libraries never log
+find_package(spdlog REQUIRED)  # the app's diagnostics (app/src/core/log.cpp); the libraries never log
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "bench.hpp"
+#include "eval/bench.hpp"
 #include "interplay/predictor/json_read.hpp"
 
 // A library tag outside the echo of the input (parse errors quote what they last read).

@@ -13,8 +13,8 @@
 #include "commands/commands.hpp"
 #include "interplay/predictor/kernel_set.hpp"
 #include "interplay/sim/config_error.hpp"
-#include "paths.hpp"
-#include "version.hpp"
+#include "core/paths.hpp"
+#include "core/version.hpp"
 
 namespace interplay::app {
 

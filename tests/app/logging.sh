@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Diagnostics through one logger (app/src/log.cpp): the levels filter stderr as documented, every
+# Diagnostics through one logger (app/src/core/log.cpp): the levels filter stderr as documented, every
 # kind of run folder gets interplay.log (header, debug lines), a resume appends to it, --json stdout
 # stays one valid JSON document at any level, and the libraries print nothing.
 set -u

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "calibrate.hpp"
+#include "traffic/calibrate.hpp"
 #include "interplay/sim/scenario.hpp"
 
 using namespace interplay;

@@ -2,9 +2,9 @@
 
 #include <map>
 
-#include "bench.hpp"
-#include "episodes.hpp"
-#include "evaluate.hpp"
+#include "eval/bench.hpp"
+#include "core/episodes.hpp"
+#include "eval/evaluate.hpp"
 
 using namespace interplay;
 using namespace interplay::app;

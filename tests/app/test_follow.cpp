@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "follow.hpp"
+#include "traffic/follow.hpp"
 
 namespace fs = std::filesystem;
 using namespace interplay;

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "plot.hpp"
+#include "view/plot.hpp"
 #include "png.hpp"
 
 namespace fs = std::filesystem;

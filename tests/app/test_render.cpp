@@ -6,8 +6,8 @@
 
 #include "interplay/sim/scenario.hpp"
 #include "png.hpp"
-#include "render.hpp"
-#include "summary.hpp"
+#include "view/render.hpp"
+#include "eval/summary.hpp"
 
 namespace fs = std::filesystem;
 using namespace interplay;
@@ -52,7 +52,7 @@ TEST_CASE("render rejects an unknown picture format with the file name") {
   CHECK_THROWS_WITH(app::render_scenario(sc, {}, "x.gif"), doctest::Contains("x.gif: unknown picture format"));
 }
 
-#include "episodes.hpp"
+#include "core/episodes.hpp"
 
 TEST_CASE("episodes in parallel: identical results and logs for 1 and 2 worker threads") {
   for (const char* name : {"intersection", "merge", "overtake"}) {
@@ -113,7 +113,7 @@ TEST_CASE("render: the subtitle follows a long title instead of running into it"
   CHECK(subtitle);
 }
 
-#include "bench.hpp"
+#include "eval/bench.hpp"
 
 TEST_CASE("bench: the same table for 1 and 2 workers, and shards merge exactly") {
   app::BenchConfig cfg;

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "experiment.hpp"
-#include "folder_lock.hpp"
-#include "training_runs.hpp"
+#include "eval/experiment.hpp"
+#include "core/folder_lock.hpp"
+#include "eval/training_runs.hpp"
 
 namespace fs = std::filesystem;
 using namespace interplay::app;

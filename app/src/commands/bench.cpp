@@ -7,12 +7,12 @@
 #include <fstream>
 #include <map>
 
-#include "bench.hpp"
+#include "eval/bench.hpp"
 #include "interplay/sim/files.hpp"
 #include "interplay/predictor/json_read.hpp"
 #include "commands.hpp"
-#include "neural_plugin.hpp"
-#include "paths.hpp"
+#include "core/neural_plugin.hpp"
+#include "core/paths.hpp"
 
 namespace interplay::app {
 

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "neural_plugin.hpp"
+#include "core/neural_plugin.hpp"
 
 namespace interplay::app {
 

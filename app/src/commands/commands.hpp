@@ -5,8 +5,8 @@
 #include <functional>
 #include <vector>
 
-#include "log.hpp"
-#include "output.hpp"
+#include "core/log.hpp"
+#include "core/output.hpp"
 
 namespace interplay::app {
 

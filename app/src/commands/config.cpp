@@ -7,9 +7,9 @@
 #include "interplay/learn/online.hpp"
 #include "interplay/learn/rl_train.hpp"
 #include "interplay/predictor/kernel_set.hpp"
-#include "../experiment.hpp"
-#include "paths.hpp"
-#include "settings.hpp"
+#include "eval/experiment.hpp"
+#include "core/paths.hpp"
+#include "core/settings.hpp"
 
 namespace interplay::app {
 

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "../bench.hpp"
-#include "../evaluate.hpp"
-#include "../paths.hpp"
+#include "eval/bench.hpp"
+#include "eval/evaluate.hpp"
+#include "core/paths.hpp"
 #include "commands.hpp"
 #include "interplay/sim/files.hpp"
 

@@ -10,11 +10,11 @@
 
 #include "interplay/sim/files.hpp"
 #include "commands.hpp"
-#include "folder_lock.hpp"
-#include "experiment.hpp"
-#include "process.hpp"
-#include "training_runs.hpp"
-#include "stop.hpp"
+#include "core/folder_lock.hpp"
+#include "eval/experiment.hpp"
+#include "core/process.hpp"
+#include "eval/training_runs.hpp"
+#include "core/stop.hpp"
 
 namespace interplay::app {
 

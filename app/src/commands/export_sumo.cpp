@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "process.hpp"
+#include "core/process.hpp"
 #include "interplay/sim/scenario.hpp"
 #include "interplay/sim/sumo_export.hpp"
 #include "interplay/sim/world.hpp"

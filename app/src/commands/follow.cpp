@@ -4,7 +4,7 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "follow.hpp"
+#include "traffic/follow.hpp"
 
 namespace interplay::app {
 

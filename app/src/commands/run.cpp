@@ -8,16 +8,16 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "episodes.hpp"
+#include "core/episodes.hpp"
 #include "interplay/sim/files.hpp"
 #include "interplay/sim/fcd.hpp"
 #include "interplay/sim/scenario.hpp"
-#include "paths.hpp"
-#include "process.hpp"
-#include "render.hpp"
-#include "replay.hpp"
-#include "settings.hpp"
-#include "stats.hpp"
+#include "core/paths.hpp"
+#include "core/process.hpp"
+#include "view/render.hpp"
+#include "view/replay.hpp"
+#include "core/settings.hpp"
+#include "eval/stats.hpp"
 
 namespace interplay::app {
 

@@ -9,11 +9,11 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "folder_lock.hpp"
+#include "core/folder_lock.hpp"
 #include "interplay/learn/online.hpp"
-#include "neural_plugin.hpp"
-#include "stop.hpp"
-#include "version.hpp"
+#include "core/neural_plugin.hpp"
+#include "core/stop.hpp"
+#include "core/version.hpp"
 
 namespace interplay::app {
 

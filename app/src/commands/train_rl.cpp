@@ -10,12 +10,12 @@
 #include <optional>
 
 #include "commands.hpp"
-#include "folder_lock.hpp"
+#include "core/folder_lock.hpp"
 #include "interplay/learn/rl_train.hpp"
-#include "neural_plugin.hpp"
-#include "paths.hpp"
-#include "stop.hpp"
-#include "version.hpp"
+#include "core/neural_plugin.hpp"
+#include "core/paths.hpp"
+#include "core/stop.hpp"
+#include "core/version.hpp"
 
 namespace interplay::app {
 

@@ -4,8 +4,8 @@
 
 #include "commands.hpp"
 #include "interplay/sim/scenario.hpp"
-#include "render.hpp"
-#include "summary.hpp"
+#include "view/render.hpp"
+#include "eval/summary.hpp"
 
 namespace interplay::app {
 

@@ -1,0 +1,691 @@
+#include "interplay/sim/files.hpp"
+#include "eval/experiment.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "eval/bench.hpp"
+#include "interplay/learn/online.hpp"
+#include "interplay/learn/rl_train.hpp"
+#include "interplay/predictor/json_read.hpp"
+#include "view/fig6.hpp"
+#include "core/output.hpp"
+#include "view/plot.hpp"
+#include "core/process.hpp"
+#include "traffic/traffic_sets.hpp"
+#include "eval/training_runs.hpp"
+
+namespace interplay::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kDoneMarker = ".experiment-done";
+
+enum class Kind { kOurs, kNoInteraction, kNoExploration, kCvtr, kPpo, kSac, kTd3, kCounterfactual, kOracle };
+
+struct MethodInfo {
+  Kind kind;
+  const char* id;
+  const char* label;  ///< the paper's row name
+};
+constexpr MethodInfo kMethods[] = {{Kind::kOurs, "ours", "Ours"},
+                                   {Kind::kNoInteraction, "no_interaction", "w/o interaction"},
+                                   {Kind::kNoExploration, "no_exploration", "w/o exploration"},
+                                   {Kind::kCvtr, "cvtr", "w/ CVTR"},
+                                   {Kind::kPpo, "ppo", "PPO"},
+                                   {Kind::kSac, "sac", "SAC"},
+                                   {Kind::kTd3, "td3", "TD3"},
+                                   {Kind::kCounterfactual, "counterfactual", "Ours + counterfactual data"},
+                                   {Kind::kOracle, "oracle", "Oracle (privileged: true futures)"}};
+
+// Rows with nothing to train: CVTR and the oracle.
+bool is_fixed_predictor(Kind k) { return k == Kind::kCvtr || k == Kind::kOracle; }
+
+bool is_rl(Kind k) { return k == Kind::kPpo || k == Kind::kSac || k == Kind::kTd3; }
+
+const MethodSpec* spec_of(const ExperimentConfig& c, Kind k) {
+  switch (k) {
+    case Kind::kOurs: return &c.ours;
+    case Kind::kNoInteraction: return &c.no_interaction;
+    case Kind::kNoExploration: return &c.no_exploration;
+    case Kind::kPpo: return &c.ppo;
+    case Kind::kSac: return &c.sac;
+    case Kind::kTd3: return &c.td3;
+    case Kind::kCounterfactual: return &c.counterfactual;
+    case Kind::kCvtr:
+    case Kind::kOracle: return nullptr;
+  }
+  return nullptr;
+}
+
+std::string shell_quote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") == std::string::npos) return s;
+  std::string o = "'";
+  for (char ch : s) o += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return o + "'";
+}
+
+std::string command_line(const fs::path& self, const std::vector<std::string>& args) {
+  std::string o = shell_quote(self.string());
+  for (const auto& a : args) o += " " + shell_quote(a);
+  return o;
+}
+
+// Each method's training configuration and fixed file, checked when the experiment is planned: a
+// bad key in the SAC configuration would otherwise fail hours in, when that job starts.
+void check_method_inputs(const ExperimentConfig& c) {
+  for (const MethodInfo& m : kMethods) {
+    const MethodSpec* spec = spec_of(c, m.kind);
+    if (!spec || !spec->enabled) continue;
+    const std::string key = std::string(m.id) + (spec->fixed.empty() ? ".config" : ".fixed");
+    const std::string& file = spec->fixed.empty() ? spec->config : spec->fixed;
+    if (file.empty()) continue;
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw std::runtime_error(key + ": " + file + (fs::exists(file, ec) ? ": not a file" : ": no such file"));
+    if (!spec->fixed.empty()) continue;  // bench checks the model or policy itself
+    if (is_rl(m.kind)) {
+      learn::RlTrainConfig t;
+      sim::load_yaml_file(sim::describe(t), file);
+    } else {
+      learn::TrainConfig t;
+      sim::load_yaml_file(sim::describe(t), file);
+    }
+  }
+}
+
+void check_traffic_sets(const ExperimentConfig& c) {
+  if (c.traffic_sets.empty()) return;
+  for (const std::string& a : c.traffic_sets)
+    if (!is_traffic_assignment(a)) throw std::runtime_error("traffic_sets: " + a + ": expected traffic.driver.KEY=VALUE or traffic.vehicle.KEY=VALUE");
+  // Bad keys and values fail here, not in the first bench job.
+  (void)with_traffic_sets(sim::load_scenario(c.scenario_files.front()), c.traffic_sets);
+  for (const MethodInfo& m : kMethods) {
+    const MethodSpec* spec = spec_of(c, m.kind);
+    if (!is_fixed_predictor(m.kind) && spec && spec->enabled && spec->fixed.empty())
+      throw std::runtime_error(std::string("traffic_sets: apply to benches only, and ") + m.id +
+                               " is trained (training reads the traffic from the scenario files: put the values there, or use a fixed model)");
+  }
+}
+
+}  // namespace
+
+std::pair<double, double> wilson_interval(int k, int n) {
+  if (n <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054, p = static_cast<double>(k) / n, z2 = z * z / n;
+  const double centre = (p + z2 / 2.0) / (1.0 + z2), half = z * std::sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / (1.0 + z2);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
+  (void)parse_seed_list(c.test_seeds);  // a bad list fails here
+  if (c.scenario_files.empty()) throw std::runtime_error("scenarios: the experiment needs at least one scenario");
+  check_method_inputs(c);
+  check_traffic_sets(c);
+  ExperimentPlan plan;
+  std::vector<ExperimentJob> train, bench, merge;
+  for (const MethodInfo& m : kMethods) {
+    const MethodSpec* spec = spec_of(c, m.kind);
+    if (m.kind == Kind::kCvtr ? !c.cvtr : m.kind == Kind::kOracle ? !c.oracle : !spec->enabled) continue;
+    // The oracle forks the interplay world: it has no other.
+    const std::string world = world_name(m.kind == Kind::kCvtr ? c.cvtr_world : m.kind == Kind::kOracle ? BenchWorld::kInterplay : spec->world);
+    MethodRun run{m.id, world == "interplay" ? m.label : std::string(m.label) + " (" + world + " world)", {}, {}, {}, {}, is_rl(m.kind)};
+    std::vector<std::string> train_ids;  // per seed ("" when fixed)
+    std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
+    if (is_fixed_predictor(m.kind) || !spec->fixed.empty()) {
+      run.seeds = {"fixed"};
+      run.training = {fs::path()};
+      train_ids = {""};
+      if (is_fixed_predictor(m.kind)) flags.push_back({"--predictor", m.id});
+      else flags.push_back({is_rl(m.kind) ? "--policy" : "--model", spec->fixed});
+      run.products.push_back(is_fixed_predictor(m.kind) ? std::string() : spec->fixed);
+    } else {
+      if (c.training_seeds.empty()) throw std::runtime_error("training_seeds: needed to train " + std::string(m.id));
+      for (int seed : c.training_seeds) {
+        const std::string label = "seed" + std::to_string(seed);
+        const fs::path dir = out / "train" / (std::string(m.id) + "-" + label);
+        ExperimentJob j;
+        j.id = "train/" + std::string(m.id) + "-" + label;
+        j.stage = "train";
+        j.output = dir;
+        if (is_rl(m.kind)) {
+          j.args = {"train-rl", "--algo", m.kind == Kind::kPpo ? "ppo" : m.kind == Kind::kSac ? "sac" : "td3"};
+          if (!spec->config.empty()) j.args.insert(j.args.end(), {"--config", spec->config});
+          j.args.insert(j.args.end(), {"--set", "scenarios=" + yaml_flow_list(c.scenario_files), "--seed", std::to_string(seed)});
+          if (c.rl_budget_steps > 0) j.args.insert(j.args.end(), {"--budget", std::to_string(c.rl_budget_steps)});
+          j.args.insert(j.args.end(), {"-o", dir.string()});
+          j.resume_args = {"train-rl", "--resume", dir.string()};
+          flags.push_back({"--policy", (dir / "policy.pt").string()});
+          run.products.push_back((dir / "policy.pt").string());
+        } else {
+          j.args = {"train"};
+          j.args.insert(j.args.end(), c.scenario_files.begin(), c.scenario_files.end());
+          if (!spec->config.empty()) j.args.insert(j.args.end(), {"--config", spec->config});
+          j.args.insert(j.args.end(), {"--seed", std::to_string(seed), "--episodes", std::to_string(c.train_episodes)});
+          if (m.kind == Kind::kNoInteraction) j.args.push_back("--no-interaction");
+          if (m.kind == Kind::kNoExploration) j.args.push_back("--no-exploration");
+          if (m.kind == Kind::kCounterfactual) j.args.insert(j.args.end(), {"--counterfactual", std::to_string(c.counterfactual_branches)});
+          j.args.insert(j.args.end(), {"-o", dir.string()});
+          j.resume_args = {"train", "--resume", dir.string()};
+          flags.push_back({"--model", (dir / "model.ipred").string()});
+          run.products.push_back((dir / "model.ipred").string());
+        }
+        train.push_back(j);
+        train_ids.push_back(j.id);
+        run.seeds.push_back(label);
+        run.training.push_back(dir);
+      }
+    }
+    for (std::size_t s = 0; s < run.seeds.size(); ++s) {
+      const fs::path merged = out / "bench" / (std::string(m.id) + "-" + run.seeds[s]);
+      ExperimentJob mj;
+      mj.id = "merge/" + std::string(m.id) + "-" + run.seeds[s];
+      mj.stage = "merge";
+      mj.output = merged;
+      mj.args = {"bench-merge"};
+      for (int i = 0; i < c.bench_shards; ++i) {
+        const fs::path shard = merged / ("shard" + std::to_string(i));
+        ExperimentJob bj;
+        bj.id = "bench/" + std::string(m.id) + "-" + run.seeds[s] + "/shard" + std::to_string(i);
+        bj.stage = "bench";
+        bj.output = shard;
+        bj.args = {"bench"};
+        bj.args.insert(bj.args.end(), c.scenario_files.begin(), c.scenario_files.end());
+        bj.args.insert(bj.args.end(), flags[s].begin(), flags[s].end());
+        bj.args.insert(bj.args.end(), {"--seeds", c.test_seeds, "--shard", std::to_string(i) + "/" + std::to_string(c.bench_shards)});
+        for (const std::string& a : c.traffic_sets) bj.args.insert(bj.args.end(), {"--set", a});
+        if (world != "interplay") bj.args.insert(bj.args.end(), {"--world", world});
+        if (c.bench_workers > 0) bj.args.insert(bj.args.end(), {"--workers", std::to_string(c.bench_workers)});
+        bj.args.insert(bj.args.end(), {"-o", shard.string()});
+        if (!train_ids[s].empty()) bj.after = {train_ids[s]};
+        mj.after.push_back(bj.id);
+        bench.push_back(bj);
+        mj.args.push_back((shard / "bench.json").string());
+      }
+      mj.args.insert(mj.args.end(), {"-o", merged.string()});
+      merge.push_back(mj);
+      run.bench.push_back(merged);
+    }
+    plan.methods.push_back(run);
+  }
+  if (plan.methods.empty()) throw std::runtime_error("the experiment has no enabled method");
+  for (auto* stage : {&train, &bench, &merge}) plan.jobs.insert(plan.jobs.end(), stage->begin(), stage->end());
+  return plan;
+}
+
+bool job_done(const ExperimentJob& j) { return fs::exists(j.output / kDoneMarker); }
+
+bool run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& out, int parallel,
+              const std::function<void(std::size_t, std::size_t, const ExperimentJob&, double)>& progress,
+              const std::atomic<bool>* stop) {
+  sim::make_folder(out / "logs");
+  enum class State { kWaiting, kRunning, kDone };
+  std::map<std::string, State> state;
+  std::size_t total = plan.jobs.size(), done = 0;
+  for (const auto& j : plan.jobs) {
+    const bool d = job_done(j);
+    state[j.id] = d ? State::kDone : State::kWaiting;
+    done += d;
+  }
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::size_t running = 0;
+  std::string failure;
+  const auto stopping = [&] { return stop && stop->load(); };
+  // The first waiting job, in plan order, whose prerequisites have finished: a method's bench
+  // starts once its own training is done, not after every training of the experiment.
+  const auto next_ready = [&]() -> const ExperimentJob* {
+    for (const auto& j : plan.jobs) {
+      if (state[j.id] != State::kWaiting) continue;
+      if (std::all_of(j.after.begin(), j.after.end(), [&](const std::string& id) { return state[id] == State::kDone; })) return &j;
+    }
+    return nullptr;
+  };
+  const auto worker = [&] {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      const ExperimentJob* job = nullptr;
+      // Wakes on every finished job and, to notice a stop request, every 200 ms.
+      changed.wait_for(lock, std::chrono::milliseconds(200), [&] {
+        return !failure.empty() || stopping() || (job = next_ready()) != nullptr || running == 0;
+      });
+      if (!failure.empty() || stopping()) return;
+      if (!job && !(job = next_ready())) {
+        if (running == 0) return;  // nothing runs and nothing can start: finished
+        continue;
+      }
+      const ExperimentJob& j = *job;
+      state[j.id] = State::kRunning;
+      ++running;
+      lock.unlock();
+      // An interrupted training run continues from its checkpoint.
+      // (checkpoint.old/ is the complete one when a kill fell between the checkpoint's renames.)
+      const bool resume = !j.resume_args.empty() && (fs::exists(j.output / "checkpoint" / "state.json") ||
+                                                     fs::exists(j.output / "checkpoint.old" / "state.json"));
+      std::vector<std::string> argv{self.string()};
+      const auto& args = resume ? j.resume_args : j.args;
+      argv.insert(argv.end(), args.begin(), args.end());
+      const fs::path log = job_log_file(out, j.id);
+      const auto t0 = std::chrono::steady_clock::now();
+      // Appended: a resumed training's log keeps its earlier sittings.
+      const int rc = run_program(argv, log, {}, true, stop);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (rc == 0) {
+        sim::make_folder(j.output);
+        write_file((j.output / kDoneMarker).string(), command_line(self, args) + "\n");
+      }
+      lock.lock();
+      --running;
+      changed.notify_all();
+      if (rc != 0) {
+        state[j.id] = State::kWaiting;
+        if (stopping()) return;  // stopped on request: no marker, and not a failure
+        // 130 / 143: train and train-rl stopped by SIGINT / SIGTERM, checkpoint saved.
+        const bool interrupted = rc == 130 || rc == 143;
+        if (failure.empty())
+          failure = j.id + (interrupted ? " was interrupted (exit " : " failed (exit ") + std::to_string(rc) + "): see " + log.string() +
+                    (interrupted ? "; run the experiment again to continue it" : "");
+        return;
+      }
+      state[j.id] = State::kDone;
+      ++done;
+      if (progress) progress(done, total, j, seconds);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < std::max(1, parallel); ++w) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (!failure.empty()) throw std::runtime_error(failure);
+  return !stopping() && done == total;
+}
+
+// ------------------------------------------------------------------------------------ report
+
+namespace {
+
+struct Cell {
+  double success = 0.0, lo = 0.0, hi = 0.0, collision = 0.0, time_s = 0.0;
+  bool has_time = false;
+};
+
+struct Row {
+  std::string id, label;
+  int seeds = 0;
+  std::vector<Cell> scenarios;
+  Cell overall;
+};
+
+// A merged bench result of method `id`.
+BenchResult load_bench(const fs::path& f, const std::string& id) {
+  if (!fs::exists(f)) throw std::runtime_error(f.string() + ": missing (has the bench of " + id + " run?)");
+  return bench_from_json(predictor::read_json_file(f), f.string());
+}
+
+// Mean and the 95 % t interval of a few values (two-sided, k - 1 degrees of freedom).
+std::pair<double, std::pair<double, double>> mean_interval(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  if (v.size() < 2) return {m, {m, m}};
+  double ss = 0.0;
+  for (double x : v) ss += (x - m) * (x - m);
+  const double sd = std::sqrt(ss / static_cast<double>(v.size() - 1));
+  static const double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262};
+  const double t = v.size() - 2 < std::size(kT) ? kT[v.size() - 2] : 1.96;
+  const double h = t * sd / std::sqrt(static_cast<double>(v.size()));
+  return {m, {std::max(0.0, m - h), std::min(1.0, m + h)}};
+}
+
+Row row_of(const MethodRun& run, const std::vector<std::string>& scenario_names) {
+  Row r{run.id, run.label, static_cast<int>(run.seeds.size()), {}, {}};
+  std::vector<BenchResult> results;
+  for (const fs::path& dir : run.bench) results.push_back(load_bench(dir / "bench.json", run.id));
+  std::vector<double> overall_per_seed(results.size(), 0.0);
+  for (const std::string& sc : scenario_names) {
+    Cell cell;
+    std::vector<double> success, collision, times;
+    int k = 0, n = 0;
+    for (std::size_t s = 0; s < results.size(); ++s) {
+      const OutcomeStats st = stats_of(results[s], results[s].config.methods.at(0), sc);
+      success.push_back(st.success_rate());
+      collision.push_back(st.collision_rate());
+      if (st.reached > 0) times.push_back(st.mean_time_to_goal_s());
+      overall_per_seed[s] += st.success_rate() / static_cast<double>(scenario_names.size());
+      k += st.reached;
+      n += st.episodes;
+    }
+    const auto [m, ci] = mean_interval(success);
+    cell.success = m;
+    std::tie(cell.lo, cell.hi) = results.size() > 1 ? ci : wilson_interval(k, n);
+    cell.collision = mean_interval(collision).first;
+    cell.has_time = !times.empty();
+    if (cell.has_time) {
+      for (double t : times) cell.time_s += t / static_cast<double>(times.size());
+    }
+    r.scenarios.push_back(cell);
+  }
+  const auto [m, ci] = mean_interval(overall_per_seed);
+  r.overall.success = m;
+  if (results.size() > 1) {
+    std::tie(r.overall.lo, r.overall.hi) = ci;
+  } else {
+    int k = 0, n = 0;
+    for (const std::string& sc : scenario_names) {
+      const OutcomeStats st = stats_of(results[0], results[0].config.methods.at(0), sc);
+      k += st.reached;
+      n += st.episodes;
+    }
+    std::tie(r.overall.lo, r.overall.hi) = wilson_interval(k, n);
+  }
+  return r;
+}
+
+std::string pct(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f %%", 100.0 * x);
+  return b;
+}
+std::string pct_ci(const Cell& c) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f %% [%.0f, %.0f]", 100.0 * c.success, 100.0 * c.lo, 100.0 * c.hi);
+  return b;
+}
+std::string secs(const Cell& c) {
+  if (!c.has_time) return "–";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f s", c.time_s);
+  return b;
+}
+
+// The paper's rows (Tables 1 and 2 of Huang et al. 2023), in its scenario order.
+struct PaperRow {
+  const char* label;
+  double success[3];
+  double second[3];  ///< Table 1: time (s, 0 = none); Table 2: collision rate
+  double overall;
+};
+constexpr PaperRow kPaperTable1[] = {{"TD3", {0.06, 0.0, 0.12}, {13.5, 0.0, 22.5}, 0.06},
+                                     {"SAC", {0.54, 0.0, 0.40}, {10.1, 0.0, 17.8}, 0.313},
+                                     {"PPO", {0.76, 0.0, 0.98}, {15.1, 0.0, 27.2}, 0.58},
+                                     {"Ours", {0.98, 1.0, 1.0}, {11.9, 14.3, 16.3}, 0.993}};
+constexpr PaperRow kPaperTable2[] = {{"w/ CVTR", {0.78, 0.90, 0.94}, {0.22, 0.08, 0.06}, 0.873},
+                                     {"w/o exploration", {0.94, 0.98, 0.98}, {0.04, 0.02, 0.02}, 0.967},
+                                     {"w/o interaction", {0.94, 0.94, 1.0}, {0.04, 0.04, 0.0}, 0.96},
+                                     {"Ours", {0.98, 1.0, 1.0}, {0.02, 0.0, 0.0}, 0.993}};
+
+struct TableSpec {
+  std::string name;
+  std::vector<std::string> ids;  ///< rows in the paper's order
+  bool time_column;              ///< Table 1: time; Table 2: collision
+  const PaperRow* paper;
+  std::size_t paper_rows;
+};
+
+std::vector<fs::path> write_table(const TableSpec& t, const std::vector<Row>& rows, const std::vector<std::string>& scenarios,
+                                  const std::string& interval_note, const fs::path& out) {
+  std::vector<const Row*> chosen;
+  for (const auto& id : t.ids)
+    for (const Row& r : rows)
+      if (r.id == id) chosen.push_back(&r);
+  if (chosen.empty()) return {};
+  std::ostringstream md, csv;
+  nlohmann::json j;
+  md << "| Method |";
+  for (const auto& sc : scenarios) md << " " << sc << " success | " << (t.time_column ? "time" : "collision") << " |";
+  md << " Overall success |\n|---|";
+  for (std::size_t k = 0; k < scenarios.size(); ++k) md << "---|---|";
+  md << "---|\n";
+  csv << "method,source,seeds";
+  for (const auto& sc : scenarios) csv << "," << sc << "_success," << sc << "_success_lo," << sc << "_success_hi," << sc << "_collision," << sc << "_time_s";
+  csv << ",overall_success,overall_lo,overall_hi\n";
+  for (const Row* r : chosen) {
+    md << "| " << r->label << " (interplay, " << r->seeds << (r->seeds == 1 ? " run" : " runs") << ") |";
+    csv << r->id << ",interplay," << r->seeds;
+    nlohmann::json jr{{"method", r->id}, {"label", r->label}, {"seeds", r->seeds}};
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      const Cell& c = r->scenarios[k];
+      md << " " << pct_ci(c) << " | " << (t.time_column ? secs(c) : pct(c.collision)) << " |";
+      csv << "," << c.success << "," << c.lo << "," << c.hi << "," << c.collision << "," << (c.has_time ? std::to_string(c.time_s) : "");
+      jr["scenarios"][scenarios[k]] = {{"success", c.success}, {"interval", {c.lo, c.hi}}, {"collision", c.collision},
+                                       {"time_to_goal_s", c.has_time ? nlohmann::json(c.time_s) : nlohmann::json()}};
+    }
+    md << " **" << pct_ci(r->overall) << "** |\n";
+    csv << "," << r->overall.success << "," << r->overall.lo << "," << r->overall.hi << "\n";
+    jr["overall"] = {{"success", r->overall.success}, {"interval", {r->overall.lo, r->overall.hi}}};
+    j["rows"].push_back(jr);
+  }
+  // The paper's rows beside ours (its scenario order: intersection, merge, overtake).
+  const bool paper_order = scenarios == std::vector<std::string>{"intersection", "merge", "overtake"};
+  if (paper_order)
+    for (std::size_t p = 0; p < t.paper_rows; ++p) {
+      const PaperRow& pr = t.paper[p];
+      md << "| " << pr.label << " (paper) |";
+      for (int k = 0; k < 3; ++k) {
+        char b[32];
+        if (t.time_column) std::snprintf(b, sizeof b, pr.second[k] > 0 ? "%.1f s" : "–", pr.second[k]);
+        else std::snprintf(b, sizeof b, "%.0f %%", 100.0 * pr.second[k]);
+        md << " " << pct(pr.success[k]) << " | " << b << " |";
+      }
+      md << " " << pct(pr.overall) << " |\n";
+      j["paper"].push_back({{"label", pr.label}, {"success", {pr.success[0], pr.success[1], pr.success[2]}},
+                            {t.time_column ? "time_s" : "collision", {pr.second[0], pr.second[1], pr.second[2]}}, {"overall", pr.overall}});
+    }
+  md << "\nSuccess with its 95 % interval in brackets: " << interval_note << " Overall = the mean of the scenarios' success rates.\n";
+  j["interval"] = interval_note;
+  const fs::path base = out / t.name;
+  write_file(base.string() + ".md", md.str());
+  write_file(base.string() + ".csv", csv.str());
+  write_file(base.string() + ".json", j.dump(2) + "\n");
+  return {base.string() + ".md", base.string() + ".csv", base.string() + ".json"};
+}
+
+// Mean over seeds of a per-episode curve (cut to the shortest run).
+Series mean_curve(const MethodRun& run, const std::string& file, const std::string& xcol, const std::string& ycol, bool cumulative_x,
+                  std::size_t colour) {
+  Series s{run.label, {}, {}, palette(colour)};
+  std::vector<std::vector<double>> xs, ys;
+  for (const fs::path& dir : run.training) {
+    if (dir.empty()) continue;
+    auto cols = read_csv_columns(dir / file);
+    if (cols[xcol].empty() || cols[ycol].empty()) continue;
+    std::vector<double> x = cols[xcol];
+    if (cumulative_x)
+      for (std::size_t i = 1; i < x.size(); ++i) x[i] += x[i - 1];
+    xs.push_back(x);
+    ys.push_back(cols[ycol]);
+  }
+  if (xs.empty()) return s;
+  std::size_t n = xs[0].size();
+  for (const auto& v : xs) n = std::min(n, v.size());
+  for (const auto& v : ys) n = std::min(n, v.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    double x = 0.0, y = 0.0;
+    for (std::size_t k = 0; k < xs.size(); ++k) {
+      x += xs[k][i] / static_cast<double>(xs.size());
+      y += ys[k][i] / static_cast<double>(ys.size());
+    }
+    s.x.push_back(x);
+    s.y.push_back(y);
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const fs::path& out) {
+  std::vector<std::string> scenarios;
+  std::vector<Row> rows;
+  // A report while the experiment is still going (--report-only between sittings) holds the runs
+  // benched so far and says which are not in it yet.
+  std::vector<std::string> missing;
+  for (const MethodRun& run : plan.methods) {
+    MethodRun benched{run.id, run.label, {}, {}, {}, {}, run.rl};
+    for (std::size_t s = 0; s < run.bench.size(); ++s)
+      if (fs::exists(run.bench[s] / "bench.json")) {
+        benched.seeds.push_back(run.seeds[s]);
+        benched.bench.push_back(run.bench[s]);
+        benched.training.push_back(run.training[s]);
+        benched.products.push_back(run.products[s]);
+      }
+    if (benched.bench.size() < run.bench.size())
+      missing.push_back(run.label + (benched.bench.empty() ? std::string()
+                                                           : " (" + std::to_string(run.bench.size() - benched.bench.size()) + " of " +
+                                                                 std::to_string(run.bench.size()) + " runs)"));
+    if (benched.bench.empty()) continue;
+    if (scenarios.empty()) scenarios = load_bench(benched.bench.front() / "bench.json", run.id).scenario_names;
+    rows.push_back(row_of(benched, scenarios));
+  }
+  const bool several = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.seeds > 1; });
+  std::string note = several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
+                             : "Wilson over the test flows (one run per method).";
+  if (!missing.empty()) {
+    note += " Not benched yet, so not in the tables:";
+    for (std::size_t k = 0; k < missing.size(); ++k) note += (k ? ", " : " ") + missing[k];
+    note += ".";
+  }
+  std::vector<fs::path> files;
+  // Nothing benched yet (a report between sittings): no tables, the training figures still.
+  if (!rows.empty()) {
+    for (const TableSpec& t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
+                               TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)},
+                               // The counterfactual comparison (docs/counterfactual.md): only where its rows exist.
+                               TableSpec{"table_counterfactual", {"oracle", "cvtr", "ours", "counterfactual"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
+      if (t.name == "table_counterfactual" &&
+          std::none_of(rows.begin(), rows.end(), [](const Row& r) { return r.id == "oracle" || r.id == "counterfactual"; }))
+        continue;
+      const auto f = write_table(t, rows, scenarios, note, out);
+      files.insert(files.end(), f.begin(), f.end());
+    }
+  }
+  // Figure 5: (a) success over training, RL against ours; (b) the ablations; (c) ADE and FDE.
+  const auto run_of = [&](const std::string& id) -> const MethodRun* {
+    for (const MethodRun& r : plan.methods)
+      if (r.id == id) return &r;
+    return nullptr;
+  };
+  const auto figure = [&](const std::string& name, const std::vector<Series>& series, PlotOptions o) {
+    std::vector<Series> kept;
+    for (const Series& s : series)
+      if (!s.x.empty()) kept.push_back(s);
+    if (kept.empty()) return;
+    for (const char* ext : {".svg", ".png"}) {
+      plot_lines(kept, o, out / (name + ext));
+      files.push_back(out / (name + ext));
+    }
+  };
+  std::vector<Series> a_ep, a_steps, b_ep, c_ade;
+  std::size_t colour = 0;
+  for (const char* id : {"ours", "ppo", "sac", "td3"})
+    if (const MethodRun* r = run_of(id)) {
+      const bool rl = std::string(id) != "ours";
+      a_ep.push_back(mean_curve(*r, "planner_log.csv", "episodes", "success_rate", false, colour));
+      a_steps.push_back(rl ? mean_curve(*r, "planner_log.csv", "sim_steps", "success_rate", false, colour)
+                           : mean_curve(*r, "planner_log.csv", "timesteps", "success_rate", true, colour));
+      ++colour;
+    }
+  colour = 0;
+  for (const char* id : {"ours", "no_interaction", "no_exploration"})
+    if (const MethodRun* r = run_of(id)) b_ep.push_back(mean_curve(*r, "planner_log.csv", "episodes", "success_rate", false, colour++));
+  colour = 0;
+  for (const char* id : {"ours", "no_interaction"})
+    if (const MethodRun* r = run_of(id)) {
+      Series ade = mean_curve(*r, "predictor_log.csv", "steps", "ADE", false, colour), fde = mean_curve(*r, "predictor_log.csv", "steps", "FDE", false, colour + 1);
+      ade.label += " ADE";
+      fde.label += " FDE";
+      c_ade.push_back(ade);
+      c_ade.push_back(fde);
+      colour += 2;
+    }
+  figure("fig5a", a_ep, {"Success rate over training (last 60 episodes)", "episodes", "success rate", 0.0, 1.0, false, 640, 400});
+  figure("fig5a_steps", a_steps, {"Success rate over training (last 60 episodes)", "simulator steps", "success rate", 0.0, 1.0, false, 640, 400});
+  figure("fig5b", b_ep, {"Ablations: success rate over training", "episodes", "success rate", 0.0, 1.0, false, 640, 400});
+  figure("fig5c", c_ade, {"Prediction error over training", "gradient steps", "metres (log scale)", 0.0, 0.0, true, 640, 400});
+  const auto training = summarise_training(plan, out);
+  if (!training.empty()) {
+    write_file((out / "training.md").string(), training_markdown(training));
+    write_file((out / "training.json").string(), training_json(training).dump(2) + "\n");
+    files.insert(files.end(), {out / "training.md", out / "training.json"});
+  }
+  const MethodRun* ours = run_of("ours");
+  const MethodRun* plain = run_of("no_interaction");
+  // Figure 6 with the trained model only (a stopped run's folder holds its last checkpoint's).
+  const auto trained = [](const MethodRun* r) {
+    return r && !r->products.empty() && (r->training.front().empty() || fs::exists(r->training.front() / kDoneMarker));
+  };
+  if (trained(ours)) {
+    const auto f6 = write_fig6(config.scenario_files, ours->products.front(), trained(plain) ? plain->products.front() : "", out);
+    files.insert(files.end(), f6.begin(), f6.end());
+  }
+  return files;
+}
+
+std::vector<fs::path> write_slurm(const ExperimentPlan& plan, const fs::path& self, const fs::path& config_file, const fs::path& out,
+                                  const fs::path& dir) {
+  sim::make_folder(dir);
+  sim::make_folder(out / "logs");
+  std::vector<fs::path> files;
+  std::vector<std::string> stages;
+  for (const char* stage : {"train", "bench", "merge"}) {
+    std::vector<const ExperimentJob*> jobs;
+    for (const auto& j : plan.jobs)
+      if (j.stage == stage) jobs.push_back(&j);
+    if (jobs.empty()) continue;
+    std::ostringstream o;
+    o << "#!/usr/bin/env bash\n# interplay experiment: the " << stage << " jobs as one Slurm job array; each task is one interplay command.\n"
+      << "#SBATCH --job-name=interplay-" << stage << "\n#SBATCH --chdir=" << fs::current_path().string() << "\n#SBATCH --array=0-"
+      << jobs.size() - 1 << "\n#SBATCH --output="
+      << (out / "logs" / (std::string("slurm-") + stage + "-%a.log")).string() << "\nset -euo pipefail\n"
+      << "case \"$SLURM_ARRAY_TASK_ID\" in\n";
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      const ExperimentJob& j = *jobs[k];
+      const std::string marker = shell_quote((j.output / kDoneMarker).string());
+      o << "  " << k << ")  # " << j.id << "\n    [ -e " << marker << " ] && exit 0\n";
+      if (!j.resume_args.empty())
+        o << "    if [ -e " << shell_quote((j.output / "checkpoint" / "state.json").string()) << " ] || [ -e "
+          << shell_quote((j.output / "checkpoint.old" / "state.json").string()) << " ]; then " << command_line(self, j.resume_args)
+          << "; else " << command_line(self, j.args) << "; fi\n";
+      else
+        o << "    " << command_line(self, j.args) << "\n";
+      o << "    mkdir -p " << shell_quote(j.output.string()) << " && echo done > " << marker << " ;;\n";
+    }
+    o << "esac\n";
+    const fs::path f = dir / (std::string(stage) + ".sbatch");
+    write_file(f.string(), o.str());
+    fs::permissions(f, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+    files.push_back(f);
+    stages.push_back(stage);
+  }
+  std::ostringstream r;
+  r << "#!/usr/bin/env bash\n# interplay experiment: the tables and figures once every job has finished.\n#SBATCH --job-name=interplay-report\n#SBATCH --chdir="
+    << fs::current_path().string() << "\n#SBATCH --output="
+    << (out / "logs" / "slurm-report.log").string() << "\nset -euo pipefail\n"
+    << command_line(self, {"experiment", config_file.string(), "-o", out.string(), "--report-only"}) << "\n";
+  write_file((dir / "report.sbatch").string(), r.str());
+  files.push_back(dir / "report.sbatch");
+  stages.push_back("report");
+  std::ostringstream s;
+  s << "#!/usr/bin/env bash\n# Submits the experiment's stages in order, each after the previous one succeeded.\nset -euo pipefail\ncd \"$(dirname \"$0\")\"\n"
+    << "dep=\"\"\n";
+  for (const auto& st : stages)
+    s << "id=$(sbatch --parsable ${dep:+--dependency=afterok:$dep} " << st << ".sbatch)\necho \"" << st << ": job $id\"\ndep=\"${id%%;*}\"\n";
+  write_file((dir / "submit.sh").string(), s.str());
+  fs::permissions(dir / "submit.sh", fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+  files.push_back(dir / "submit.sh");
+  return files;
+}
+
+}  // namespace interplay::app
