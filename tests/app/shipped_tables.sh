@@ -2,7 +2,8 @@
 # The shipped models and policies reproduce the README's Tables 1 and 2 exactly:
 # `interplay experiment configs/experiment-shipped.yaml` (every shipped model and policy as a fixed
 # method, CVTR, seeds 0-49; benches only, nothing trained) must write docs/results/table{1,2}.md
-# byte for byte, and the README must hold those tables verbatim.
+# byte for byte, docs/results.md must hold those tables verbatim, and the README's headline table
+# every interplay row's overall success.
 # The kernels compute the same bits on every CPU, kernel set and thread count (the numerics test),
 # so this runs on any x86-64 CPU: on the fastest kernel set it supports, the scalar one if nothing
 # faster exists (much slower, but the same tables).
@@ -17,6 +18,7 @@ fails=0
   echo "FAIL the shipped experiment did not run"; cat "$tmp/err"; tail -n 20 "$tmp"/e/logs/*.log; exit 1
 }
 readme=$(cat README.md)
+results=$(cat docs/results.md)
 for t in table1 table2; do
   if cmp -s "$tmp/e/$t.md" "docs/results/$t.md"; then
     echo "ok   $t.md equals docs/results/$t.md"
@@ -24,11 +26,18 @@ for t in table1 table2; do
     echo "FAIL $t.md differs from docs/results/$t.md:"; diff "docs/results/$t.md" "$tmp/e/$t.md"; fails=$((fails + 1))
   fi
   table=$(cat "docs/results/$t.md")
-  if [[ "$readme" == *"$table"* ]]; then
-    echo "ok   the README holds docs/results/$t.md"
+  if [[ "$results" == *"$table"* ]]; then
+    echo "ok   docs/results.md holds docs/results/$t.md"
   else
-    echo "FAIL the README does not hold docs/results/$t.md verbatim"; fails=$((fails + 1))
+    echo "FAIL docs/results.md does not hold docs/results/$t.md verbatim"; fails=$((fails + 1))
   fi
+  while IFS= read -r overall; do
+    if [[ "$readme" == *"| $overall |"* ]]; then
+      echo "ok   the README's headline table has $overall"
+    else
+      echo "FAIL the README's headline table lacks $overall ($t.md)"; fails=$((fails + 1))
+    fi
+  done < <(grep '(interplay, ' "docs/results/$t.md" | sed -E 's/.*\*\*([^*]+)\*\* \|$/\1/')
 done
 [ "$fails" -eq 0 ] && echo "shipped tables: reproduced"
 exit $((fails > 0))
