@@ -78,6 +78,7 @@ if [ -e "$(dirname "$bin")/../lib/interplay/libinterplay_neural.so" ]; then
   printf 'PK\x03\x04 not really a zip' >"$tmp/policy.pt"
   expect_error "bench: corrupt policy" 1 "policy.pt: not a readable agent archive" "$bin" bench --policy "$tmp/policy.pt" --seeds 0
   expect_error "bench: missing policy" 1 "none.pt: cannot open the policy (no such file)" "$bin" bench --policy "$tmp/none.pt" --seeds 0
+  expect_error "evaluate --drive a missing model" 1 "$tmp/none.ipred: cannot open" "$bin" evaluate --drive "$tmp/none.ipred" --seeds 0
 else
   echo "skip the train-rl and bench --policy cases that need libinterplay_neural.so (not built here)"
 fi
@@ -188,7 +189,6 @@ expect_error "bench --predictor oracle --world sumo" 1 "--predictor oracle forks
   "$bin" bench --predictor oracle --world sumo --seeds 0 -o "$tmp/b_oracle"
 expect_error "run --predictor oracle --world sumo" 1 "cannot be forked (use --world interplay)" "$bin" run "$scenario" --predictor oracle --world sumo
 expect_error "evaluate --predictor oracle" 1 "--predictor oracle: the oracle is always evaluated" "$bin" evaluate --predictor oracle --seeds 0
-expect_error "evaluate --drive a missing model" 1 "$tmp/none.ipred: cannot open" "$bin" evaluate --drive "$tmp/none.ipred" --seeds 0
 expect_error "evaluate --every 0" 2 "--every: Value 0 not in range 1 to 1000" "$bin" evaluate --every 0
 expect_error "evaluate --seeds x" 1 "x" "$bin" evaluate --seeds x
 
