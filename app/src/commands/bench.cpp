@@ -108,7 +108,7 @@ void add_bench(CLI::App& cli, Commands& c) {
     }
     if (!o->out_dir.empty()) {
       sim::make_folder(o->out_dir);
-      log.open_folder(o->out_dir);
+      log.open_folder(o->out_dir, std::to_string(cfg.workers) + " workers");
     }
     std::optional<Progress> progress;
     const auto result = run_bench(cfg, [&](std::size_t done, std::size_t total) {

@@ -467,7 +467,7 @@ void add_calibrate(CLI::App& cli, Commands& c) {
     const std::vector<std::string> files = o->files.empty() ? paper_scenarios() : o->files;
     if (!o->out_dir.empty()) {
       sim::make_folder(o->out_dir);
-      log.open_folder(o->out_dir);
+      log.open_folder(o->out_dir, "1 thread");
     }
     check_calibrate_sets(o->sets);
     const sim::WorldOptions world_options = world_sets(o->sets);

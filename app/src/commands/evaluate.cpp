@@ -64,7 +64,7 @@ void add_evaluate(CLI::App& cli, Commands& c) {
     if (cfg.workers <= 0) cfg.workers = default_workers();
     if (!o->out_dir.empty()) {
       sim::make_folder(o->out_dir);
-      log.open_folder(o->out_dir);
+      log.open_folder(o->out_dir, std::to_string(cfg.workers) + " workers");
     }
     const auto t0 = std::chrono::steady_clock::now();
     const EvaluateResult r = run_evaluate(cfg, [&](const std::string& what) {

@@ -95,7 +95,7 @@ void add_experiment(CLI::App& cli, Commands& c) {
       lock.emplace(dir, "an interplay experiment");
       std::size_t todo = 0;
       for (const auto& j : plan.jobs) todo += !job_done(j);
-      log.open_folder(dir, todo < plan.jobs.size() ? "continuing: " + std::to_string(plan.jobs.size() - todo) + " of " +
+      log.open_folder(dir, std::to_string(o->jobs) + " jobs at a time", todo < plan.jobs.size() ? "continuing: " + std::to_string(plan.jobs.size() - todo) + " of " +
                                                          std::to_string(plan.jobs.size()) + " jobs already done"
                                                    : "");
       for (const auto& j : plan.jobs)

@@ -123,7 +123,7 @@ void add_run(CLI::App& cli, Commands& c) {
     const sim::ExternalTrafficFactory external = world_traffic(r->world, sc);
     if (!r->out_dir.empty()) {
       sim::make_folder(r->out_dir);
-      log.open_folder(r->out_dir);
+      log.open_folder(r->out_dir, std::to_string(r->workers > 0 ? r->workers : default_workers()) + " workers");
     }
     std::optional<Progress> progress;
     if (seeds.size() > 1) progress.emplace(log, "run", seeds.size());

@@ -96,7 +96,7 @@ void add_train(CLI::App& cli, Commands& c) {
     // One training per folder (a resume of a missing folder fails below, naming it).
     std::optional<FolderLock> lock;
     if (o->resume.empty() || std::filesystem::is_directory(dir)) lock.emplace(dir, "a training");
-    if (lock) log.open_folder(dir, o->resume.empty() ? "" : "resumed from " + dir + "'s last checkpoint");
+    if (lock) log.open_folder(dir, o->resume.empty() ? std::to_string(cfg.threads) + " torch threads for the gradient steps (0: every core), planning on 1" : "its saved threads" + std::string(threads_override > 0 ? " (--threads " + std::to_string(threads_override) + ")" : ""), o->resume.empty() ? "" : "resumed from " + dir + "'s last checkpoint");
     if (o->resume.empty()) neural().run_training(cfg, o->out_dir, report, stop);
     else neural().resume_training(o->resume, episodes_override, threads_override, report, stop);
     log.end_live_line();

@@ -82,7 +82,7 @@ void add_train_rl(CLI::App& cli, Commands& c) {
     // One training per folder (a resume of a missing folder fails below, naming it).
     std::optional<FolderLock> lock;
     if (o->resume.empty() || std::filesystem::is_directory(dir)) lock.emplace(dir, "a training");
-    if (lock) log.open_folder(dir, o->resume.empty() ? "" : "resumed from " + dir + "'s last checkpoint");
+    if (lock) log.open_folder(dir, "its configuration's threads", o->resume.empty() ? "" : "resumed from " + dir + "'s last checkpoint");
     if (o->resume.empty()) neural().run_rl_training(cfg, o->out_dir, report, stop);
     else neural().resume_rl_training(o->resume, budget_override, report, stop);
     log.end_live_line();

@@ -71,7 +71,7 @@ void Log::set_command_line(int argc, char** argv) {
   }
 }
 
-void Log::open_folder(const std::filesystem::path& dir, const std::string& note) {
+void Log::open_folder(const std::filesystem::path& dir, const std::string& threads, const std::string& note) {
   if (impl_->file) return;
   const std::string f = (dir / "interplay.log").string();
   try {
@@ -86,7 +86,7 @@ void Log::open_folder(const std::filesystem::path& dir, const std::string& note)
   to_file("---- " + impl_->command_line);
   to_file("code: " + code_text());
   to_file("machine: " + predictor::cpu_model() + ", kernel set " + predictor::kernel_set_name(predictor::default_kernel_set()) + ", " +
-          std::to_string(std::max(1u, std::thread::hardware_concurrency())) + " cores");
+          std::to_string(std::max(1u, std::thread::hardware_concurrency())) + " cores; this run: " + threads);
   if (!note.empty()) debug(note);  // stderr shows it with -v only: an error right after stays one line
 }
 

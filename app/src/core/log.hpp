@@ -33,7 +33,8 @@ class Log {
   /// Opens DIR/interplay.log (appending; the folder must exist) and writes the header: the time,
   /// the command line, the code and the machine. `note` (e.g. "resumed from the checkpoint at
   /// episode 40") is logged right after it. Only the first folder of a process is opened.
-  void open_folder(const std::filesystem::path& dir, const std::string& note = "");
+  /// `threads`: what this command runs on ("2 workers", "1 torch thread"), for the machine line.
+  void open_folder(const std::filesystem::path& dir, const std::string& threads, const std::string& note = "");
   /// Where the file is ("" when none).
   std::string file() const;
 
