@@ -598,10 +598,10 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
       ++colour;
     }
   colour = 0;
-  for (const char* id : {"ours", "no_interaction", "no_exploration"})
+  for (const char* id : {"ours", "no_interaction", "no_exploration", "counterfactual"})
     if (const MethodRun* r = run_of(id)) b_ep.push_back(mean_curve(*r, "planner_log.csv", "episodes", "success_rate", false, colour++));
   colour = 0;
-  for (const char* id : {"ours", "no_interaction"})
+  for (const char* id : {"ours", "no_interaction", "counterfactual"})
     if (const MethodRun* r = run_of(id)) {
       Series ade = mean_curve(*r, "predictor_log.csv", "steps", "ADE", false, colour), fde = mean_curve(*r, "predictor_log.csv", "steps", "FDE", false, colour + 1);
       ade.label += " ADE";
