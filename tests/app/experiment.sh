@@ -59,6 +59,16 @@ for f in configs/paper.yaml configs/paper-seed1.yaml configs/experiment-shipped.
   "$bin" experiment "$f" -o "$tmp/p" --dry-run >/dev/null 2>"$tmp/err6"
   check "the shipped $f plans" [ $? -eq 0 ]
 done
+# A second test set and the SUMO world beside: their own bench jobs (the SUMO ones with --world sumo,
+# nothing trained again) and their own rows; the oracle and the counterfactual method are planned
+# as asked (the oracle never in the SUMO world).
+printf 'scenarios: [scenarios/overtake.yaml]\ntest_seeds: "0-1"\nextra_test_seeds: "50-51"\ntraining_seeds: [1]\ntrain_episodes: 3\ncvtr: true\ncvtr_also_sumo: true\noracle: true\nours: {config: tests/app/experiment-train.yaml, also_sumo: true}\ncounterfactual: {enabled: true, config: tests/app/experiment-train.yaml}\nno_interaction: {enabled: false}\nno_exploration: {enabled: false}\nppo: {enabled: false}\nsac: {enabled: false}\ntd3: {enabled: false}\n' >"$tmp/more.yaml"
+"$bin" experiment "$tmp/more.yaml" -o "$tmp/m" --dry-run >"$tmp/plan" 2>&1
+check "extra test seeds and also_sumo plan their benches" grep -q "bench/ours_sumo_seeds50-51-seed1/shard0 .*--model $tmp/m/train/ours-seed1/model.ipred --seeds 50-51 --shard 0/1 --world sumo" "$tmp/plan"
+check "the CVTR row in both worlds on both test sets" [ "$(grep -c '^todo bench/cvtr' "$tmp/plan")" -eq 4 ]
+check "the oracle on both test sets, never in the SUMO world" [ "$(grep -c '^todo bench/oracle' "$tmp/plan")" -eq 2 -a "$(grep '^todo bench/oracle' "$tmp/plan" | grep -c -- '--world')" -eq 0 ]
+check "the counterfactual method trains with --counterfactual 1" grep -q "train/counterfactual-seed1 .*--counterfactual 1" "$tmp/plan"
+check "nothing trained twice" [ "$(grep -c '^todo train/' "$tmp/plan")" -eq 2 ]
 # Stopped with SIGINT (or SIGTERM): the running training saves its checkpoint and is not marked
 # done; the next run continues it, its log appended.
 printf 'scenarios: [scenarios/overtake.yaml]\ntest_seeds: "0"\ntraining_seeds: [1]\ntrain_episodes: 1000\ncvtr: false\nours: {config: tests/app/experiment-train.yaml}\nno_interaction: {enabled: false}\nno_exploration: {enabled: false}\nppo: {enabled: false}\nsac: {enabled: false}\ntd3: {enabled: false}\n' >"$tmp/long.yaml"

@@ -54,6 +54,13 @@ constexpr MethodInfo kMethods[] = {{Kind::kOurs, "ours", "Ours"},
 // Rows with nothing to train: CVTR and the oracle.
 bool is_fixed_predictor(Kind k) { return k == Kind::kCvtr || k == Kind::kOracle; }
 
+// The folder and id tag of the extra test set: "_seeds50-249".
+std::string extra_tag(const std::string& seeds) {
+  std::string t = "_seeds";
+  for (char ch : seeds) t += ch == ',' ? '_' : ch;
+  return t;
+}
+
 bool is_rl(Kind k) { return k == Kind::kPpo || k == Kind::kSac || k == Kind::kTd3; }
 
 const MethodSpec* spec_of(const ExperimentConfig& c, Kind k) {
@@ -132,6 +139,7 @@ std::pair<double, double> wilson_interval(int k, int n) {
 
 ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   (void)parse_seed_list(c.test_seeds);  // a bad list fails here
+  if (!c.extra_test_seeds.empty()) (void)parse_seed_list(c.extra_test_seeds);
   if (c.scenario_files.empty()) throw std::runtime_error("scenarios: the experiment needs at least one scenario");
   check_method_inputs(c);
   check_traffic_sets(c);
@@ -189,37 +197,63 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
         run.training.push_back(dir);
       }
     }
-    for (std::size_t s = 0; s < run.seeds.size(); ++s) {
-      const fs::path merged = out / "bench" / (std::string(m.id) + "-" + run.seeds[s]);
-      ExperimentJob mj;
-      mj.id = "merge/" + std::string(m.id) + "-" + run.seeds[s];
-      mj.stage = "merge";
-      mj.output = merged;
-      mj.args = {"bench-merge"};
-      for (int i = 0; i < c.bench_shards; ++i) {
-        const fs::path shard = merged / ("shard" + std::to_string(i));
-        ExperimentJob bj;
-        bj.id = "bench/" + std::string(m.id) + "-" + run.seeds[s] + "/shard" + std::to_string(i);
-        bj.stage = "bench";
-        bj.output = shard;
-        bj.args = {"bench"};
-        bj.args.insert(bj.args.end(), c.scenario_files.begin(), c.scenario_files.end());
-        bj.args.insert(bj.args.end(), flags[s].begin(), flags[s].end());
-        bj.args.insert(bj.args.end(), {"--seeds", c.test_seeds, "--shard", std::to_string(i) + "/" + std::to_string(c.bench_shards)});
-        for (const std::string& a : c.traffic_sets) bj.args.insert(bj.args.end(), {"--set", a});
-        if (world != "interplay") bj.args.insert(bj.args.end(), {"--world", world});
-        if (c.bench_workers > 0) bj.args.insert(bj.args.end(), {"--workers", std::to_string(c.bench_workers)});
-        bj.args.insert(bj.args.end(), {"-o", shard.string()});
-        if (!train_ids[s].empty()) bj.after = {train_ids[s]};
-        mj.after.push_back(bj.id);
-        bench.push_back(bj);
-        mj.args.push_back((shard / "bench.json").string());
+    // Bench shards and a merge per training seed, for one test set in one world; the returned run
+    // reads them. `id` names the folders and jobs (the method's id, or a variant's).
+    const auto add_benches = [&](MethodRun r, const std::string& seeds, const std::string& bench_world) {
+      r.bench.clear();
+      for (std::size_t s = 0; s < r.seeds.size(); ++s) {
+        const fs::path merged = out / "bench" / (r.id + "-" + r.seeds[s]);
+        ExperimentJob mj;
+        mj.id = "merge/" + r.id + "-" + r.seeds[s];
+        mj.stage = "merge";
+        mj.output = merged;
+        mj.args = {"bench-merge"};
+        for (int i = 0; i < c.bench_shards; ++i) {
+          const fs::path shard = merged / ("shard" + std::to_string(i));
+          ExperimentJob bj;
+          bj.id = "bench/" + r.id + "-" + r.seeds[s] + "/shard" + std::to_string(i);
+          bj.stage = "bench";
+          bj.output = shard;
+          bj.args = {"bench"};
+          bj.args.insert(bj.args.end(), c.scenario_files.begin(), c.scenario_files.end());
+          bj.args.insert(bj.args.end(), flags[s].begin(), flags[s].end());
+          bj.args.insert(bj.args.end(), {"--seeds", seeds, "--shard", std::to_string(i) + "/" + std::to_string(c.bench_shards)});
+          for (const std::string& a : c.traffic_sets) bj.args.insert(bj.args.end(), {"--set", a});
+          if (bench_world != "interplay") bj.args.insert(bj.args.end(), {"--world", bench_world});
+          if (c.bench_workers > 0) bj.args.insert(bj.args.end(), {"--workers", std::to_string(c.bench_workers)});
+          bj.args.insert(bj.args.end(), {"-o", shard.string()});
+          if (!train_ids[s].empty()) bj.after = {train_ids[s]};
+          mj.after.push_back(bj.id);
+          bench.push_back(bj);
+          mj.args.push_back((shard / "bench.json").string());
+        }
+        mj.args.insert(mj.args.end(), {"-o", merged.string()});
+        merge.push_back(mj);
+        r.bench.push_back(merged);
       }
-      mj.args.insert(mj.args.end(), {"-o", merged.string()});
-      merge.push_back(mj);
-      run.bench.push_back(merged);
+      return r;
+    };
+    // The same method also in the SUMO world (`also_sumo`): its own rows, nothing trained again.
+    const bool also_sumo = world == "interplay" && (m.kind == Kind::kCvtr ? c.cvtr_also_sumo : spec && spec->also_sumo);
+    const auto sumo_variant = [&](MethodRun r) {
+      r.id += "_sumo";
+      r.label = std::string(m.label) + " (sumo world)";
+      return r;
+    };
+    const MethodRun base = run;
+    run = add_benches(base, c.test_seeds, world);
+    if (also_sumo) plan.methods.push_back(add_benches(sumo_variant(base), c.test_seeds, "sumo"));
+    if (!c.extra_test_seeds.empty()) {
+      MethodRun extra = base;
+      extra.id += extra_tag(c.extra_test_seeds);
+      plan.extra_methods.push_back(add_benches(extra, c.extra_test_seeds, world));
+      if (also_sumo) {
+        MethodRun e = sumo_variant(base);
+        e.id += extra_tag(c.extra_test_seeds);
+        plan.extra_methods.push_back(add_benches(e, c.extra_test_seeds, "sumo"));
+      }
     }
-    plan.methods.push_back(run);
+    plan.methods.insert(plan.methods.end() - (also_sumo ? 1 : 0), run);  // the method's own row before its SUMO one
   }
   if (plan.methods.empty()) throw std::runtime_error("the experiment has no enabled method");
   for (auto* stage : {&train, &bench, &merge}) plan.jobs.insert(plan.jobs.end(), stage->begin(), stage->end());
@@ -526,13 +560,18 @@ Series mean_curve(const MethodRun& run, const std::string& file, const std::stri
 
 }  // namespace
 
-std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const fs::path& out) {
+namespace {
+
+// Tables 1 and 2 (and the worlds' and the counterfactual comparison's, where their rows exist)
+// from the runs of one test set; `suffix` ends the file names ("" for the main test set).
+std::vector<fs::path> write_tables(const std::vector<MethodRun>& methods, const std::string& suffix, const std::string& test_seeds,
+                                   const fs::path& out) {
   std::vector<std::string> scenarios;
   std::vector<Row> rows;
   // A report while the experiment is still going (--report-only between sittings) holds the runs
   // benched so far and says which are not in it yet.
   std::vector<std::string> missing;
-  for (const MethodRun& run : plan.methods) {
+  for (const MethodRun& run : methods) {
     MethodRun benched{run.id, run.label, {}, {}, {}, {}, run.rl};
     for (std::size_t s = 0; s < run.bench.size(); ++s)
       if (fs::exists(run.bench[s] / "bench.json")) {
@@ -560,16 +599,40 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
   std::vector<fs::path> files;
   // Nothing benched yet (a report between sittings): no tables, the training figures still.
   if (!rows.empty()) {
-    for (const TableSpec& t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
+    // The extra test set's rows carry its tag in their ids; the tables match them without it.
+    for (Row& r : rows)
+      if (!suffix.empty() && r.id.size() > suffix.size() && r.id.compare(r.id.size() - suffix.size(), suffix.size(), suffix) == 0)
+        r.id.resize(r.id.size() - suffix.size());
+    if (!suffix.empty()) note += " Test flows: seeds " + test_seeds + ".";
+    for (TableSpec t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
                                TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)},
                                // The counterfactual comparison (docs/counterfactual.md): only where its rows exist.
-                               TableSpec{"table_counterfactual", {"oracle", "cvtr", "ours", "counterfactual"}, false, kPaperTable2, std::size(kPaperTable2)}}) {
+                               TableSpec{"table_counterfactual", {"oracle", "cvtr", "ours", "counterfactual"}, false, kPaperTable2, std::size(kPaperTable2)},
+                               // Methods benched in both worlds (also_sumo), side by side.
+                               TableSpec{"table_worlds", {"cvtr", "cvtr_sumo", "no_interaction", "no_interaction_sumo", "ours", "ours_sumo"}, false,
+                                         kPaperTable2, std::size(kPaperTable2)}}) {
       if (t.name == "table_counterfactual" &&
           std::none_of(rows.begin(), rows.end(), [](const Row& r) { return r.id == "oracle" || r.id == "counterfactual"; }))
         continue;
+      if (t.name == "table_worlds" && std::none_of(rows.begin(), rows.end(), [](const Row& r) {
+            return r.id.size() > 5 && r.id.compare(r.id.size() - 5, 5, "_sumo") == 0;
+          }))
+        continue;
+      t.name += suffix;
       const auto f = write_table(t, rows, scenarios, note, out);
       files.insert(files.end(), f.begin(), f.end());
     }
+  }
+  return files;
+}
+
+}  // namespace
+
+std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const fs::path& out) {
+  std::vector<fs::path> files = write_tables(plan.methods, "", config.test_seeds, out);
+  if (!plan.extra_methods.empty()) {
+    const auto f = write_tables(plan.extra_methods, extra_tag(config.extra_test_seeds), config.extra_test_seeds, out);
+    files.insert(files.end(), f.begin(), f.end());
   }
   // Figure 5: (a) success over training, RL against ours; (b) the ablations; (c) ADE and FDE.
   const auto run_of = [&](const std::string& id) -> const MethodRun* {

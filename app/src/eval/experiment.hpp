@@ -23,12 +23,14 @@ struct MethodSpec {
   std::string config;  ///< training configuration file ("" = the defaults)
   std::string fixed;   ///< a model (.ipred / .json) or policy (policy.pt) instead of training ("" = train)
   BenchWorld world = BenchWorld::kInterplay;  ///< whose traffic its benches run in (training is interplay's)
+  bool also_sumo = false;  ///< also benched in the SUMO world: rows "(sumo world)" beside its own
 
   template <class V>
   void visit(V& v) {
     v.field("enabled", enabled, "include this method");
     v.choice("world", world, {{"interplay", BenchWorld::kInterplay}, {"sumo", BenchWorld::kSumo}},
              "whose traffic its benches run in: interplay or sumo (bench --world; training always runs in interplay's)");
+    v.field("also_sumo", also_sumo, "also bench it in the SUMO world: its rows labelled (sumo world), the same trained model");
     v.field("config", config, "training configuration file (empty: the defaults)");
     v.field("fixed", fixed, "a trained model or policy file to use instead of training (empty: train)");
   }
@@ -43,12 +45,14 @@ inline MethodSpec disabled_method() {
 struct ExperimentConfig {
   std::vector<std::string> scenario_files{"scenarios/intersection.yaml", "scenarios/merge.yaml", "scenarios/overtake.yaml"};
   std::string test_seeds = "0-49";  ///< the bench's flows, as `bench --seeds` reads them
+  std::string extra_test_seeds;     ///< a second test set for tighter intervals ("": none)
   std::vector<int> training_seeds{1, 2, 3, 4, 5};
   int train_episodes = 1000;        ///< ours and the ablations
   int rl_budget_steps = 0;          ///< the RL baselines (0: train-rl's default)
   int bench_shards = 1;             ///< bench jobs per method and seed
   int bench_workers = 0;            ///< each bench job's workers (0: every core)
   bool cvtr = true;                 ///< the CVTR row (nothing to train)
+  bool cvtr_also_sumo = false;      ///< the CVTR row also in the SUMO world
   bool oracle = false;              ///< the oracle row (privileged: true futures; the interplay world)
   int counterfactual_branches = 1;  ///< the counterfactual method's branches per planning cycle
   BenchWorld cvtr_world = BenchWorld::kInterplay;  ///< the CVTR row's world
@@ -63,12 +67,15 @@ struct ExperimentConfig {
   void visit(V& v) {
     v.list("scenarios", scenario_files, "scenario files (training and testing)");
     v.field("test_seeds", test_seeds, "the test flows, e.g. 0-49 (the paper: 50 per scenario)");
+    v.field("extra_test_seeds", extra_test_seeds,
+            "a second set of test flows for tighter intervals, e.g. 50-249 (empty: none); its tables carry the set in their names");
     v.list("training_seeds", training_seeds, 0, 2000000000, "", "one training run per seed and method (the paper: five)");
     v.field("train_episodes", train_episodes, 1, 10000000, "", "training episodes of ours and the ablations");
     v.field("rl_budget_steps", rl_budget_steps, 0, 2000000000, "steps", "simulator steps of each RL run (0: train-rl's default)");
     v.field("bench_shards", bench_shards, 1, 100000, "", "bench jobs per method and seed (for a cluster)");
     v.field("bench_workers", bench_workers, 0, 256, "", "worker threads of each bench job (0: every core)");
     v.field("cvtr", cvtr, "the CVTR row (w/ CVTR: the planner with the kinematic predictor)");
+    v.field("cvtr_also_sumo", cvtr_also_sumo, "the CVTR row also benched in the SUMO world (its own rows)");
     v.field("oracle", oracle, "the oracle row: the planner with every candidate's true futures from a fork of the world (privileged; its benches run in the interplay world)");
     v.field("counterfactual_branches", counterfactual_branches, 1, 64, "",
             "the counterfactual method: candidates the ego did not execute, per planning cycle, rolled out as training samples (train --counterfactual)");
@@ -110,7 +117,8 @@ struct MethodRun {
 
 struct ExperimentPlan {
   std::vector<ExperimentJob> jobs;  ///< in stage order
-  std::vector<MethodRun> methods;
+  std::vector<MethodRun> methods;        ///< on test_seeds (with the `_sumo` variants of also_sumo)
+  std::vector<MethodRun> extra_methods;  ///< the same on extra_test_seeds (ids tagged `_seedsA-B`)
 };
 
 /// Plans the jobs into `out` (scenario and file paths as given). Throws std::runtime_error for an
