@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -119,6 +120,17 @@ void evaluate_cycle(PredictorEval& pe, const sim::Prediction& pred, const planne
 
 std::string predictor_label(const std::string& m) { return m == "oracle" ? "oracle (true futures)" : method_label(m); }
 
+// Two model files of the same name (every training run writes model.ipred) are told apart by
+// their folder.
+std::string distinct_label(const std::vector<std::string>& methods, const std::string& m) {
+  const std::string l = predictor_label(m);
+  int same = 0;
+  for (const std::string& o : methods) same += predictor_label(o) == l;
+  if (same < 2 || m.rfind("neural:", 0) != 0) return l;
+  const std::filesystem::path f(m.substr(7));
+  return "neural (" + f.parent_path().filename().string() + "/" + f.filename().string() + ")";
+}
+
 ScenarioEval evaluate_scenario(const EvaluateConfig& cfg, const std::string& driver, const std::shared_ptr<const sim::Scenario>& sc) {
   const std::vector<std::uint64_t>& seeds = cfg.seeds;
   std::vector<EpisodeEval> evals(seeds.size());
@@ -218,7 +230,7 @@ ScenarioEval evaluate_scenario(const EvaluateConfig& cfg, const std::string& dri
   out.predictors.resize(cfg.predictors.size() + 1);
   out.predictors[0].method = "oracle";
   for (std::size_t p = 0; p < cfg.predictors.size(); ++p) out.predictors[p + 1].method = cfg.predictors[p];
-  for (PredictorEval& pe : out.predictors) pe.label = predictor_label(pe.method);
+  for (PredictorEval& pe : out.predictors) pe.label = distinct_label(cfg.predictors, pe.method);
   std::vector<std::uint64_t> failed_seeds;
   for (const EpisodeEval& e : evals) {  // in seed order: the same sums for any worker count
     ++out.episodes;
@@ -320,7 +332,7 @@ EvaluateResult run_evaluate(const EvaluateConfig& cfg, const std::function<void(
   for (const std::string& d : cfg.drivers) {
     DriverEval de;
     de.method = d;
-    de.label = predictor_label(d);
+    de.label = distinct_label(cfg.drivers, d);
     for (const auto& sc : scenarios) {
       if (progress) progress(de.label + ", " + sc->name);
       de.scenarios.push_back(evaluate_scenario(cfg, d, sc));
