@@ -482,6 +482,41 @@ void add_calibrate(CLI::App& cli, Commands& c) {
       const double duration = sc->ego.start_time_s + sc->simulation.episode_steps * sc->simulation.step_s;
       TrafficStats ours, sumo;
       long collisions = 0;
+      // A stored SUMO run that cannot be compared is refused before interplay's side runs.
+      std::optional<nlohmann::json> against_doc;
+      if (!o->sumo && !o->against.empty()) {
+        const fs::path p = fs::path(o->against) / ("sumo-" + sc->name + ".json");
+        if (!fs::is_regular_file(p))
+          throw std::runtime_error(p.string() + ": no stored SUMO run for " + sc->name + " (write one with calibrate --sumo -o DIR)");
+        against_doc = predictor::read_json_file(p);
+        const nlohmann::json& stored = *against_doc;
+        try {
+          // A stored run compares only with the same flow sets: other seeds are other traffic.
+          const int stored_flows = stored.at("flows").get<int>();
+          const std::uint64_t stored_seed = stored.at("seed").get<std::uint64_t>();
+          if (stored_flows != o->flows || stored_seed != o->seed)
+            throw std::runtime_error(p.string() + ": SUMO ran flow sets " + std::to_string(stored_seed) + " to " +
+                                     std::to_string(stored_seed + static_cast<std::uint64_t>(stored_flows) - 1) + " (\"flows\": " +
+                                     std::to_string(stored_flows) + ", \"seed\": " + std::to_string(stored_seed) + "), this run " +
+                                     std::to_string(o->seed) + " to " + std::to_string(o->seed + static_cast<std::uint64_t>(o->flows) - 1) +
+                                     ": run with --flows " + std::to_string(stored_flows) + " --seed " + std::to_string(stored_seed) +
+                                     ", or store SUMO's run of these with --sumo -o DIR");
+          if (!stored.contains("sumo_input"))
+            throw std::runtime_error(p.string() + ": has no \"sumo_input\" checksum (stored before it was recorded): store SUMO's run "
+                                     "again with --sumo -o DIR");
+          if (stored.at("sumo_input").get<std::string>() != sumo_input_checksum(sc, o->seed, o->flows, duration))
+            throw std::runtime_error(p.string() + ": SUMO ran other input than this run would give it (\"sumo_input\" differs): the "
+                                     "scenario file changed, or a --set changes what export-sumo writes (min gap, tau, sigma, accel, "
+                                     "decel, speed factor, vehicle size); store SUMO's run of these with --sumo -o DIR");
+          // Runs stored before SUMO ran as SMARTS runs it ran it plain.
+          const std::string stored_as = stored.value("sumo_as", std::string("plain"));
+          if (stored_as != o->sumo_as)
+            throw std::runtime_error(p.string() + ": SUMO ran there as \"" + stored_as + "\" (\"sumo_as\"), this run compares against \"" +
+                                     o->sumo_as + "\": run with --sumo-as " + stored_as + ", or store SUMO's run with --sumo -o DIR");
+        } catch (const nlohmann::json::exception& e) {
+          throw std::runtime_error(p.string() + ": not a stored SUMO run: " + predictor::json_error_text(e));
+        }
+      }
       Progress own(log, "calibrate " + sc->name + ": interplay", static_cast<std::size_t>(o->flows));
       for (int k = 0; k < o->flows; ++k) {
         own.update(static_cast<std::size_t>(k), "flow sets");
@@ -579,32 +614,8 @@ void add_calibrate(CLI::App& cli, Commands& c) {
         }
       } else if (!o->against.empty()) {
         const fs::path p = fs::path(o->against) / ("sumo-" + sc->name + ".json");
-        if (!fs::is_regular_file(p))
-          throw std::runtime_error(p.string() + ": no stored SUMO run for " + sc->name + " (write one with calibrate --sumo -o DIR)");
-        const nlohmann::json stored = predictor::read_json_file(p);
+        const nlohmann::json& stored = *against_doc;
         try {
-          // A stored run compares only with the same flow sets: other seeds are other traffic.
-          const int stored_flows = stored.at("flows").get<int>();
-          const std::uint64_t stored_seed = stored.at("seed").get<std::uint64_t>();
-          if (stored_flows != o->flows || stored_seed != o->seed)
-            throw std::runtime_error(p.string() + ": SUMO ran flow sets " + std::to_string(stored_seed) + " to " +
-                                     std::to_string(stored_seed + static_cast<std::uint64_t>(stored_flows) - 1) + " (\"flows\": " +
-                                     std::to_string(stored_flows) + ", \"seed\": " + std::to_string(stored_seed) + "), this run " +
-                                     std::to_string(o->seed) + " to " + std::to_string(o->seed + static_cast<std::uint64_t>(o->flows) - 1) +
-                                     ": run with --flows " + std::to_string(stored_flows) + " --seed " + std::to_string(stored_seed) +
-                                     ", or store SUMO's run of these with --sumo -o DIR");
-          if (!stored.contains("sumo_input"))
-            throw std::runtime_error(p.string() + ": has no \"sumo_input\" checksum (stored before it was recorded): store SUMO's run "
-                                     "again with --sumo -o DIR");
-          if (stored.at("sumo_input").get<std::string>() != sumo_input_checksum(sc, o->seed, o->flows, duration))
-            throw std::runtime_error(p.string() + ": SUMO ran other input than this run would give it (\"sumo_input\" differs): the "
-                                     "scenario file changed, or a --set changes what export-sumo writes (min gap, tau, sigma, accel, "
-                                     "decel, speed factor, vehicle size); store SUMO's run of these with --sumo -o DIR");
-          // Runs stored before SUMO ran as SMARTS runs it ran it plain.
-          const std::string stored_as = stored.value("sumo_as", std::string("plain"));
-          if (stored_as != o->sumo_as)
-            throw std::runtime_error(p.string() + ": SUMO ran there as \"" + stored_as + "\" (\"sumo_as\"), this run compares against \"" +
-                                     o->sumo_as + "\": run with --sumo-as " + stored_as + ", or store SUMO's run with --sumo -o DIR");
           sumo_summary = stored.at("summary");
           sumo.gaps_m = stored.at("gaps_m").get<std::vector<double>>();
           sumo.headways_s = stored.at("headways_s").get<std::vector<double>>();
