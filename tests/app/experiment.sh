@@ -59,6 +59,10 @@ for f in configs/paper.yaml configs/paper-seed1.yaml configs/experiment-shipped.
   "$bin" experiment "$f" -o "$tmp/p" --dry-run >/dev/null 2>"$tmp/err6"
   check "the shipped $f plans" [ $? -eq 0 ]
 done
+# Trainings are planned seed by seed across methods (a cut run has every method's first seeds).
+"$bin" experiment configs/paper.yaml -o "$tmp/p" --dry-run >"$tmp/paperplan" 2>&1
+check "trainings seed by seed: every method's seed 1 before any seed 2" \
+  [ "$(grep '^todo train/' "$tmp/paperplan" | head -6 | grep -c -- '-seed1 ')" -eq 6 -a "$(grep '^todo train/' "$tmp/paperplan" | sed -n 7p | grep -c -- '-seed2 ')" -eq 1 ]
 # A second test set and the SUMO world beside: their own bench jobs (the SUMO ones with --world sumo,
 # nothing trained again) and their own rows; the oracle and the counterfactual method are planned
 # as asked (the oracle never in the SUMO world).

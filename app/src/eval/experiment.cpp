@@ -137,6 +137,17 @@ std::pair<double, double> wilson_interval(int k, int n) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
+namespace {
+// A training job's position among training_seeds, from its id (train/<method>-seed<N>).
+std::size_t seed_rank(const ExperimentConfig& c, const std::string& id) {
+  const std::size_t at = id.rfind("-seed");
+  if (at == std::string::npos) return 0;
+  const int seed = std::stoi(id.substr(at + 5));
+  const auto it = std::find(c.training_seeds.begin(), c.training_seeds.end(), seed);
+  return static_cast<std::size_t>(it - c.training_seeds.begin());
+}
+}  // namespace
+
 ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   (void)parse_seed_list(c.test_seeds);  // a bad list fails here
   if (!c.extra_test_seeds.empty()) (void)parse_seed_list(c.extra_test_seeds);
@@ -256,6 +267,11 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
     plan.methods.insert(plan.methods.end() - (also_sumo ? 1 : 0), run);  // the method's own row before its SUMO one
   }
   if (plan.methods.empty()) throw std::runtime_error("the experiment has no enabled method");
+  // Trainings seed by seed across methods (every method's seed 1, then seed 2, ...): a run cut
+  // after some sittings has the first seeds of every method rather than every seed of the first.
+  std::stable_sort(train.begin(), train.end(), [&](const ExperimentJob& a, const ExperimentJob& b) {
+    return seed_rank(c, a.id) < seed_rank(c, b.id);
+  });
   for (auto* stage : {&train, &bench, &merge}) plan.jobs.insert(plan.jobs.end(), stage->begin(), stage->end());
   return plan;
 }
@@ -279,13 +295,15 @@ bool run_jobs(const ExperimentPlan& plan, const fs::path& self, const fs::path& 
   std::size_t running = 0;
   std::string failure;
   const auto stopping = [&] { return stop && stop->load(); };
-  // The first waiting job, in plan order, whose prerequisites have finished: a method's bench
-  // starts once its own training is done, not after every training of the experiment.
+  // The first waiting job, in plan order, whose prerequisites have finished; benches and merges
+  // before trainings, so that a finished training is benched (and its rows exist) before the next
+  // training starts, not after every training of the experiment.
   const auto next_ready = [&]() -> const ExperimentJob* {
-    for (const auto& j : plan.jobs) {
-      if (state[j.id] != State::kWaiting) continue;
-      if (std::all_of(j.after.begin(), j.after.end(), [&](const std::string& id) { return state[id] == State::kDone; })) return &j;
-    }
+    for (const bool trainings : {false, true})
+      for (const auto& j : plan.jobs) {
+        if (state[j.id] != State::kWaiting || (j.stage == "train") != trainings) continue;
+        if (std::all_of(j.after.begin(), j.after.end(), [&](const std::string& id) { return state[id] == State::kDone; })) return &j;
+      }
     return nullptr;
   };
   const auto worker = [&] {
