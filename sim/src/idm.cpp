@@ -62,6 +62,14 @@ LongitudinalState integrate(UpdateScheme scheme, LongitudinalState x, double a, 
     const double v = std::max(0.0, x.speed_mps + a * dt);
     return {x.position_m + v * dt, v};
   }
+  if (scheme == UpdateScheme::kBallisticClamped) {
+    // As MSVehicle::getDeltaPos computes it from the clamped speed: the acceleration that speed
+    // implies, then x += (v + a' dt / 2) dt. The same value as (v + v') dt / 2 in exact
+    // arithmetic; this order makes the two simulators agree to the last bits.
+    const double v_end = std::max(0.0, x.speed_mps + a * dt);
+    const double implied = (v_end - x.speed_mps) / dt;
+    return {x.position_m + (x.speed_mps + 0.5 * (implied * dt)) * dt, v_end};
+  }
   const double v_end = x.speed_mps + a * dt;
   if (v_end < 0.0) {
     // Stops inside the step: distance to standstill v^2 / (2 |a|).

@@ -14,6 +14,36 @@ root="$(cd "$(dirname "$0")/../.." && pwd)"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 case "$mode" in
+  follow)
+    # SUMO's own IDM behind a scripted leader, run now: interplay's ballistic_clamped and euler
+    # schemes follow it to 1e-9 (m and m/s), and SUMO still writes what calibration/sumo-idm-follow holds.
+    if ! command -v sumo >/dev/null || ! command -v netconvert >/dev/null; then
+      echo "SKIP: SUMO is not installed (apt-get install sumo; scripts/setup installs it)"
+      exit 77
+    fi
+    rc=0
+    "$root/scripts/sumo-follow" "$tmp/f" || rc=$?
+    [ "$rc" -eq 77 ] && exit 77
+    [ "$rc" -eq 0 ] || { echo "FAIL: scripts/sumo-follow exited $rc"; exit 1; }
+    for m in ballistic euler; do
+      scheme=$m
+      [ "$m" = ballistic ] && scheme=ballistic_clamped
+      "$bin" follow "$tmp/f/leader_$m.csv" --idm v0=15,a=1.5,b=2,T=1.2,s0=2,delta=4 --scheme "$scheme" \
+        --leader-length 5 --follower-start 20,10 >"$tmp/ours_$m.csv"
+      python3 - "$tmp/ours_$m.csv" "$tmp/f/sumo_$m.csv" "$m" <<'PY'
+import csv, sys
+ours, sumo = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
+assert len(ours) == len(sumo) == 1501, (len(ours), len(sumo))
+dv = max(abs(float(o["speed"]) - float(s["speed"])) for o, s in zip(ours, sumo))
+dx = max(abs(float(o["position"]) - float(s["position"])) for o, s in zip(ours, sumo))
+assert dv < 1e-9 and dx < 1e-9, (sys.argv[3], dv, dx)
+print(f"{sys.argv[3]}: max |dv| {dv:.2g} m/s, max |dx| {dx:.2g} m against SUMO's IDM")
+PY
+      cmp -s "$tmp/f/sumo_$m.csv" "$root/calibration/sumo-idm-follow/sumo_$m.csv" ||
+        echo "note: this SUMO's $m run differs from the stored SUMO 1.15 one (another SUMO version?)"
+    done
+    echo "PASS"
+    ;;
   world)
     sumo_bin=$(command -v sumo || true)
     netconvert_bin=$(command -v netconvert || true)

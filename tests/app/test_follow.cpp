@@ -39,11 +39,11 @@ std::vector<app::LeaderSample> scripted_leader() {
 
 }  // namespace
 
-TEST_CASE("follow: our IDM agrees with an independent implementation to 1e-9 for both schemes") {
+TEST_CASE("follow: our IDM agrees with an independent implementation to 1e-9 for every scheme") {
   const auto leader = scripted_leader();
   const sim::IdmDriver idm = app::parse_idm_spec("v0=15,a=1.5,b=2.0,T=1.2,s0=2,delta=4");
   const Reference ref{15, 1.5, 2.0, 1.2, 2, 4, 9};
-  for (auto scheme : {sim::UpdateScheme::kBallistic, sim::UpdateScheme::kEuler}) {
+  for (auto scheme : {sim::UpdateScheme::kBallistic, sim::UpdateScheme::kEuler, sim::UpdateScheme::kBallisticClamped}) {
     const auto rows = app::follow_leader(leader, idm, scheme, 5.0, std::make_pair(20.0, 10.0));
     double x = 20.0, v = 10.0, worst = 0.0;
     for (std::size_t k = 0; k < leader.size(); ++k) {
@@ -55,6 +55,10 @@ TEST_CASE("follow: our IDM agrees with an independent implementation to 1e-9 for
       if (scheme == sim::UpdateScheme::kEuler) {
         v = std::fmax(0.0, v + a * 0.1);
         x += v * 0.1;
+      } else if (scheme == sim::UpdateScheme::kBallisticClamped) {
+        const double nv = std::fmax(0.0, v + a * 0.1);
+        x += 0.5 * (v + nv) * 0.1;
+        v = nv;
       } else if (v + a * 0.1 < 0) {
         x -= 0.5 * v * v / a;
         v = 0;
@@ -70,6 +74,32 @@ TEST_CASE("follow: our IDM agrees with an independent implementation to 1e-9 for
       CHECK(r.gap_m > 0.0);
     }
   }
+}
+
+TEST_CASE("follow: SUMO 1.15's IDM behind a scripted leader, from its stored run (calibration/sumo-idm-follow)") {
+  // scripts/sumo-follow wrote these: the leader as SUMO moved it and SUMO's IDM follower, 150 s
+  // with two stops. ballistic_clamped is SUMO's ballistic IDM, euler SUMO's default update.
+  const fs::path dir = fs::path(INTERPLAY_SOURCE_DIR) / "calibration" / "sumo-idm-follow";
+  const sim::IdmDriver idm = app::parse_idm_spec("v0=15,a=1.5,b=2,T=1.2,s0=2,delta=4");
+  const auto worst_speed = [&](const std::string& method, sim::UpdateScheme scheme) {
+    const auto leader = app::read_leader_csv((dir / ("leader_" + method + ".csv")).string());
+    const auto sumo = app::read_leader_csv((dir / ("sumo_" + method + ".csv")).string());  // the same columns
+    REQUIRE(sumo.size() == 1501);
+    const auto rows = app::follow_leader(leader, idm, scheme, 5.0, std::make_pair(20.0, 10.0));
+    double worst = 0.0;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      worst = std::fmax(worst, std::fabs(rows[k].speed_mps - sumo[k].speed_mps));
+      worst = std::fmax(worst, std::fabs(rows[k].position_m - sumo[k].position_m));
+    }
+    return worst;
+  };
+  CHECK(worst_speed("ballistic", sim::UpdateScheme::kBallisticClamped) < 1e-9);
+  CHECK(worst_speed("euler", sim::UpdateScheme::kEuler) < 1e-9);
+  // The world's ballistic scheme stops inside the step, as SUMO's Krauss cars do: it covers
+  // v^2 / (2 |a|) where SUMO's IDM, which clamps its speed at 0, covers v dt / 2 (docs/traffic.md).
+  const double stop_inside = worst_speed("ballistic", sim::UpdateScheme::kBallistic);
+  CHECK(stop_inside > 1e-5);
+  CHECK(stop_inside < 1e-3);
 }
 
 TEST_CASE("follow: bad leader files and IDM specs are clear errors") {

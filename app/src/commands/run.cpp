@@ -102,7 +102,7 @@ void add_run(CLI::App& cli, Commands& c) {
   cmd->add_option("-o,--out", r->out_dir, "folder for run.json (the result) and config.yaml (the merged configuration)");
   r->config.add_to(cmd);
   r->config.alias(cmd, "--execution", "execution.mode", "ego execution model: bicycle or target-pose");
-  r->config.alias(cmd, "--scheme", "world.scheme", "IDM update scheme: ballistic or euler");
+  r->config.alias(cmd, "--scheme", "world.scheme", "IDM update scheme: ballistic, euler or ballistic_clamped (SUMO's IDM)");
   r->config.alias(cmd, "--replan-every", "replan_every", "steps between plans");
   add_render_flags(cmd, r->render);
   c.add(cmd, [r, &out = c.out, &log = c.log] {

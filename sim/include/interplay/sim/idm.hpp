@@ -55,7 +55,16 @@ struct IdmDriver {
 enum class UpdateScheme {
   kBallistic,  ///< v += a dt, x += v dt + a dt^2 / 2; a car whose speed would turn negative stops inside the step
   kEuler,      ///< semi-implicit Euler: v += a dt (>= 0), x += v_new dt
+  /// Ballistic with the speed clamped at 0 at the end of the step: SUMO's IDM in SUMO's ballistic
+  /// update (MSCFModel_IDM returns max(0, v + a dt), so a stopping car brakes at v / dt over the
+  /// whole step and covers v dt / 2 instead of v^2 / (2 |a|)), in SUMO's order of operations.
+  kBallisticClamped,
 };
+
+/// The schemes' names as scenario files and the command line spell them.
+inline const char* update_scheme_name(UpdateScheme s) {
+  return s == UpdateScheme::kEuler ? "euler" : s == UpdateScheme::kBallisticClamped ? "ballistic_clamped" : "ballistic";
+}
 
 /// Free-road term: a_max (1 - (v/v0)^delta) up to v0 (kCapped: a_max, but no more than reaches
 /// v0 in one step of kCapStep_s); above v0 (a lowered limit) the linear a_max (1 - v/v0), so the

@@ -55,8 +55,9 @@ struct WorldOptions {
 
   template <class V>
   void visit(V& v) {
-    v.choice("scheme", scheme, {{"ballistic", UpdateScheme::kBallistic}, {"euler", UpdateScheme::kEuler}},
-             "IDM update: ballistic (stops inside a step) or semi-implicit Euler");
+    v.choice("scheme", scheme,
+             {{"ballistic", UpdateScheme::kBallistic}, {"euler", UpdateScheme::kEuler}, {"ballistic_clamped", UpdateScheme::kBallisticClamped}},
+             "IDM update: ballistic (stops inside a step), semi-implicit Euler, or ballistic_clamped (SUMO's IDM: the speed clamped at 0, the step's distance (v + v') dt / 2)");
     v.choice("ego_lane", ego_lane, {{"centre", EgoLane::kCentre}, {"front", EgoLane::kFront}},
              "the ego's lane as traffic sees it: centre (under its centre; the shipped models') or front (its front bumper's, as traffic cars)");
     v.field("lookahead_m", lookahead_m, 10.0, 2000.0, "m", "leaders are searched this far along the route");
