@@ -30,6 +30,8 @@ add_library(interplay_sim
   src/scenario_loader.cpp
   src/spatial_index.cpp
   src/sumo_export.cpp
+  src/sumo_import.cpp
+  src/xml_reader.cpp
   src/yaml_reader.cpp)
 target_include_directories(interplay_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE src)

@@ -9,7 +9,7 @@ function(interplay_test name)
 endfunction()
 
 set(INTERPLAY_TEST_LIBS interplay_sim)
-interplay_test(test_sim sim/main.cpp sim/test_config.cpp sim/test_polyline.cpp sim/test_lane_graph.cpp sim/test_scenario_errors.cpp
+interplay_test(test_sim sim/main.cpp sim/test_config.cpp sim/test_sumo_import.cpp sim/test_polyline.cpp sim/test_lane_graph.cpp sim/test_scenario_errors.cpp
   sim/test_idm.cpp sim/test_junction.cpp sim/test_world.cpp sim/test_reactive.cpp)
 # White-box: the lane-graph builder and the YAML reader are private to sim/.
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)

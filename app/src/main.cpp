@@ -36,7 +36,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& command_gro
       {"Run and look", {"run", "render", "validate"}},
       {"Benchmark and experiments", {"bench", "bench-merge", "evaluate", "experiment"}},
       {"Train", {"train", "train-rl"}},
-      {"Traffic and SUMO", {"calibrate", "export-sumo", "follow"}},
+      {"Traffic and SUMO", {"calibrate", "export-sumo", "import-sumo", "follow"}},
       {"Checks and tools", {"check-parity", "config", "perf"}}};
   return groups;
 }
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   cli.set_version_flag("--version", app::version_text());
   app::Commands commands{out, log, {}};
   for (auto add : {app::add_validate, app::add_render, app::add_run, app::add_bench, app::add_bench_merge, app::add_train, app::add_train_rl, app::add_experiment,
-                   app::add_follow, app::add_check_parity, app::add_perf, app::add_config, app::add_export_sumo, app::add_calibrate, app::add_evaluate})
+                   app::add_follow, app::add_check_parity, app::add_perf, app::add_config, app::add_export_sumo, app::add_import_sumo, app::add_calibrate, app::add_evaluate})
     add(cli, commands);
   for (const auto& [group, names] : app::command_groups())
     for (const std::string& n : names)

@@ -59,7 +59,7 @@ SimPerf benchmark_sim(int vehicles, long steps, bool collisions, std::uint64_t s
   road.start = {0.0, 0.0};
   road.lane_widths_m = {3.2, 3.2, 3.2};
   road.speed_limits_mps = {30.0, 30.0, 30.0};
-  road.segments.push_back({SegmentSpec::Kind::kStraight, length, 0.0, 0.0, {}});
+  road.segments.push_back({SegmentSpec::Kind::kStraight, length, 0.0, 0.0, {}, {}});
   sc->network.roads.push_back(road);
   // Periodic boundary: each lane is its own successor, so N stays constant and cars near the end
   // see the cars near the start as leaders (the standard closed benchmark road).

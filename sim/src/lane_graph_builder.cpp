@@ -28,6 +28,8 @@ struct RoadLanes {
 // Vertices a segment adds to its road's reference line (and to each of its lanes).
 double segment_steps(const SegmentSpec& seg, double max_offset_m, double spacing_m, double sagitta_m) {
   if (seg.kind == SegmentSpec::Kind::kStraight) return std::max(1.0, std::ceil(seg.length_m / 5.0));
+  // A polyline's vertices are kept as given (a SUMO shape's), one step each.
+  if (seg.kind == SegmentSpec::Kind::kPolyline) return static_cast<double>(seg.points.size());
   // The widest lane radius bounds the chord deviation; the smallest bounds the spacing.
   const double r_max = seg.radius_m + max_offset_m;
   const double dtheta_sag = 2.0 * std::acos(std::max(-1.0, 1.0 - sagitta_m / r_max));
@@ -35,34 +37,86 @@ double segment_steps(const SegmentSpec& seg, double max_offset_m, double spacing
   return std::max(2.0, std::ceil(std::abs(seg.angle_rad) / dtheta));
 }
 
-// Reference-line poses of a road: exact samples of its straight/arc chain.
-std::vector<Pose2> sample_reference(const RoadSpec& road, double max_offset_m, double spacing_m,
-                                    double sagitta_m) {
-  std::vector<Pose2> poses{{road.start, road.heading_rad}};
-  Pose2 cur = poses.front();
+// A reference-line vertex: its pose and, at a polyline's corner, the mitre factor 1 / cos(turn / 2)
+// by which a lane's offset along the bisector grows so that the lane stays parallel to both legs.
+struct RefPose {
+  Vec2 position;
+  double heading_rad = 0.0;
+  double mitre = 1.0;
+};
+
+constexpr double kMaxCorner_rad = 1.5707963267948966;  // a polyline turns at most 90 deg at a vertex
+
+// A polyline segment's vertices, appended to `poses` from its current end.
+void append_polyline(const RoadSpec& road, const SegmentSpec& seg, std::vector<RefPose>& poses) {
+  for (std::size_t i = 0; i < seg.points.size(); ++i) {
+    RefPose& last = poses.back();
+    const Vec2 leg = seg.points[i] - last.position;
+    const double len = norm(leg);
+    if (len < 1e-3) {
+      std::ostringstream m;
+      m << "polyline point " << i << " (" << seg.points[i].x << ", " << seg.points[i].y
+        << ") is within 1 mm of the point before it: expected distinct points";
+      throw ConfigError(seg.where, m.str());
+    }
+    const double h = std::atan2(leg.y, leg.x);
+    const double turn = wrap_angle(h - last.heading_rad);
+    if (poses.size() == 1 && &seg == &road.segments.front()) {
+      // The road's first vertex: heading_deg must agree with the first leg.
+      if (std::abs(turn) > deg_to_rad(1.0)) {
+        std::ostringstream m;
+        m.precision(3);
+        m << std::fixed << "the road's heading_deg is " << rad_to_deg(road.heading_rad) << " but its polyline's first leg heads "
+          << rad_to_deg(h) << " deg: expected them within 1 deg";
+        throw ConfigError(seg.where, m.str());
+      }
+      last.heading_rad = h;
+    } else if (std::abs(turn) > 1e-12) {
+      if (std::abs(turn) > kMaxCorner_rad) {
+        std::ostringstream m;
+        m.precision(1);
+        m << std::fixed << "polyline point " << i << " (" << seg.points[i].x << ", " << seg.points[i].y << ") turns the line by "
+          << rad_to_deg(turn) << " deg at the vertex before it: expected at most 90 deg";
+        throw ConfigError(seg.where, m.str());
+      }
+      last.heading_rad = last.heading_rad + 0.5 * turn;
+      last.mitre = 1.0 / std::cos(0.5 * turn);
+    }
+    poses.push_back({seg.points[i], h, 1.0});
+  }
+}
+
+// Reference-line poses of a road: exact samples of its straight/arc chain, a polyline's vertices.
+std::vector<RefPose> sample_reference(const RoadSpec& road, double max_offset_m, double spacing_m,
+                                      double sagitta_m) {
+  std::vector<RefPose> poses{{road.start, road.heading_rad, 1.0}};
   for (const SegmentSpec& seg : road.segments) {
+    const RefPose cur = poses.back();
+    if (seg.kind == SegmentSpec::Kind::kPolyline) {
+      append_polyline(road, seg, poses);
+      continue;
+    }
     const int n = static_cast<int>(segment_steps(seg, max_offset_m, spacing_m, sagitta_m));
     if (seg.kind == SegmentSpec::Kind::kStraight) {
       const Vec2 dir = unit_from_heading(cur.heading_rad);
-      for (int i = 1; i <= n; ++i) poses.push_back({cur.position + dir * (seg.length_m * i / n), cur.heading_rad});
+      for (int i = 1; i <= n; ++i) poses.push_back({cur.position + dir * (seg.length_m * i / n), cur.heading_rad, 1.0});
     } else {
       const double sign = seg.angle_rad > 0 ? 1.0 : -1.0;
       const Vec2 centre = cur.position + left_normal(unit_from_heading(cur.heading_rad)) * (sign * seg.radius_m);
       for (int i = 1; i <= n; ++i) {
         const double h = cur.heading_rad + seg.angle_rad * i / n;
         const Vec2 p = centre - left_normal(unit_from_heading(h)) * (sign * seg.radius_m);
-        poses.push_back({p, h});
+        poses.push_back({p, h, 1.0});
       }
     }
-    cur = poses.back();
   }
   return poses;
 }
 
-std::vector<Vec2> offset_points(const std::vector<Pose2>& poses, double offset_m) {
+std::vector<Vec2> offset_points(const std::vector<RefPose>& poses, double offset_m) {
   std::vector<Vec2> pts;
   pts.reserve(poses.size());
-  for (const Pose2& p : poses) pts.push_back(p.position + left_normal(unit_from_heading(p.heading_rad)) * offset_m);
+  for (const RefPose& p : poses) pts.push_back(p.position + left_normal(unit_from_heading(p.heading_rad)) * (offset_m * p.mitre));
   return pts;
 }
 
@@ -255,6 +309,25 @@ class Builder {
     }
   }
 
+  // A connection's given shape with its ends on the lanes' ends: they must be within 20 cm
+  // (SUMO writes shapes to the centimetre), interior points are kept.
+  static std::vector<Vec2> given_shape(const ConnectionSpec& c, const Pose2& a, const Pose2& b) {
+    for (const auto& [end, lane_end, what] : {std::tuple{c.shape.front(), a.position, "starts"}, std::tuple{c.shape.back(), b.position, "ends"}})
+      if (distance(end, lane_end) > 0.2) {
+        std::ostringstream m;
+        m.precision(3);
+        m << std::fixed << "the connection's shape " << what << " at (" << end.x << ", " << end.y << "), " << distance(end, lane_end)
+          << " m from " << (what[0] == 's' ? "the end of \"" + c.from : "the start of \"" + c.to) << "\" at (" << lane_end.x << ", "
+          << lane_end.y << "): expected its ends within 0.2 m of the lanes' ends";
+        throw ConfigError(c.where, m.str());
+      }
+    std::vector<Vec2> pts{a.position};
+    for (std::size_t i = 1; i + 1 < c.shape.size(); ++i)
+      if (distance(c.shape[i], pts.back()) > 1e-3 && distance(c.shape[i], b.position) > 1e-3) pts.push_back(c.shape[i]);
+    pts.push_back(b.position);
+    return pts;
+  }
+
   void check_meet(const Lane& from, const Lane& to, const SourceRef& where) const {
     const Pose2 a = from.centre.pose(from.length_m());
     const Pose2 b = to.centre.pose(0.0);
@@ -347,7 +420,8 @@ class Builder {
         const Pose2 a = fl.centre.pose(fl.length_m());
         const Pose2 b = tl.centre.pose(0.0);
         const double gap = distance(a.position, b.position);
-        if (gap < 0.5 || gap > 200.0) {
+        // A given shape (a SUMO internal lane) may be short: SUMO joins lanes through small junctions.
+        if (gap > 200.0 || (c.shape.empty() && gap < 0.5)) {
           std::ostringstream m;
           m << "the end of \"" << c.from << "\" and the start of \"" << c.to << "\" are " << gap
             << " m apart: expected 0.5..200 m for a junction connector";
@@ -359,7 +433,7 @@ class Builder {
         // The ends can face so that no smooth connector joins them (a road running into the
         // junction box, a "connection" back the way it came): say which connection, not the geometry.
         try {
-          lane.centre = Polyline(connector_shape(a, b), a.heading_rad, b.heading_rad);
+          lane.centre = Polyline(c.shape.empty() ? connector_shape(a, b) : given_shape(c, a, b), a.heading_rad, b.heading_rad);
         } catch (const std::invalid_argument& e) {
           throw ConfigError(c.where, "no connector can join the end of \"" + c.from + "\" to the start of \"" + c.to +
                                          "\" (" + e.what() + "): expected the two lane ends facing into a junction box");

@@ -54,11 +54,26 @@ std::vector<double> per_lane(const YamlReader& road, const char* scalar_key, con
   return std::vector<double>(static_cast<std::size_t>(lanes), road.number(scalar_key, lo, hi, fallback));
 }
 
+// A list of [x, y] pairs (a polyline's vertices, a connector's shape).
+std::vector<Vec2> read_points(const YamlReader& list, std::size_t min_points) {
+  std::vector<Vec2> pts;
+  const auto items = list.items();
+  if (items.size() < min_points || items.size() > 100000)
+    list.fail("expected " + std::to_string(min_points) + " to 100000 points [x, y], got " + std::to_string(items.size()));
+  pts.reserve(items.size());
+  for (const YamlReader& it : items) {
+    const auto xy = it.items();
+    if (xy.size() != 2) it.fail("expected a point [x, y], got a list of " + std::to_string(xy.size()));
+    pts.push_back({xy[0].as_number(-kCoordLimit_m, kCoordLimit_m), xy[1].as_number(-kCoordLimit_m, kCoordLimit_m)});
+  }
+  return pts;
+}
+
 SegmentSpec read_segment(const YamlReader& r) {
   r.expect_map();
   SegmentSpec seg;
   seg.where = r.where();
-  if (r.keys().size() != 1) r.fail("expected one of {straight: LENGTH_M} or {arc: {radius_m, angle_deg}}");
+  if (r.keys().size() != 1) r.fail("expected one of {straight: LENGTH_M}, {arc: {radius_m, angle_deg}} or {polyline: [[x, y], ...]}");
   if (r.has("straight")) {
     seg.kind = SegmentSpec::Kind::kStraight;
     seg.length_m = r.number("straight", 0.01, 1e5);
@@ -71,8 +86,11 @@ SegmentSpec read_segment(const YamlReader& r) {
     if (deg == 0.0) a.fail("angle_deg", "expected a non-zero heading change (> 0 turns left)");
     seg.angle_rad = deg_to_rad(deg);
     a.finish();
+  } else if (r.has("polyline")) {
+    seg.kind = SegmentSpec::Kind::kPolyline;
+    seg.points = read_points(r.child("polyline"), 1);
   } else {
-    r.fail("unknown segment type \"" + r.keys().front() + "\": expected straight or arc");
+    r.fail("unknown segment type \"" + r.keys().front() + "\": expected straight, arc or polyline");
   }
   r.finish();
   return seg;
@@ -124,7 +142,8 @@ NetworkSpec read_network(const YamlReader& r) {
       j.turn_threshold_rad = deg_to_rad(jr.number("turn_threshold_deg", 1.0, 89.0, rad_to_deg(j.turn_threshold_rad)));
       for (const YamlReader& cr : jr.list("connections")) {
         cr.expect_map();
-        ConnectionSpec c{cr.string("from"), cr.string("to"), cr.where()};
+        ConnectionSpec c{cr.string("from"), cr.string("to"), {}, cr.where()};
+        if (const auto sh = cr.optional_child("shape")) c.shape = read_points(*sh, 2);
         cr.finish();
         j.connections.push_back(std::move(c));
       }

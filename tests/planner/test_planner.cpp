@@ -29,8 +29,8 @@ sim::Scenario road(int lanes, double radius, double angle_deg, double length) {
   r.start = {0, 0};
   r.lane_widths_m.assign(static_cast<std::size_t>(lanes), 3.2);
   r.speed_limits_mps.assign(static_cast<std::size_t>(lanes), 13.89);
-  if (radius > 0) r.segments.push_back({sim::SegmentSpec::Kind::kArc, 0, radius, sim::deg_to_rad(angle_deg), {}});
-  else r.segments.push_back({sim::SegmentSpec::Kind::kStraight, length, 0, 0, {}});
+  if (radius > 0) r.segments.push_back({sim::SegmentSpec::Kind::kArc, 0, radius, sim::deg_to_rad(angle_deg), {}, {}});
+  else r.segments.push_back({sim::SegmentSpec::Kind::kStraight, length, 0, 0, {}, {}});
   sc.network.roads.push_back(r);
   sc.graph = sim::build_lane_graph(sc.network);
   sc.ego.goal_lane = 0;

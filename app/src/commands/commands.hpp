@@ -38,6 +38,7 @@ void add_check_parity(CLI::App& cli, Commands& c);
 void add_perf(CLI::App& cli, Commands& c);
 void add_config(CLI::App& cli, Commands& c);
 void add_export_sumo(CLI::App& cli, Commands& c);
+void add_import_sumo(CLI::App& cli, Commands& c);
 void add_calibrate(CLI::App& cli, Commands& c);
 void add_evaluate(CLI::App& cli, Commands& c);
 

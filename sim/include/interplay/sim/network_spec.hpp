@@ -11,11 +11,14 @@ namespace interplay::sim {
 
 /// One piece of a road's reference line (the centre of its lane 0).
 struct SegmentSpec {
-  enum class Kind { kStraight, kArc };
+  enum class Kind { kStraight, kArc, kPolyline };
   Kind kind = Kind::kStraight;
   double length_m = 0.0;   ///< straight: length (> 0)
   double radius_m = 0.0;   ///< arc: radius of the reference line (> 0)
   double angle_rad = 0.0;  ///< arc: heading change, > 0 turns left (counter-clockwise)
+  /// polyline: the vertices that follow the chain's current end, in world coordinates (a SUMO
+  /// lane shape); lanes beside it are offset with mitred corners, as SUMO offsets an edge's lanes
+  std::vector<Vec2> points;
   SourceRef where;
 };
 
@@ -37,6 +40,9 @@ struct RoadSpec {
 struct ConnectionSpec {
   std::string from;  ///< "road/lane"
   std::string to;    ///< "road/lane"
+  /// The connector's centre line from the end of `from` to the start of `to` (a SUMO internal
+  /// lane's shape); empty: interplay's own Bezier connector. Its ends are moved onto the lanes'.
+  std::vector<Vec2> shape;
   SourceRef where;
 };
 
