@@ -1,5 +1,5 @@
 # libFuzzer targets (clang only): the sanitizer build has them (-DINTERPLAY_FUZZ=ON, scripts/sanitize-config).
-foreach(target fuzz_scenario fuzz_config)
+foreach(target fuzz_scenario fuzz_config fuzz_sumo_net)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE interplay_planner interplay_sim)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)

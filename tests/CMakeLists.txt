@@ -92,6 +92,8 @@ add_test(NAME sumo_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $
 add_test(NAME calibrate_stored COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> stored)
 add_test(NAME sumo_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> sumo)
 set_tests_properties(sumo_run PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME sumo_import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> import)
+set_tests_properties(sumo_import PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME sumo_follow COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> follow)
 set_tests_properties(sumo_follow PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME sumo_world COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sumo.sh $<TARGET_FILE:interplay> world)

@@ -203,6 +203,27 @@ for start in nan,5 -inf,5 5abc,10xyz 5,nan; do
 done
 printf 'name: caf\xe9\nnetwork:\n  roads: []\n' >"$tmp/latin1.yaml"
 expect_error "validate --json: a Latin-1 scenario" 2 "latin1.yaml:1: not UTF-8 text: byte 0xE9 at column 10" "$bin" validate "$tmp/latin1.yaml" --json
+# import-sumo: a network it cannot import, missing ego lanes, a file that is not a network; nothing
+# is left behind.
+nets="$(cd "$(dirname "$0")/../data/sumo-nets" && pwd)"
+expect_error "import-sumo without the ego's lanes" 2 "the scenario needs the ego's start and goal: give --ego-from LANE and --ego-to LANE (road/lane or SUMO's EDGE_INDEX); lanes where routes begin: from_east/0" \
+  "$bin" import-sumo "$nets/intersection.net.xml" -o "$tmp/imp.yaml"
+expect_error "import-sumo: an unknown ego lane" 2 "--ego-to nowhere/0: no car lane of that name" \
+  "$bin" import-sumo "$nets/intersection.net.xml" --ego-from from_south/0 --ego-to nowhere/0 -o "$tmp/imp.yaml"
+sed 's/type="priority"/type="traffic_light"/' "$nets/intersection.net.xml" >"$tmp/tls.net.xml"
+expect_error "import-sumo: a traffic light" 2 "junction \"centre\" is of type traffic_light: traffic lights are not modelled" \
+  "$bin" import-sumo "$tmp/tls.net.xml" --ego-from from_south/0 --ego-to to_west/0 -o "$tmp/imp.yaml"
+expect_error "import-sumo: a scenario file given as the network" 2 "expected an XML element" \
+  "$bin" import-sumo "$nets/../../../scenarios/merge.yaml" --ego-from a/0 --ego-to a/0 -o "$tmp/imp.yaml"
+head -c 3000 "$nets/merge.net.xml" >"$tmp/cut.net.xml"
+expect_error "import-sumo: a truncated network" 2 "cut.net.xml:" "$bin" import-sumo "$tmp/cut.net.xml" --ego-from ramp/0 --ego-to main_down/2 -o "$tmp/imp.yaml"
+if [ -e "$tmp/imp.yaml" ] || [ -e "$tmp/imp.yaml.part" ]; then echo "FAIL import-sumo left a file behind"; fails=$((fails + 1)); fi
+if "$bin" import-sumo "$nets/merge.net.xml" --routes "$nets/merge.rou.xml" --ego-from ramp_0 --ego-to main_down/2 -o "$tmp/imp.yaml" >/dev/null 2>&1 &&
+  "$bin" validate "$tmp/imp.yaml" >/dev/null; then
+  echo "ok   import-sumo: the merge imports and validates"
+else
+  echo "FAIL import-sumo: the merge did not import"; fails=$((fails + 1))
+fi
 if "$bin" >"$tmp/overview" 2>&1 && grep -q "Run and look:" "$tmp/overview" && grep -q "First steps:" "$tmp/overview"; then
   echo "ok   interplay alone: the commands in groups and the first steps"
 else

@@ -14,6 +14,46 @@ root="$(cd "$(dirname "$0")/../.." && pwd)"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 case "$mode" in
+  import)
+    # What a researcher brings, through netconvert: the shipped scenarios exported and rebuilt, the
+    # intersection through OpenDRIVE and back, a small OpenStreetMap file; each imports, validates
+    # and runs with CVTR.
+    if ! command -v netconvert >/dev/null; then
+      echo "SKIP: SUMO is not installed (apt-get install sumo; scripts/setup installs it)"
+      exit 77
+    fi
+    nc() { netconvert --no-warnings --xml-validation never "$@" >"$tmp/nc.log" 2>&1 || { cat "$tmp/nc.log"; exit 1; }; }
+    declare -A ego=([intersection]="from_south/0 to_west/0" [merge]="ramp/0 main_down/2" [overtake]="road/0 road/0")
+    for s in intersection merge overtake; do
+      "$bin" export-sumo "$root/scenarios/$s.yaml" -o "$tmp/$s" >/dev/null
+      set -- ${ego[$s]}
+      "$bin" import-sumo "$tmp/$s/$s.net.xml" --routes "$tmp/$s/$s.rou.xml" --ego-from "$1" --ego-to "$2" -o "$tmp/$s.yaml" >/dev/null
+      "$bin" validate "$tmp/$s.yaml" >/dev/null
+      "$bin" run "$tmp/$s.yaml" --predictor cvtr --episodes 2 >/dev/null
+      echo "ok   $s: exported, built by netconvert, imported, validated, run"
+    done
+    nc -s "$tmp/intersection/intersection.net.xml" --opendrive-output "$tmp/x.xodr"
+    nc --opendrive-files "$tmp/x.xodr" -o "$tmp/odr.net.xml"
+    "$bin" import-sumo "$tmp/odr.net.xml" --ego-from=-92/0 --ego-to=-97/0 -o "$tmp/odr.yaml" >/dev/null
+    "$bin" run "$tmp/odr.yaml" --predictor cvtr --episodes 1 >/dev/null
+    echo "ok   the intersection through OpenDRIVE: imported and run"
+    cat >"$tmp/tiny.osm" <<'OSM'
+<?xml version="1.0" encoding="UTF-8"?>
+<osm version="0.6">
+  <node id="1" lat="52.5200" lon="13.4000"/><node id="2" lat="52.5200" lon="13.4030"/><node id="3" lat="52.5200" lon="13.4060"/>
+  <node id="4" lat="52.5180" lon="13.4030"/><node id="5" lat="52.5220" lon="13.4030"/>
+  <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/><tag k="highway" v="primary"/></way>
+  <way id="11"><nd ref="4"/><nd ref="2"/><nd ref="5"/><tag k="highway" v="residential"/></way>
+</osm>
+OSM
+    # The command of docs/import-sumo.md.
+    nc --osm-files "$tmp/tiny.osm" -o "$tmp/osm.net.xml" --no-turnarounds --junctions.right-before-left.speed-threshold 0 \
+      --tls.discard-loaded --tls.discard-simple --tls.guess false --geometry.remove
+    "$bin" import-sumo "$tmp/osm.net.xml" --ego-from 11#0/0 --ego-to 10#1/0 -o "$tmp/osm.yaml" >/dev/null
+    "$bin" run "$tmp/osm.yaml" --predictor cvtr --episodes 1 >/dev/null
+    echo "ok   an OpenStreetMap crossing: imported and run"
+    echo "PASS"
+    ;;
   follow)
     # SUMO's own IDM behind a scripted leader, run now: interplay's ballistic_clamped and euler
     # schemes follow it to 1e-9 (m and m/s), and SUMO still writes what calibration/sumo-idm-follow holds.

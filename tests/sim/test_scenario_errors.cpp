@@ -205,3 +205,28 @@ TEST_CASE("fuzzer findings (tests/sim/regressions/): each is refused with a Conf
   }
   CHECK(files > 0);
 }
+
+TEST_CASE("polyline segments and connection shapes (what import-sumo writes)") {
+  // Road a as a polyline with a 10 deg corner: lane 1 stays parallel to both legs (mitred).
+  const std::string poly = replace(kGood, "        - straight: 50", "        - polyline: [[25, 0], [49.620, 4.341]]");
+  const Scenario sc = parse_scenario(replace(poly, "{from: a/0, to: b/0}", "{from: a/0, to: b/0, shape: [[49.62, 4.341], [60, 2], [70, 0]]}"), "p.yaml");
+  const Lane& l1 = sc.graph.lane(*sc.graph.find_lane("a/1"));
+  CHECK(l1.centre.project({10.0, 3.2}).d_m == doctest::Approx(0.0).epsilon(1e-9));
+  const double h = std::atan2(4.341, 24.620);  // the second leg's heading
+  const Vec2 on_leg{25.0 + 15.0 * std::cos(h) - 3.2 * std::sin(h), 15.0 * std::sin(h) + 3.2 * std::cos(h)};
+  CHECK(std::abs(l1.centre.project(on_leg).d_m) < 1e-9);
+  const Lane& c = sc.graph.lane(*sc.graph.find_lane("j:a/0>b/0"));
+  CHECK(c.centre.project({60.0, 2.0}).d_m == doctest::Approx(0.0).epsilon(1e-9));
+  check_error(replace(kGood, "        - straight: 50", "        - polyline: [[25, 0], [25, 0.0001]]"),
+              {9, "network.roads[0].segments[0]", "polyline point 1 (25, 0.0001) is within 1 mm of the point before it"});
+  check_error(replace(kGood, "        - straight: 50", "        - polyline: [[25, 5]]"),
+              {9, "network.roads[0].segments[0]", "the road's heading_deg is 0.000 but its polyline's first leg heads 11.310 deg"});
+  check_error(replace(kGood, "        - straight: 50", "        - polyline: [[25, 0], [20, 3]]"),
+              {9, "network.roads[0].segments[0]", "turns the line by 149.0 deg at the vertex before it: expected at most 90 deg"});
+  check_error(replace(kGood, "        - straight: 50", "        - polyline: [[25, 0, 1]]"),
+              {9, "network.roads[0].segments[0].polyline[0]", "expected a point [x, y], got a list of 3"});
+  check_error(replace(kGood, "        - straight: 50", "        - polyline: []"),
+              {9, "network.roads[0].segments[0].polyline", "expected 1 to 100000 points [x, y], got 0"});
+  check_error(replace(kGood, "{from: a/0, to: b/0}", "{from: a/0, to: b/0, shape: [[50, 1], [70, 0]]}"),
+              {18, "network.junctions[0].connections[0]", "the connection's shape starts at (50.000, 1.000), 1.000 m from the end of \"a/0\""});
+}
