@@ -64,6 +64,7 @@ void add_bench(CLI::App& cli, Commands& c) {
     BenchConfig cfg;
     std::vector<std::string> predictors, models, policies;
     std::string seeds = "0-49", shard = "0/1", out_dir;
+    bool rule = false;
     ConfigOptions config;
   };
   auto o = std::make_shared<Opts>();
@@ -74,6 +75,7 @@ void add_bench(CLI::App& cli, Commands& c) {
       ->check(CLI::IsMember({"cvtr", "oracle", "neural"}));
   cmd->add_option("--model", o->models, "checkpoints (.ipred) or reference weights (.json), one method each");
   cmd->add_option("--policy", o->policies, "RL policies of `interplay train-rl` (policy.pt), one method each (deterministic actions)");
+  cmd->add_flag("--rule", o->rule, "the rule-based ego (run --driver rule) as one more method");
   cmd->add_option("--seeds", o->seeds, "traffic-flow seeds, e.g. 0-49 or 1,5,9");
   cmd->add_option("--workers", o->cfg.workers, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
   cmd->add_option("--world", o->cfg.world, "whose traffic: interplay (its own) or sumo (Eclipse SUMO's; docs/sumo-world.md)")
@@ -91,7 +93,7 @@ void add_bench(CLI::App& cli, Commands& c) {
     // Methods in the order given: cvtr, then one neural method per model; by default the paper's
     // comparison, CVTR and the shipped model.
     std::vector<std::string> predictors = o->predictors, models = o->models;
-    if (predictors.empty() && models.empty() && o->policies.empty()) predictors = {"cvtr", "neural"};
+    if (predictors.empty() && models.empty() && o->policies.empty() && !o->rule) predictors = {"cvtr", "neural"};
     const bool neural = std::find(predictors.begin(), predictors.end(), "neural") != predictors.end();
     if (neural && models.empty()) models = {data_file("models/interplay.ipred").string()};
     cfg.methods.clear();
@@ -99,12 +101,13 @@ void add_bench(CLI::App& cli, Commands& c) {
     if (std::find(predictors.begin(), predictors.end(), "oracle") != predictors.end()) cfg.methods.push_back("oracle");
     for (const auto& f : models) cfg.methods.push_back("neural:" + f);
     for (const auto& f : o->policies) cfg.methods.push_back("policy:" + f);
+    if (o->rule) cfg.methods.push_back("rule");
     cfg.seeds = parse_seed_list(o->seeds);
     std::tie(cfg.shard_index, cfg.shard_count) = parse_shard(o->shard);
     if (cfg.workers <= 0) cfg.workers = default_workers();
     for (const auto& m : cfg.methods) {  // an unknown method or a bad model or policy fails now
       if (is_policy_method(m)) (void)app::neural().load_policy(m.substr(7), 1);
-      else (void)make_predictor(m);
+      else if (m != "rule") (void)make_predictor(m);
     }
     if (!o->out_dir.empty()) {
       sim::make_folder(o->out_dir);

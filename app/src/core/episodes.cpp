@@ -25,6 +25,7 @@ std::string DriverSpec::label() const { return kind == Kind::kRuleBased ? "rule-
 std::string method_label(const std::string& m) {
   if (m == "cvtr") return "w/ CVTR";
   if (m == "oracle") return "oracle (privileged: true futures)";
+  if (m == "rule") return "rule-based ego";
   if (m.rfind("neural:", 0) == 0) return "neural (" + std::filesystem::path(m.substr(7)).filename().string() + ")";
   if (is_policy_method(m)) return "RL policy (" + std::filesystem::path(m.substr(7)).parent_path().filename().string() + "/" +
                                    std::filesystem::path(m.substr(7)).filename().string() + ")";

@@ -108,7 +108,7 @@ BenchResult run_bench(const BenchConfig& cfg, const std::function<void(std::size
       const auto& seeds = group_seeds[s * cfg.methods.size() + m];
       if (seeds.empty()) continue;
       DriverSpec d;
-      d.kind = DriverSpec::Kind::kPlanner;
+      d.kind = cfg.methods[m] == "rule" ? DriverSpec::Kind::kRuleBased : DriverSpec::Kind::kPlanner;
       d.predictor = cfg.methods[m];
       d.closed_loop = cfg.settings.driving;
       const std::size_t base = finished;

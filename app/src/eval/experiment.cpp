@@ -34,7 +34,7 @@ namespace {
 
 constexpr const char* kDoneMarker = ".experiment-done";
 
-enum class Kind { kOurs, kNoInteraction, kNoExploration, kCvtr, kPpo, kSac, kTd3, kCounterfactual, kOracle };
+enum class Kind { kOurs, kNoInteraction, kNoExploration, kCvtr, kPpo, kSac, kTd3, kCounterfactual, kOracle, kRule };
 
 struct MethodInfo {
   Kind kind;
@@ -49,10 +49,11 @@ constexpr MethodInfo kMethods[] = {{Kind::kOurs, "ours", "Ours"},
                                    {Kind::kSac, "sac", "SAC"},
                                    {Kind::kTd3, "td3", "TD3"},
                                    {Kind::kCounterfactual, "counterfactual", "Ours + counterfactual data"},
-                                   {Kind::kOracle, "oracle", "Oracle (privileged: true futures)"}};
+                                   {Kind::kOracle, "oracle", "Oracle (privileged: true futures)"},
+                                   {Kind::kRule, "rule", "Rule-based ego"}};
 
-// Rows with nothing to train: CVTR and the oracle.
-bool is_fixed_predictor(Kind k) { return k == Kind::kCvtr || k == Kind::kOracle; }
+// Rows with nothing to train: CVTR, the oracle and the rule-based ego.
+bool is_fixed_predictor(Kind k) { return k == Kind::kCvtr || k == Kind::kOracle || k == Kind::kRule; }
 
 // The folder and id tag of the extra test set: "_seeds50-249".
 std::string extra_tag(const std::string& seeds) {
@@ -73,7 +74,8 @@ const MethodSpec* spec_of(const ExperimentConfig& c, Kind k) {
     case Kind::kTd3: return &c.td3;
     case Kind::kCounterfactual: return &c.counterfactual;
     case Kind::kCvtr:
-    case Kind::kOracle: return nullptr;
+    case Kind::kOracle:
+    case Kind::kRule: return nullptr;
   }
   return nullptr;
 }
@@ -158,9 +160,9 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
   std::vector<ExperimentJob> train, bench, merge;
   for (const MethodInfo& m : kMethods) {
     const MethodSpec* spec = spec_of(c, m.kind);
-    if (m.kind == Kind::kCvtr ? !c.cvtr : m.kind == Kind::kOracle ? !c.oracle : !spec->enabled) continue;
+    if (m.kind == Kind::kCvtr ? !c.cvtr : m.kind == Kind::kOracle ? !c.oracle : m.kind == Kind::kRule ? !c.rule : !spec->enabled) continue;
     // The oracle forks the interplay world: it has no other.
-    const std::string world = world_name(m.kind == Kind::kCvtr ? c.cvtr_world : m.kind == Kind::kOracle ? BenchWorld::kInterplay : spec->world);
+    const std::string world = world_name(m.kind == Kind::kCvtr ? c.cvtr_world : m.kind == Kind::kOracle || m.kind == Kind::kRule ? BenchWorld::kInterplay : spec->world);
     MethodRun run{m.id, world == "interplay" ? m.label : std::string(m.label) + " (" + world + " world)", {}, {}, {}, {}, is_rl(m.kind)};
     std::vector<std::string> train_ids;  // per seed ("" when fixed)
     std::vector<std::vector<std::string>> flags;  // per seed: the bench's method flags
@@ -168,7 +170,8 @@ ExperimentPlan plan_experiment(const ExperimentConfig& c, const fs::path& out) {
       run.seeds = {"fixed"};
       run.training = {fs::path()};
       train_ids = {""};
-      if (is_fixed_predictor(m.kind)) flags.push_back({"--predictor", m.id});
+      if (m.kind == Kind::kRule) flags.push_back({"--rule"});
+      else if (is_fixed_predictor(m.kind)) flags.push_back({"--predictor", m.id});
       else flags.push_back({is_rl(m.kind) ? "--policy" : "--model", spec->fixed});
       run.products.push_back(is_fixed_predictor(m.kind) ? std::string() : spec->fixed);
     } else {
@@ -628,7 +631,11 @@ std::vector<fs::path> write_tables(const std::vector<MethodRun>& methods, const 
                                TableSpec{"table_counterfactual", {"oracle", "cvtr", "ours", "counterfactual"}, false, kPaperTable2, std::size(kPaperTable2)},
                                // Methods benched in both worlds (also_sumo), side by side.
                                TableSpec{"table_worlds", {"cvtr", "cvtr_sumo", "no_interaction", "no_interaction_sumo", "ours", "ours_sumo"}, false,
+                                         kPaperTable2, std::size(kPaperTable2)},
+                               // Scenarios other than the paper's (configs/generalization.yaml): every row in one table.
+                               TableSpec{"table_generalization", {"rule", "cvtr", "no_exploration", "no_interaction", "ours", "ppo", "sac", "td3"}, false,
                                          kPaperTable2, std::size(kPaperTable2)}}) {
+      if (t.name == "table_generalization" && scenarios == std::vector<std::string>{"intersection", "merge", "overtake"}) continue;
       if (t.name == "table_counterfactual" &&
           std::none_of(rows.begin(), rows.end(), [](const Row& r) { return r.id == "oracle" || r.id == "counterfactual"; }))
         continue;

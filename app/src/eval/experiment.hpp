@@ -54,6 +54,7 @@ struct ExperimentConfig {
   bool cvtr = true;                 ///< the CVTR row (nothing to train)
   bool cvtr_also_sumo = false;      ///< the CVTR row also in the SUMO world
   bool oracle = false;              ///< the oracle row (privileged: true futures; the interplay world)
+  bool rule = false;                ///< the rule-based ego's row (bench --rule)
   int counterfactual_branches = 1;  ///< the counterfactual method's branches per planning cycle
   BenchWorld cvtr_world = BenchWorld::kInterplay;  ///< the CVTR row's world
   /// Traffic values for every bench, as `bench --set traffic.driver.KEY=VALUE` (benches only:
@@ -76,6 +77,7 @@ struct ExperimentConfig {
     v.field("bench_workers", bench_workers, 0, 256, "", "worker threads of each bench job (0: every core)");
     v.field("cvtr", cvtr, "the CVTR row (w/ CVTR: the planner with the kinematic predictor)");
     v.field("cvtr_also_sumo", cvtr_also_sumo, "the CVTR row also benched in the SUMO world (its own rows)");
+    v.field("rule", rule, "the rule-based ego's row (bench --rule; nothing to train)");
     v.field("oracle", oracle, "the oracle row: the planner with every candidate's true futures from a fork of the world (privileged; its benches run in the interplay world)");
     v.field("counterfactual_branches", counterfactual_branches, 1, 64, "",
             "the counterfactual method: candidates the ego did not execute, per planning cycle, rolled out as training samples (train --counterfactual)");
