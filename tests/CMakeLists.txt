@@ -69,6 +69,8 @@ if(INTERPLAY_NEURAL)
   add_test(NAME logging COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/logging.sh $<TARGET_FILE:interplay>)
   # SIGKILL at pseudo-random moments and inside checkpoint writes: train and train-rl resume to the
   # uninterrupted run's files; a killed bench leaves nothing partial.
+  # docs/tutorial.md's commands, in order, as written (it trains for 20 episodes).
+  add_test(NAME tutorial COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/tutorial.sh $<TARGET_FILE:interplay>)
   add_test(NAME kill_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/kill_resume.sh $<TARGET_FILE:interplay>)
   # The shipped models and policies give the README's Tables 1 and 2 exactly (benches of seeds 0-49),
   # on any x86-64 CPU (the one numerics).
