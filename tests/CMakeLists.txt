@@ -76,6 +76,9 @@ if(INTERPLAY_NEURAL)
   # on any x86-64 CPU (the one numerics).
   add_test(NAME shipped_tables COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/shipped_tables.sh $<TARGET_FILE:interplay>)
   set_tests_properties(shipped_tables PROPERTIES LABELS slow TIMEOUT 1800)
+  # The same for the generalization table (the five new scenarios, configs/generalization.yaml).
+  add_test(NAME generalization_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/generalization_table.sh $<TARGET_FILE:interplay>)
+  set_tests_properties(generalization_table PROPERTIES LABELS slow TIMEOUT 2400)
   # One numerics end to end: a short bench gives the stored episodes.csv on every kernel set this CPU
   # runs and on 1 and 2 workers (the scalar set is most of its time).
   add_test(NAME numerics COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/numerics.sh $<TARGET_FILE:interplay>)
