@@ -509,6 +509,7 @@ class Importer {
         if (k > 0) change = change && l.change_right;
       }
       y << "      lane_widths_m: [" << w.str() << "]\n      speed_limits_mps: [" << v.str() << "]\n";
+      check_parallel(e);
       if (!change && e.car_lanes.size() > 1) y << "      lane_change: false\n";
       y << "      segments:\n        - polyline: [";
       for (std::size_t i = 1; i < s.size(); ++i) y << (i > 1 ? ", " : "") << "[" << num(s[i].x) << ", " << num(s[i].y) << "]";
@@ -560,6 +561,40 @@ class Importer {
     }
     write_ego(y);
     out_.yaml = y.str();
+  }
+
+  static double distance_to(const std::vector<Vec2>& line, Vec2 p) {
+    double best = 1e300;
+    for (std::size_t i = 1; i < line.size(); ++i) {
+      const Vec2 a = line[i - 1], d = line[i] - a;
+      const double len2 = dot(d, d);
+      const double t = len2 > 0 ? std::clamp(dot(p - a, d) / len2, 0.0, 1.0) : 0.0;
+      best = std::min(best, distance(p, a + d * t));
+    }
+    return best;
+  }
+
+  // interplay offsets the road's lanes from lane 0's shape; where SUMO's own lane shapes are not
+  // parallel to it (lanes that fan out, custom shapes) the import moves them: say by how much.
+  void check_parallel(const SumoEdge& e) {
+    const auto& l0 = e.lanes[static_cast<std::size_t>(e.car_lanes.front())];
+    double offset = 0.0, worst = 0.0;
+    int at = 0;
+    for (std::size_t k = 1; k < e.car_lanes.size(); ++k) {
+      const auto& prev = e.lanes[static_cast<std::size_t>(e.car_lanes[k - 1])];
+      const auto& l = e.lanes[static_cast<std::size_t>(e.car_lanes[k])];
+      offset += 0.5 * (prev.width + l.width);
+      for (std::size_t i = 1; i + 1 < l.shape.size(); ++i) {  // the ends lie on the cut, away from lane 0's
+        const double off = std::abs(distance_to(l0.shape, l.shape[i]) - offset);
+        if (off > worst) {
+          worst = off;
+          at = static_cast<int>(k);
+        }
+      }
+    }
+    if (worst > 0.05)
+      out_.notes.push_back("edge \"" + e.id + "\": lane " + std::to_string(at) + " lies up to " + num(worst) +
+                           " m from where interplay's offset of lane 0 puts it (SUMO's lane shapes are not parallel there)");
   }
 
   void write_ego(std::ostringstream& y) {

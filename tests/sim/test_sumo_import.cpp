@@ -175,3 +175,16 @@ TEST_CASE("xml reader: hostile and broken input is refused with its line") {
   small.max_elements = 3;
   CHECK_THROWS_WITH(parse_xml("<a><b/><b/><b/></a>", "f", small), doctest::Contains("more than 3 elements"));
 }
+
+TEST_CASE("import-sumo: lanes that SUMO does not lay parallel to lane 0 are moved, with a note") {
+  const std::string net =
+      "<net>\n  <edge id=\"a\" from=\"n1\" to=\"n2\"><lane id=\"a_0\" index=\"0\" width=\"3.2\" shape=\"0,0 50,0 100,0\"/>"
+      "<lane id=\"a_1\" index=\"1\" width=\"3.2\" shape=\"0,3.2 50,3.5 100,3.2\"/></edge>\n</net>\n";
+  const SumoImport x = import_text(net);
+  REQUIRE(x.notes.size() == 1);
+  CHECK(x.notes[0] == "edge \"a\": lane 1 lies up to 0.3 m from where interplay's offset of lane 0 puts it (SUMO's lane shapes are not parallel there)");
+  const std::string parallel =
+      "<net>\n  <edge id=\"a\" from=\"n1\" to=\"n2\"><lane id=\"a_0\" index=\"0\" width=\"3.2\" shape=\"0,0 50,0 100,0\"/>"
+      "<lane id=\"a_1\" index=\"1\" width=\"3.2\" shape=\"0,3.2 50,3.2 100,3.2\"/></edge>\n</net>\n";
+  CHECK(import_text(parallel).notes.empty());
+}
