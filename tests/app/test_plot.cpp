@@ -18,7 +18,7 @@ using interplay::test::Png;
 TEST_CASE("plot: a log y axis draws 10^x straight, skips points <= 0, and the y label is drawn") {
   const fs::path dir = fs::temp_directory_path() / "interplay_test_plot";
   fs::create_directories(dir);
-  Series s{"error", {}, {}, {0.84, 0.15, 0.16}};
+  Series s{"error", {}, {}, {0.84, 0.15, 0.16}, false, {}, {}};
   for (int i = 0; i <= 100; ++i) {
     s.x.push_back(i);
     s.y.push_back(i == 50 ? 0.0 : std::pow(10.0, i / 50.0 - 1.0));  // 0.1 .. 10, one zero
@@ -45,10 +45,24 @@ TEST_CASE("plot: a log y axis draws 10^x straight, skips points <= 0, and the y 
 TEST_CASE("plot: a linear axis maps the given range onto the frame") {
   const fs::path dir = fs::temp_directory_path() / "interplay_test_plot";
   fs::create_directories(dir);
-  Series s{"success", {0.0, 100.0}, {0.25, 0.75}, {0.12, 0.47, 0.71}};
+  Series s{"success", {0.0, 100.0}, {0.25, 0.75}, {0.12, 0.47, 0.71}, false, {}, {}};
   const fs::path f = dir / "lin.png";
   plot_lines({s}, {"t", "episodes", "success rate", 0.0, 1.0, false, 640, 400}, f);
   Png png(f);
   CHECK(png.any_near(64 + 280 - 2, 64 + 280 + 2, 192 - 2, 192 + 2, s.rgb));  // the midpoint (50, 0.5)
   CHECK(png.any_dark(4, 28, 160, 224));
+}
+
+TEST_CASE("plot: a band (the spread across training seeds) is drawn translucent under its line") {
+  const fs::path dir = fs::temp_directory_path() / "interplay_test_plot";
+  fs::create_directories(dir);
+  Series s{"success", {0.0, 100.0}, {0.5, 0.5}, {0.12, 0.47, 0.71}, false, {0.25, 0.25}, {0.75, 0.75}};
+  const fs::path f = dir / "band.png";
+  plot_lines({s}, {"t", "episodes", "success rate", 0.0, 1.0, false, 640, 400}, f);
+  Png png(f);
+  // Inside the band, away from the line (y = 0.6 -> pixel 160): the colour at 18 % over white.
+  const std::array<double, 3> tint{1 - 0.18 * (1 - 0.12), 1 - 0.18 * (1 - 0.47), 1 - 0.18 * (1 - 0.71)};
+  CHECK(png.near(344, 160, tint));
+  CHECK_FALSE(png.near(344, 100, tint));  // above the band (y = 0.79): white
+  CHECK(png.any_near(342, 346, 190, 194, s.rgb));  // the line over it
 }

@@ -551,7 +551,7 @@ std::vector<fs::path> write_table(const TableSpec& t, const std::vector<Row>& ro
 // Mean over seeds of a per-episode curve (cut to the shortest run).
 Series mean_curve(const MethodRun& run, const std::string& file, const std::string& xcol, const std::string& ycol, bool cumulative_x,
                   std::size_t colour) {
-  Series s{run.label, {}, {}, palette(colour)};
+  Series s{run.label, {}, {}, palette(colour), false, {}, {}};
   std::vector<std::vector<double>> xs, ys;
   for (const fs::path& dir : run.training) {
     if (dir.empty()) continue;
@@ -567,15 +567,23 @@ Series mean_curve(const MethodRun& run, const std::string& file, const std::stri
   std::size_t n = xs[0].size();
   for (const auto& v : xs) n = std::min(n, v.size());
   for (const auto& v : ys) n = std::min(n, v.size());
+  // The mean over the training seeds, and with several a band from the lowest to the highest.
   for (std::size_t i = 0; i < n; ++i) {
-    double x = 0.0, y = 0.0;
+    double x = 0.0, y = 0.0, lo = ys[0][i], hi = ys[0][i];
     for (std::size_t k = 0; k < xs.size(); ++k) {
       x += xs[k][i] / static_cast<double>(xs.size());
       y += ys[k][i] / static_cast<double>(ys.size());
+      lo = std::min(lo, ys[k][i]);
+      hi = std::max(hi, ys[k][i]);
     }
     s.x.push_back(x);
     s.y.push_back(y);
+    if (ys.size() > 1) {
+      s.lo.push_back(lo);
+      s.hi.push_back(hi);
+    }
   }
+  if (ys.size() > 1) s.label += " (" + std::to_string(ys.size()) + " seeds)";
   return s;
 }
 

@@ -65,11 +65,12 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
     y0 = std::numeric_limits<double>::infinity();
     y1 = -y0;
     for (const Series& s : series)
-      for (double y : s.y)
-        if (shown(y)) {
-          y0 = std::min(y0, y);
-          y1 = std::max(y1, y);
-        }
+      for (const auto* v : {&s.y, &s.lo, &s.hi})
+        for (double y : *v)
+          if (shown(y)) {
+            y0 = std::min(y0, y);
+            y1 = std::max(y1, y);
+          }
   }
   if (!std::isfinite(x0) || x1 <= x0) x0 = 0.0, x1 = std::max(x1, 1.0);
   if (o.log_y) {
@@ -148,6 +149,21 @@ void plot_lines(const std::vector<Series>& series, const PlotOptions& o, const s
   cairo_save(c);
   cairo_rectangle(c, left, top, W - left - right, H - top - bottom);
   cairo_clip(c);
+  // Bands first, so that every line is drawn over every band.
+  for (const Series& s : series) {
+    const std::size_t n = std::min({s.x.size(), s.lo.size(), s.hi.size()});
+    if (n < 2) continue;
+    std::vector<std::size_t> kept;
+    for (std::size_t i = 0; i < n; ++i)
+      if (shown(s.lo[i]) && shown(s.hi[i])) kept.push_back(i);
+    if (kept.size() < 2) continue;
+    cairo_set_source_rgba(c, s.rgb[0], s.rgb[1], s.rgb[2], 0.18);
+    cairo_move_to(c, px(s.x[kept.front()]), py(s.hi[kept.front()]));
+    for (std::size_t i : kept) cairo_line_to(c, px(s.x[i]), py(s.hi[i]));
+    for (auto it = kept.rbegin(); it != kept.rend(); ++it) cairo_line_to(c, px(s.x[*it]), py(s.lo[*it]));
+    cairo_close_path(c);
+    cairo_fill(c);
+  }
   cairo_set_line_width(c, 1.8);
   for (const Series& s : series) {
     cairo_set_source_rgb(c, s.rgb[0], s.rgb[1], s.rgb[2]);

@@ -15,6 +15,9 @@ struct Series {
   std::vector<double> x, y;
   std::array<double, 3> rgb{0.2, 0.2, 0.2};
   bool markers = false;  ///< a scatter: a small dot per point, no line
+  /// A band drawn translucent under the line (the spread across training seeds): lo[i]..hi[i] at
+  /// x[i]; empty: none.
+  std::vector<double> lo, hi;
 };
 
 struct PlotOptions {
