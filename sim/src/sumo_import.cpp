@@ -376,6 +376,7 @@ class Importer {
         fail(jline, "junction \"" + node + "\" is of type " + type + ": " + why +
                         " (netconvert can rebuild it as a priority junction: docs/import-sumo.md)");
       }
+      if (through_junction(node, moves)) continue;
       for (const Movement& m : moves) {
         const std::string& st = m.c->state;
         const bool ok = type == "zipper" ? (st == "Z" || st == "M" || st == "m") : (st == "M" || st == "m");
@@ -386,6 +387,120 @@ class Importer {
       }
       junction_order_.push_back(node);
     }
+  }
+
+  static double length(const std::vector<Vec2>& s) {
+    double l = 0.0;
+    for (std::size_t i = 1; i < s.size(); ++i) l += distance(s[i - 1], s[i]);
+    return l;
+  }
+
+  // Splits a shape at half its length: (the first half, the second half), sharing the midpoint.
+  static std::pair<std::vector<Vec2>, std::vector<Vec2>> halves(const std::vector<Vec2>& s) {
+    double left = 0.5 * length(s);
+    std::vector<Vec2> a{s.front()}, b;
+    for (std::size_t i = 1; i < s.size(); ++i) {
+      const double seg = distance(s[i - 1], s[i]);
+      if (b.empty() && left <= seg) {
+        const Vec2 mid = s[i - 1] + (s[i] - s[i - 1]) * (seg > 0 ? left / seg : 0.0);
+        a.push_back(mid);
+        b.push_back(mid);
+      }
+      if (b.empty()) {
+        a.push_back(s[i]);
+        left -= seg;
+      } else {
+        b.push_back(s[i]);
+      }
+    }
+    return {a, b};
+  }
+
+  static void append(std::vector<Vec2>& to, const std::vector<Vec2>& pts) {
+    for (const Vec2& p : pts)
+      if (distance(p, to.back()) > 1e-3) to.push_back(p);
+  }
+
+  // A junction SUMO builds where interplay needs none: one edge T continues lane for lane into one
+  // edge D through internal lanes that run straight (netconvert's junction radius trims both
+  // roads), and any other edge into it is an acceleration lane beside T's lane 0 whose lanes all
+  // end in D. T and D then meet half way along the internal lanes (`next`); an acceleration lane
+  // runs on to that point and becomes a lane link beside T/0, its cars changing lanes before it
+  // ends. This gives the acceleration lanes export-sumo writes, and SUMO's lane-for-lane joins,
+  // back as interplay has them.
+  bool through_junction(const std::string& node, const std::vector<Movement>& moves) {
+    std::set<std::string> outs;
+    std::map<std::string, std::vector<const Movement*>> by_in;
+    for (const Movement& m : moves) {
+      outs.insert(m.c->to);
+      by_in[m.c->from].push_back(&m);
+    }
+    if (outs.size() != 1) return false;
+    SumoEdge& d = edges_.at(*outs.begin());
+    const std::string* through = nullptr;
+    for (const auto& [in, ms] : by_in) {
+      const SumoEdge& t = edges_.at(in);
+      if (t.car_lanes.size() != d.car_lanes.size() || ms.size() != t.car_lanes.size()) continue;
+      bool straight = true;
+      for (const Movement* m : ms) {
+        const auto& fs = t.lanes[static_cast<std::size_t>(m->c->from_lane)].shape;
+        const auto& ts = d.lanes[static_cast<std::size_t>(m->c->to_lane)].shape;
+        straight = straight && road_lane(t, m->c->from_lane) == road_lane(d, m->c->to_lane) && length(m->shape) <= 30.0 &&
+                   std::abs(wrap_angle(heading_at_end(fs) - heading_at_start(ts))) <= 2.0 * kJoinHeading_rad;
+        for (std::size_t i = 1; straight && i < m->shape.size(); ++i) {
+          const Vec2 dd = m->shape[i] - m->shape[i - 1];
+          if (norm(dd) > 1e-6) straight = std::abs(wrap_angle(std::atan2(dd.y, dd.x) - heading_at_end(fs))) <= 2.0 * kJoinHeading_rad;
+        }
+      }
+      if (straight) {
+        if (through) return false;  // two candidates: a real junction
+        through = &in;
+      }
+    }
+    if (!through) return false;
+    SumoEdge& t = edges_.at(*through);
+    const SumoLane& t0 = t.lanes[static_cast<std::size_t>(t.car_lanes.front())];
+    const Vec2 t_end = t0.shape.back();
+    const double th = heading_at_end(t0.shape);
+    const Vec2 along = unit_from_heading(th);
+    // The others must be acceleration lanes: parallel, right beside T/0, ending where it ends.
+    std::vector<std::string> accel;
+    for (const auto& [in, ms] : by_in) {
+      if (in == *through) continue;
+      const SumoEdge& a = edges_.at(in);
+      const SumoLane& top = a.lanes[static_cast<std::size_t>(a.car_lanes.back())];
+      const Vec2 rel = top.shape.back() - t_end;
+      const double lateral = cross(along, rel), ahead = dot(along, rel);
+      if (std::abs(wrap_angle(heading_at_end(top.shape) - th)) > 0.09 || std::abs(ahead) > 2.0 ||
+          std::abs(-lateral - 0.5 * (top.width + t0.width)) > 0.3)
+        return false;
+      accel.push_back(in);
+    }
+    // T and D meet half way along each internal lane.
+    for (const Movement* m : by_in.at(*through)) {
+      auto& fs = t.lanes[static_cast<std::size_t>(m->c->from_lane)].shape;
+      auto& ts = d.lanes[static_cast<std::size_t>(m->c->to_lane)].shape;
+      const auto [first, second] = halves(m->shape);
+      append(fs, first);
+      std::vector<Vec2> joined = second;
+      append(joined, ts);
+      ts = joined;
+    }
+    t.next = d.road;
+    ++out_.continuations;
+    const Vec2 meet = t.lanes[static_cast<std::size_t>(t.car_lanes.front())].shape.back();
+    for (const std::string& in : accel) {
+      SumoEdge& a = edges_.at(in);
+      for (int k : a.car_lanes) {
+        auto& sh = a.lanes[static_cast<std::size_t>(k)].shape;
+        const double extra = dot(along, meet - sh.back());
+        if (extra > 1e-3) sh.push_back(sh.back() + along * extra);
+      }
+      lane_links_.push_back({a.road + "/" + std::to_string(a.car_lanes.size() - 1), t.road + "/0"});
+      out_.notes.push_back("edge \"" + in + "\" is an acceleration lane beside " + t.road + "/0 (SUMO merges it at junction \"" + node +
+                           "\"): a lane link, its cars change lanes before it ends");
+    }
+    return true;
   }
 
   std::string lane_ref(const std::string& edge, int sumo_lane) const {
@@ -516,6 +631,10 @@ class Importer {
       y << "]\n";
       if (!e.next.empty()) y << "      next: " << quote(e.next) << "\n";
       ++out_.roads;
+    }
+    if (!lane_links_.empty()) {
+      y << "  lane_links:\n";
+      for (const auto& [lane, left] : lane_links_) y << "    - {lane: " << quote(lane) << ", left: " << quote(left) << ", change_allowed: true}\n";
     }
     if (!junction_order_.empty()) y << "  junctions:\n";
     for (const std::string& node : junction_order_) {
@@ -672,6 +791,7 @@ class Importer {
   std::map<std::string, std::vector<Movement>> by_node_;
   std::map<std::string, int> left_out_;
   std::vector<Flow> flows_;
+  std::vector<std::pair<std::string, std::string>> lane_links_;  // (lane, its left neighbour)
   int tls_line_ = 0;
 };
 

@@ -90,27 +90,38 @@ TEST_CASE("import-sumo: export-sumo + netconvert + import-sumo gives the interse
   CHECK(conn_dev < 0.25);  // SUMO's internal lanes (netconvert's shapes of 5 points) against interplay's Bezier curves
 }
 
-TEST_CASE("import-sumo: the merge and the overtake come back, with netconvert's junction radius") {
-  // netconvert trims roads by its default junction radius (4 m) where lanes merge; the imported
-  // roads lie on the originals and the ego's mission and every flow's route still exist.
+TEST_CASE("import-sumo: the merge and the overtake come back") {
+  // netconvert trims the merge's roads by its junction radius (4 m) and joins them through
+  // junctions of straight internal lanes; the import meets them half way and turns the
+  // acceleration lane's junction back into a lane link: the same lane graph.
   const SumoImport m = import_file("merge.net.xml", "ramp/0", "main_down/2", "merge.rou.xml");
   const Scenario got = parse_scenario(m.yaml, "imported.yaml");
   const Scenario want = load_scenario(fs::path(INTERPLAY_SOURCE_DIR) / "scenarios" / "merge.yaml");
-  CHECK(m.continuations == 1);  // main_up -> main_merge, lane for lane
+  CHECK(m.continuations == 3);  // main_up -> main_merge -> main_down, ramp -> accel
+  CHECK(m.junctions == 0);
   CHECK(m.flows == 2);
-  for (const Lane& g : got.graph.lanes()) {
-    if (g.is_connector()) continue;
-    const auto wid = want.graph.find_lane(g.name);
-    REQUIRE_MESSAGE(wid, g.name);
-    const Lane& w = want.graph.lane(*wid);
+  REQUIRE(got.graph.lanes().size() == want.graph.lanes().size());
+  const auto names = [](const LaneGraph& g, const std::vector<LaneId>& ids) {
+    std::vector<std::string> v;
+    for (LaneId id : ids) v.push_back(g.lane(id).name);
+    return v;
+  };
+  const auto name_of = [](const LaneGraph& g, LaneId id) { return id == kNoLane ? std::string("-") : g.lane(id).name; };
+  for (const Lane& w : want.graph.lanes()) {
+    const auto gid = got.graph.find_lane(w.name);
+    REQUIRE_MESSAGE(gid, w.name);
+    const Lane& g = got.graph.lane(*gid);
     // 2 cm: export-sumo samples the ramp's arcs every 2 m (chords 0.9 cm inside them), SUMO rounds to 1 cm.
-    CHECK_MESSAGE(deviation(g, w) < 0.02, g.name);
-    CHECK(g.length_m() <= w.length_m() + 0.01);
-    CHECK(g.length_m() >= w.length_m() - 8.01);
+    CHECK_MESSAGE(std::max(deviation(w, g), deviation(g, w)) < 0.02, w.name);
+    CHECK_MESSAGE(g.length_m() == doctest::Approx(w.length_m()).epsilon(0.0005), w.name);
+    CHECK(names(got.graph, g.successors) == names(want.graph, w.successors));
+    CHECK(name_of(got.graph, g.left) == name_of(want.graph, w.left));
+    CHECK(name_of(got.graph, g.right) == name_of(want.graph, w.right));
+    CHECK(g.change_left_allowed == w.change_left_allowed);
+    CHECK(g.width_m == doctest::Approx(w.width_m));
   }
-  CHECK(got.graph.find_lane("main_up/0"));
   for (const FlowSpec& f : got.traffic.flows) CHECK(f.route.size() >= 3);
-  CHECK(!got.ego.route.empty());
+  CHECK(got.ego.route.size() == want.ego.route.size());
 
   const SumoImport o = import_file("overtake.net.xml", "road/0", "road/0");
   const Scenario go = parse_scenario(o.yaml, "imported.yaml");
