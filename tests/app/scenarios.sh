@@ -5,6 +5,7 @@
 set -u
 bin="$1"
 neural="$2"  # ON when the neural plugin is built
+flows="${3:-1000}"  # flow sets checked for traffic-vs-traffic collisions (the sanitizer build: fewer)
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -21,11 +22,11 @@ for s in roundabout left_turn_across on_ramp lane_drop curved_highway; do
   check "$s: runs with CVTR" "$bin" run "$f" --predictor cvtr --episodes 2
   check "$s: runs with the rule-based ego" "$bin" run "$f" --driver rule --episodes 2
   if [ "$neural" = ON ]; then check "$s: runs with the shipped model" "$bin" run "$f" --episodes 1; fi
-  "$bin" calibrate "$f" --flows 1000 >"$tmp/cal" 2>/dev/null
+  "$bin" calibrate "$f" --flows "$flows" >"$tmp/cal" 2>/dev/null
   if grep -q "flow sets x .*traffic-vs-traffic collisions 0$" "$tmp/cal"; then
-    echo "ok   $s: no traffic-vs-traffic collision in 1000 flow sets"
+    echo "ok   $s: no traffic-vs-traffic collision in $flows flow sets"
   else
-    echo "FAIL $s: traffic-vs-traffic collisions in 1000 flow sets"; head -1 "$tmp/cal"; fails=$((fails + 1))
+    echo "FAIL $s: traffic-vs-traffic collisions in $flows flow sets"; head -1 "$tmp/cal"; fails=$((fails + 1))
   fi
 done
 [ "$neural" = ON ] || echo "note: the neural plugin is not built: the shipped model's runs were not tried"
