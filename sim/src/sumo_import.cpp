@@ -748,24 +748,30 @@ class Importer {
     const auto [te, tl] = find_lane(o_.ego_to, "--ego-to");
     const SumoLane& a = edges_.at(fe).lanes[static_cast<std::size_t>(fl)];
     const SumoLane& b = edges_.at(te).lanes[static_cast<std::size_t>(tl)];
-    // 5 m into the start lane (its middle when shorter than 10 m), along its shape.
-    double len = 0.0;
-    for (std::size_t i = 1; i < a.shape.size(); ++i) len += distance(a.shape[i - 1], a.shape[i]);
-    double at = std::min(5.0, 0.5 * len);
-    Vec2 p = a.shape.front();
-    double h = heading_at_start(a.shape);
-    for (std::size_t i = 1; i < a.shape.size(); ++i) {
-      const double seg = distance(a.shape[i - 1], a.shape[i]);
-      const Vec2 d = a.shape[i] - a.shape[i - 1];
-      h = std::atan2(d.y, d.x);
-      if (at <= seg) {
-        p = a.shape[i - 1] + d * (at / seg);
-        break;
+    // The start 5 m into its lane (its middle when shorter than 10 m); the goal 10 m before the end
+    // of its lane (its middle when shorter than 20 m): at 14 m/s a step is 1.4 m, and an ego that
+    // must reach the very end of a lane that goes on may already be turning into what follows.
+    const auto point_at = [](const std::vector<Vec2>& shape, double at) {
+      Vec2 p = shape.front();
+      double h = heading_at_start(shape);
+      for (std::size_t i = 1; i < shape.size(); ++i) {
+        const double seg = distance(shape[i - 1], shape[i]);
+        const Vec2 d = shape[i] - shape[i - 1];
+        h = std::atan2(d.y, d.x);
+        if (at <= seg) {
+          p = shape[i - 1] + d * (seg > 0 ? at / seg : 0.0);
+          break;
+        }
+        p = shape[i];
+        at -= seg;
       }
-      at -= seg;
-    }
+      return std::pair{p, h};
+    };
+    const auto [p, h] = point_at(a.shape, std::min(5.0, 0.5 * length(a.shape)));
+    const double lb = length(b.shape);
+    const Vec2 goal = point_at(b.shape, std::max(lb - 10.0, 0.5 * lb)).first;
     y << "\nego:\n  start: {x: " << num(p.x) << ", y: " << num(p.y) << "}\n  heading_deg: " << num(rad_to_deg(h)) << "\n  speed_mps: "
-      << num(std::min(a.speed, 13.89)) << "\n  goal: {x: " << num(b.shape.back().x) << ", y: " << num(b.shape.back().y) << "}\n  goal_radius_m: 2.0\n";
+      << num(std::min(a.speed, 13.89)) << "\n  goal: {x: " << num(goal.x) << ", y: " << num(goal.y) << "}\n  goal_radius_m: 2.0\n";
   }
 
   std::vector<const SumoEdge*> road_edges() const {

@@ -52,6 +52,13 @@ OSM
     "$bin" import-sumo "$tmp/osm.net.xml" --ego-from 11#0/0 --ego-to 10#1/0 -o "$tmp/osm.yaml" >/dev/null
     "$bin" run "$tmp/osm.yaml" --predictor cvtr --episodes 1 >/dev/null
     echo "ok   an OpenStreetMap crossing: imported and run"
+    # A 3 x 3 grid of two-lane roads and priority junctions from netgenerate.
+    netgenerate --grid --grid.number 3 --grid.length 100 --default.lanenumber 2 --no-turnarounds -j priority \
+      --xml-validation never -o "$tmp/grid.net.xml" >"$tmp/ng.log" 2>&1 || { cat "$tmp/ng.log"; exit 1; }
+    "$bin" import-sumo "$tmp/grid.net.xml" --ego-from A0A1/0 --ego-to B2C2/0 -o "$tmp/grid.yaml" >/dev/null
+    "$bin" validate "$tmp/grid.yaml" | grep -q "24 roads.*9 junctions"
+    "$bin" run "$tmp/grid.yaml" --driver rule --episodes 1 | grep -q "success 1/1"
+    echo "ok   a netgenerate grid (9 priority junctions): imported, validated and run"
     echo "PASS"
     ;;
   follow)
