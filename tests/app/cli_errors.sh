@@ -210,6 +210,8 @@ expect_error "import-sumo without the ego's lanes" 2 "the scenario needs the ego
   "$bin" import-sumo "$nets/intersection.net.xml" -o "$tmp/imp.yaml"
 expect_error "import-sumo: an unknown ego lane" 2 "--ego-to nowhere/0: no car lane of that name" \
   "$bin" import-sumo "$nets/intersection.net.xml" --ego-from from_south/0 --ego-to nowhere/0 -o "$tmp/imp.yaml"
+expect_error "import-sumo: a goal the start cannot reach" 1 "the imported scenario does not build in interplay (nothing written): $tmp/imp.yaml:" \
+  "$bin" import-sumo "$nets/intersection.net.xml" --ego-from from_south/0 --ego-to to_south/0 -o "$tmp/imp.yaml"
 sed 's/type="priority"/type="traffic_light"/' "$nets/intersection.net.xml" >"$tmp/tls.net.xml"
 expect_error "import-sumo: a traffic light" 2 "junction \"centre\" is of type traffic_light: traffic lights are not modelled" \
   "$bin" import-sumo "$tmp/tls.net.xml" --ego-from from_south/0 --ego-to to_west/0 -o "$tmp/imp.yaml"

@@ -47,7 +47,10 @@ void add_import_sumo(CLI::App& cli, Commands& c) {
       (void)sc;
     } catch (const std::exception& e) {
       std::filesystem::remove(tmp);
-      throw std::runtime_error(o->net + ": the imported scenario does not build in interplay: " + std::string(e.what()));
+      // The message names the file it would have been, not the temporary one.
+      std::string what = e.what();
+      for (std::size_t at; (at = what.find(tmp.string())) != std::string::npos;) what.replace(at, tmp.string().size(), o->out);
+      throw std::runtime_error(o->net + ": the imported scenario does not build in interplay (nothing written): " + what);
     }
     std::filesystem::rename(tmp, o->out);
     for (const std::string& n : x.notes) log.warn(n);
