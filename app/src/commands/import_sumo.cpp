@@ -19,7 +19,7 @@ void add_import_sumo(CLI::App& cli, Commands& c) {
   cmd->add_option("network", o->net, "SUMO network (.net.xml, as netconvert writes it)")->required();
   cmd->add_option("--routes", o->routes, "SUMO routes or flows file (.rou.xml): its <flow> elements become the scenario's flows");
   cmd->add_option("--ego-from", o->ego_from, "the ego's start lane: road/lane or SUMO's EDGE_INDEX");
-  cmd->add_option("--ego-to", o->ego_to, "the ego's goal lane (the goal is its end)");
+  cmd->add_option("--ego-to", o->ego_to, "the ego's goal lane (the goal is 10 m before its end)");
   cmd->add_option("--name", o->name, "the scenario's name (default: the network file's name)");
   cmd->add_option("-o,--out", o->out, "the scenario file to write")->required();
   c.add(cmd, [o, &out = c.out, &log = c.log] {
