@@ -19,6 +19,8 @@ traffic_sets:
   - traffic.driver.idm.krauss_update=euler
   - traffic.driver.idm.dawdle_on_bounds=false
   - traffic.driver.junction.ego_seen_in_zone_only=false
+  # and the world's: traffic saw the ego on the lane under its centre (world.ego_lane, now front)
+  - world.ego_lane=centre
 cvtr: true
 ours: {fixed: models/interplay.ipred}
 no_interaction: {fixed: models/ablations/no_interaction.ipred}

@@ -119,7 +119,9 @@ void check_method_inputs(const ExperimentConfig& c) {
 void check_traffic_sets(const ExperimentConfig& c) {
   if (c.traffic_sets.empty()) return;
   for (const std::string& a : c.traffic_sets)
-    if (!is_traffic_assignment(a)) throw std::runtime_error("traffic_sets: " + a + ": expected traffic.driver.KEY=VALUE or traffic.vehicle.KEY=VALUE");
+    // world.KEY=VALUE too: the world a model was benchmarked in (world.ego_lane=centre before the retrain).
+    if (!is_traffic_assignment(a) && a.rfind("world.", 0) != 0)
+      throw std::runtime_error("traffic_sets: " + a + ": expected traffic.driver.KEY=VALUE, traffic.vehicle.KEY=VALUE or world.KEY=VALUE");
   // Bad keys and values fail here, not in the first bench job.
   (void)with_traffic_sets(sim::load_scenario(c.scenario_files.front()), c.traffic_sets);
   for (const MethodInfo& m : kMethods) {

@@ -57,9 +57,9 @@ struct ExperimentConfig {
   bool rule = false;                ///< the rule-based ego's row (bench --rule)
   int counterfactual_branches = 1;  ///< the counterfactual method's branches per planning cycle
   BenchWorld cvtr_world = BenchWorld::kInterplay;  ///< the CVTR row's world
-  /// Traffic values for every bench, as `bench --set traffic.driver.KEY=VALUE` (benches only:
-  /// training reads the traffic from the scenario files). The shipped experiment pins the traffic
-  /// its models were trained in this way.
+  /// Traffic and world values for every bench, as `bench --set traffic.driver.KEY=VALUE` or
+  /// `world.KEY=VALUE` (benches only: training reads the traffic from the scenario files). The
+  /// shipped experiment pins the traffic and world its models were trained in this way.
   std::vector<std::string> traffic_sets;
   MethodSpec ours, no_interaction, no_exploration, ppo, sac, td3;
   MethodSpec counterfactual = disabled_method();  ///< not part of the paper's protocol: off unless asked for
@@ -84,7 +84,7 @@ struct ExperimentConfig {
     v.choice("cvtr_world", cvtr_world, {{"interplay", BenchWorld::kInterplay}, {"sumo", BenchWorld::kSumo}},
              "whose traffic the CVTR row's benches run in: interplay or sumo");
     v.list("traffic_sets", traffic_sets,
-           "traffic values for every bench, as bench --set traffic.driver.KEY=VALUE (benches only: a trained method is an error)");
+           "traffic and world values for every bench, as bench --set traffic.driver.KEY=VALUE or world.KEY=VALUE (benches only: a trained method is an error)");
     v.section("ours", ours, "the interaction-aware predictor (interplay train)");
     v.section("no_interaction", no_interaction, "the w/o interaction ablation (train --no-interaction)");
     v.section("no_exploration", no_exploration, "the w/o exploration ablation (train --no-exploration)");

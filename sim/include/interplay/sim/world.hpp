@@ -37,7 +37,7 @@ struct AgentState {
 
 /// Which lane the ego is on, as traffic sees it.
 enum class EgoLane {
-  kCentre,  ///< the lane under the body's centre (what the shipped models were trained and benchmarked with)
+  kCentre,  ///< the lane under the body's centre (the world before the retrain, which the models shipped before it were trained in)
   kFront,   ///< the lane of its front bumper along its route, as traffic cars are placed
 };
 
@@ -46,9 +46,9 @@ struct WorldOptions {
   /// A traffic car is on the next lane of its route once its front has passed the lane's end; the
   /// ego, by its centre, counted as still on its approach until the centre had passed it, so in a
   /// junction 2.5 m (0.3 s at 8.7 m/s) later than a traffic car would, and priority cars braked for
-  /// it late (`interplay calibrate`'s forced entry). kFront is the fix; the default stays kCentre
-  /// until the shipped models are retrained on it (issue 9).
-  EgoLane ego_lane = EgoLane::kCentre;
+  /// it late (`interplay calibrate`'s forced entry). kFront is the fix and the default since the
+  /// retrain; kCentre is the world every model shipped before it was trained and benchmarked in.
+  EgoLane ego_lane = EgoLane::kFront;
   double lookahead_m = 150.0;   ///< leaders are searched this far along the route
   double junction_range_m = 80.0;  ///< foes approaching a conflict are considered this far out
   bool collisions = true;       ///< run the collision checks each step
@@ -59,7 +59,7 @@ struct WorldOptions {
              {{"ballistic", UpdateScheme::kBallistic}, {"euler", UpdateScheme::kEuler}, {"ballistic_clamped", UpdateScheme::kBallisticClamped}},
              "IDM update: ballistic (stops inside a step), semi-implicit Euler, or ballistic_clamped (SUMO's IDM: the speed clamped at 0, the step's distance (v + v') dt / 2)");
     v.choice("ego_lane", ego_lane, {{"centre", EgoLane::kCentre}, {"front", EgoLane::kFront}},
-             "the ego's lane as traffic sees it: centre (under its centre; the shipped models') or front (its front bumper's, as traffic cars)");
+             "the ego's lane as traffic sees it: front (its front bumper's, as traffic cars'; the default) or centre (under its centre: the world before the retrain)");
     v.field("lookahead_m", lookahead_m, 10.0, 2000.0, "m", "leaders are searched this far along the route");
     v.field("junction_range_m", junction_range_m, 5.0, 1000.0, "m", "foes approaching a conflict are considered this far out");
     v.field("collisions", collisions, "run the collision checks every step");
