@@ -46,7 +46,9 @@ TEST_CASE("world.ego_lane: front makes priority cars see a car entering the box 
   // SUMO's cars see SMARTS's ego): where it counts as on the connector is what ego_lane decides.
   sim::Scenario sc = intersection();
   sc.traffic.driver.junction.ego_seen_in_zone_only = false;
-  const auto centre = app::forced_entry_sweep(sc);
+  sim::WorldOptions centre_opts;
+  centre_opts.ego_lane = sim::EgoLane::kCentre;
+  const auto centre = app::forced_entry_sweep(sc, centre_opts);
   sim::WorldOptions front_opts;
   front_opts.ego_lane = sim::EgoLane::kFront;
   const auto front = app::forced_entry_sweep(sc, front_opts);
