@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "interplay/learn/online.hpp"
@@ -156,9 +157,10 @@ std::string format(const char* f, double a, double b) {
 
 std::vector<TrainingRunSummary> summarise_training(const ExperimentPlan& plan, const fs::path& out) {
   std::vector<TrainingRunSummary> runs;
+  std::set<fs::path> seen;  // a method benched in two worlds (also_sumo) has one training per seed
   for (const MethodRun& run : plan.methods)
     for (std::size_t s = 0; s < run.training.size(); ++s)
-      if (!run.training[s].empty()) runs.push_back(summarise(plan, run, s, out));
+      if (!run.training[s].empty() && seen.insert(run.training[s]).second) runs.push_back(summarise(plan, run, s, out));
   return runs;
 }
 
