@@ -227,8 +227,6 @@ class Importer {
         c.state = e.attr("state").value_or("M");
         c.line = e.line;
         connections_.push_back(c);
-      } else if (e.name == "tlLogic") {
-        tls_line_ = e.line;
       }
     }
     if (edges_.empty()) fail(root.line, "the network has no <edge>");
@@ -798,7 +796,6 @@ class Importer {
   std::map<std::string, int> left_out_;
   std::vector<Flow> flows_;
   std::vector<std::pair<std::string, std::string>> lane_links_;  // (lane, its left neighbour)
-  int tls_line_ = 0;
 };
 
 }  // namespace
