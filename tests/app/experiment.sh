@@ -31,6 +31,25 @@ commit=$("$bin" --version | sed -n 's/^interplay [^ ]* (commit \(.*\))$/\1/p')
 check "--version names the commit ($commit)" [ -n "$commit" ]
 check "training.md: the code of each run's sitting" grep -qF "| $commit |" "$tmp/e/training.md"
 check "training.md: the sitting's wall time from the job log" grep -qE "^\| Ours, seed1 \|.* s = [0-9.]+ h \(1\) \| " "$tmp/e/training.md"
+check "writes shipping.md: each trained method's seeds and the one shipped" grep -qE "^\| PPO \| .*seed 2: .* \| [12] \|$" "$tmp/e/shipping.md"
+# Shipping (the rule's seed, its logs, generated cards) and the results without weights, from which
+# --report-only writes the same tables; tests/app/shipped_run.sh checks the pair as the README's
+# shipped_tables test checks the retrain's.
+"$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" --ship "$tmp/ship" --export-results "$tmp/res" >"$tmp/ship.out" 2>&1
+check "--ship and --export-results (exit $?)" [ -s "$tmp/ship/cards.md" -a -s "$tmp/ship/interplay.ipred" -a -s "$tmp/ship/rl/ppo.policy.pt" -a -s "$tmp/ship/rl/ppo.rl_log.csv" ]
+check "the card names the file's sha256" grep -qF "$(sha256sum "$tmp/ship/interplay.ipred" | cut -d' ' -f1)" "$tmp/ship/cards.md"
+check "the export holds no weights, buffers or checkpoints" [ -z "$(find "$tmp/res" -name '*.ipred' -o -name '*.pt' -o -name buffer.bin -o -name checkpoint)" ]
+"$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" --export-results "$tmp/res" >/dev/null 2>"$tmp/ship.err"
+check "a second export into a folder that is not empty is refused" grep -q "is not empty" "$tmp/ship.err"
+"$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/res" --report-only >/dev/null 2>&1
+check "the export's report: the same tables" cmp -s "$tmp/e/table1.md" "$tmp/res/table1.md"
+check "  and no Figure 6 (no weights there)" [ ! -e "$tmp/res/fig6.md" ]
+bash tests/app/shipped_run.sh "$bin" tests/app/experiment-tiny.yaml "$tmp/res" "$tmp/ship" >"$tmp/shipped_run.out" 2>&1
+check "shipped_run.sh: the shipped files and the stored results agree" [ $? -eq 0 ]
+grep FAIL "$tmp/shipped_run.out"
+sed -i '0,/reached_goal/s//collision/' "$tmp/res/bench/ours-seed1/episodes.csv"
+bash tests/app/shipped_run.sh "$bin" tests/app/experiment-tiny.yaml "$tmp/res" "$tmp/ship" >"$tmp/shipped_run2.out" 2>&1
+check "shipped_run.sh: a stored episode that differs fails it" grep -q "^FAIL ours-seed1: the episodes differ" "$tmp/shipped_run2.out"
 cp "$tmp/e/table1.json" "$tmp/t1.json"
 "$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" >"$tmp/out2" 2>"$tmp/err2"
 check "a second run redoes no job" [ ! -s "$tmp/err2" ]

@@ -8,6 +8,7 @@
 #include "eval/experiment.hpp"
 #include "core/folder_lock.hpp"
 #include "eval/training_runs.hpp"
+#include "eval/ship.hpp"
 
 namespace fs = std::filesystem;
 using namespace interplay::app;
@@ -87,6 +88,8 @@ TEST_CASE("training summary: length, first and last 100 episodes, final error, s
   CHECK(r.wall_s == doctest::Approx(130.0));
   CHECK(r.sittings_with_commit == 2);
   CHECK(r.commits == std::vector<std::string>{"abc123", "def456-dirty"});
+  CHECK(r.sitting_s == std::vector<double>{100.5, 20.0, 9.5});
+  CHECK(r.machines.empty());  // the run's own log is not there
   const std::string md = training_markdown(runs);
   CHECK(md.find("| Ours, seed7 | stopped | 150 of 1000 | 1500 | 3000 | 30 % / 65 % | 60 % / 30 % | 0.50 m / 1.50 m | 130 s = 0.0 h (3) "
                 "| abc123, def456-dirty; 1 sitting before the logs named it |") != std::string::npos);
@@ -152,4 +155,72 @@ TEST_CASE("experiment traffic_sets: every bench job gets them as --set; a traine
   trained.ours.fixed.clear();
   trained.training_seeds = {1};
   CHECK_THROWS_WITH_AS(plan_experiment(trained, out), doctest::Contains("ours is trained"), std::exception);
+}
+
+TEST_CASE("the shipping rule: the median final training success, the lower seed on ties or between two middle ones") {
+  // Five seeds, no tie: the third of the sorted rates.
+  CHECK(shipped_seed({{1, 0.90}, {2, 0.80}, {3, 0.95}, {4, 0.85}, {5, 0.70}}) == 4);
+  // The median rate shared by several seeds: the lowest of them, wherever it sorts.
+  CHECK(shipped_seed({{1, 0.85}, {2, 0.85}, {3, 0.85}, {4, 0.80}, {5, 0.90}}) == 1);
+  CHECK(shipped_seed({{5, 0.85}, {3, 0.85}, {1, 0.95}, {2, 0.60}, {4, 0.70}}) == 3);
+  // Four seeds: the lower-numbered of the two middle ones.
+  CHECK(shipped_seed({{1, 0.95}, {2, 0.85}, {3, 0.80}, {4, 0.60}}) == 2);
+  CHECK(shipped_seed({{1, 0.80}, {2, 0.60}, {3, 0.85}, {4, 0.95}}) == 1);
+  CHECK(shipped_seed({{7, 0.5}}) == 7);
+  CHECK_THROWS_AS(shipped_seed({}), std::invalid_argument);
+}
+
+TEST_CASE("sha256 against FIPS 180-4's examples and the block boundaries") {
+  CHECK(sha256_hex("") == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  CHECK(sha256_hex("abc") == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  CHECK(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq") ==
+        "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  // 55, 56 and 64 bytes: the length fits the last block, then needs a second one.
+  CHECK(sha256_hex(std::string(55, 'a')) == "9f4390f8d30c2dd92ec9f095b65e2b9ae9b0a925a5258e241c9f1e910f734318");
+  CHECK(sha256_hex(std::string(56, 'a')) == "b35439a4ac6f0948b6d6f9e3c6af0f5f590ce20f1bde7090ef7970686ec6738a");
+  CHECK(sha256_hex(std::string(64, 'a')) == "ffe054fe7ae0cb6dc65c3af9b61d5209f439851db43d0ba5997337df154668eb");
+  CHECK(sha256_hex(std::string(1000000, 'a')) == "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST_CASE("shipping choices: one per trained method, none until every seed is done; the machines of the run's log") {
+  const fs::path out = fresh_dir("interplay_test_shipping");
+  ExperimentConfig c;
+  c.scenario_files = {"scenarios/overtake.yaml"};
+  c.training_seeds = {1, 2, 3};
+  c.ours.also_sumo = true;  // benched in two worlds, trained once: one choice
+  c.no_interaction.enabled = c.no_exploration.enabled = c.sac.enabled = c.td3.enabled = false;
+  const ExperimentPlan plan = plan_experiment(c, out);
+  const double rates[] = {0.9, 0.7, 0.8};
+  for (int s = 1; s <= 3; ++s)
+    for (const char* m : {"ours", "ppo"}) {
+      const fs::path run = out / "train" / (std::string(m) + "-seed" + std::to_string(s));
+      write(run / "planner_log.csv", "episodes,timesteps,collision,success,success_rate\n1,10,0,1,0.5\n2,10,0,1," +
+                                         std::to_string(rates[s - 1] + (m[0] == 'p' ? 0.05 * s : 0.0)) + "\n");
+      if (s < 3) write(run / ".experiment-done", "");
+    }
+  write(out / "train" / "ours-seed1" / "interplay.log",
+        "[2026-12-24 12:36:02.317] [debug] machine: AMD EPYC, kernel set avx512, 2 cores\n"
+        "[2026-12-24 14:10:02.317] [debug] machine: AMD EPYC, kernel set avx512, 2 cores\n"
+        "[2026-12-25 09:00:00.000] [debug] machine: Intel Xeon, kernel set avx2, 2 cores\n");
+  auto choices = shipping_choices(plan);
+  REQUIRE(choices.size() == 2);
+  CHECK(choices[0].method == "ours");
+  CHECK(choices[0].shipped == -1);  // seed 3 is still training
+  CHECK(choices[0].unfinished == std::vector<int>{3});
+  CHECK(shipping_markdown(choices).find("| Ours | seed 1: 90.0 %, seed 2: 70.0 %, seed 3: 80.0 % (training) | – (not every seed is trained) |") !=
+        std::string::npos);
+  CHECK_THROWS_WITH_AS(ship_models(plan, "x.yaml", out, out / "models"), doctest::Contains("not every training is done (ours: seed3; ppo: seed3)"),
+                       std::runtime_error);
+  for (const char* m : {"ours", "ppo"}) write(out / "train" / (std::string(m) + "-seed3") / ".experiment-done", "");
+  choices = shipping_choices(plan);
+  CHECK(choices[0].shipped == 3);  // 0.7, 0.8, 0.9: seed 3's 0.8
+  CHECK(choices[0].product == out / "train" / "ours-seed3" / "model.ipred");
+  CHECK(choices[1].method == "ppo");
+  CHECK(choices[1].rl);
+  CHECK(choices[1].shipped == 1);  // 0.95, 0.80, 0.95: the median 0.95 is seed 1's and seed 3's
+  CHECK(shipped_name("ours", false) == "interplay.ipred");
+  CHECK(shipped_name("no_interaction", false) == fs::path("ablations/no_interaction.ipred"));
+  CHECK(shipped_name("sac", true) == fs::path("rl/sac.policy.pt"));
+  const auto runs = summarise_training(plan, out);
+  CHECK(runs[0].machines == std::vector<std::string>{"AMD EPYC, kernel set avx512, 2 cores", "Intel Xeon, kernel set avx2, 2 cores"});
 }

@@ -14,13 +14,14 @@
 #include "eval/experiment.hpp"
 #include "core/process.hpp"
 #include "eval/training_runs.hpp"
+#include "eval/ship.hpp"
 #include "core/stop.hpp"
 
 namespace interplay::app {
 
 void add_experiment(CLI::App& cli, Commands& c) {
   struct Opts {
-    std::string config_file, out_dir = "runs/experiment", emit_slurm;
+    std::string config_file, out_dir = "runs/experiment", emit_slurm, ship, export_results;
     int jobs = 1;
     bool slurm = false, report_only = false, dry_run = false, status = false;
     ConfigOptions config;
@@ -34,6 +35,8 @@ void add_experiment(CLI::App& cli, Commands& c) {
   cmd->add_flag("--slurm", o->slurm, "write the Slurm scripts into OUT/slurm and submit them with sbatch");
   cmd->add_flag("--report-only", o->report_only, "only write the tables and figures from the jobs finished so far (the tables name what is not benched yet)");
   cmd->add_flag("--dry-run", o->dry_run, "print the planned jobs, run nothing");
+  cmd->add_option("--ship", o->ship, "copy each trained method's shipped seed (the rule of models/README.md), its logs and generated cards (cards.md, cards.json) into this folder, run nothing; every training must be done");
+  cmd->add_option("--export-results", o->export_results, "copy the run's results without weights (bench outputs, training and job logs, done markers) into this folder, run nothing: --report-only there writes the same tables");
   cmd->add_flag("--status", o->status, "print how far each job and training run has got (episodes, curves, wall time), run nothing");
   o->config.add_to(cmd);
   c.add(cmd, [o, &out = c.out, &log = c.log] {
@@ -69,6 +72,30 @@ void add_experiment(CLI::App& cli, Commands& c) {
           if (n > 0) std::printf("%s jobs: %zu of %zu done\n", stage, done, n);
         }
         if (!training.empty()) std::printf("\n%s", training_markdown(training).c_str());
+      });
+      return 0;
+    }
+    if (!o->ship.empty() || !o->export_results.empty()) {
+      nlohmann::json result;
+      if (!o->export_results.empty()) {
+        if (std::filesystem::exists(o->export_results) && !std::filesystem::is_empty(o->export_results))
+          throw std::runtime_error("--export-results: " + o->export_results + " is not empty (the export would mix with what is there)");
+        result["exported_files"] = export_results(plan, dir, o->export_results);
+        result["export"] = o->export_results;
+      }
+      if (!o->ship.empty()) {
+        nlohmann::json written = nlohmann::json::array();
+        for (const auto& f : ship_models(plan, o->config_file, dir, o->ship)) written.push_back(f.string());
+        result["shipped_files"] = written;
+      }
+      out.emit(result, [&] {
+        if (result.contains("export"))
+          std::printf("exported %zu files of %s into %s (no weights)\n", result["exported_files"].get<std::size_t>(), dir.string().c_str(),
+                      o->export_results.c_str());
+        if (result.contains("shipped_files")) {
+          for (const auto& f : result["shipped_files"]) std::printf("shipped %s\n", f.get<std::string>().c_str());
+          std::printf("the cards: %s\n", (std::filesystem::path(o->ship) / "cards.md").string().c_str());
+        }
       });
       return 0;
     }

@@ -25,6 +25,7 @@
 #include "core/process.hpp"
 #include "traffic/traffic_sets.hpp"
 #include "eval/training_runs.hpp"
+#include "eval/ship.hpp"
 
 namespace interplay::app {
 
@@ -718,14 +719,26 @@ std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentC
     write_file((out / "training.json").string(), training_json(training).dump(2) + "\n");
     files.insert(files.end(), {out / "training.md", out / "training.json"});
   }
-  const MethodRun* ours = run_of("ours");
-  const MethodRun* plain = run_of("no_interaction");
-  // Figure 6 with the trained model only (a stopped run's folder holds its last checkpoint's).
-  const auto trained = [](const MethodRun* r) {
-    return r && !r->products.empty() && (r->training.front().empty() || fs::exists(r->training.front() / kDoneMarker));
+  const auto choices = shipping_choices(plan);
+  if (!choices.empty()) {
+    write_file((out / "shipping.md").string(), shipping_markdown(choices));
+    write_file((out / "shipping.json").string(), shipping_json(choices).dump(2) + "\n");
+    files.insert(files.end(), {out / "shipping.md", out / "shipping.json"});
+  }
+  // Figure 6 from the model that is shipped: a fixed one, or the seed the shipping rule picks once
+  // every seed is trained (never a model still in training). A results export without weights has
+  // no model file, so no Figure 6.
+  const auto shipped = [&](const MethodRun* r) -> std::string {
+    if (!r || r->products.empty()) return "";
+    std::string file;
+    if (r->training.front().empty()) file = r->products.front();
+    for (const auto& c : choices)
+      if (c.method == r->id && c.shipped >= 0) file = c.product.string();
+    return !file.empty() && fs::is_regular_file(file) ? file : "";
   };
-  if (trained(ours)) {
-    const auto f6 = write_fig6(config.scenario_files, ours->products.front(), trained(plain) ? plain->products.front() : "", out);
+  const std::string ours = shipped(run_of("ours")), plain = shipped(run_of("no_interaction"));
+  if (!ours.empty()) {
+    const auto f6 = write_fig6(config.scenario_files, ours, plain, out);
     files.insert(files.end(), f6.begin(), f6.end());
   }
   return files;

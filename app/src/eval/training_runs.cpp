@@ -73,10 +73,24 @@ void read_sittings(const fs::path& log, TrainingRunSummary& r) {
     if (std::regex_search(line, m, end_line)) {
       ++r.sittings;
       r.wall_s += std::stod(m[2].str());
+      r.sitting_s.push_back(std::stod(m[2].str()));
       if (!m[5].matched) continue;
       ++r.sittings_with_commit;
       if (std::find(r.commits.begin(), r.commits.end(), m[5].str()) == r.commits.end()) r.commits.push_back(m[5].str());
     }
+}
+
+// Every sitting's log starts with "machine: CPU, kernel set K, N cores; this run: ..." (core/log.cpp).
+void read_machines(const fs::path& log, TrainingRunSummary& r) {
+  if (!fs::is_regular_file(log)) return;
+  std::istringstream in(sim::read_file(log));
+  const std::string key = "] machine: ";
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t at = line.find(key);
+    if (at == std::string::npos) continue;
+    const std::string m = line.substr(at + key.size());
+    if (std::find(r.machines.begin(), r.machines.end(), m) == r.machines.end()) r.machines.push_back(m);
+  }
 }
 
 TrainingRunSummary summarise(const ExperimentPlan& plan, const MethodRun& run, std::size_t s, const fs::path& out) {
@@ -135,6 +149,7 @@ TrainingRunSummary summarise(const ExperimentPlan& plan, const MethodRun& run, s
     }
   }
   read_sittings(job_log_file(out, r.job_id), r);
+  read_machines(r.dir / "interplay.log", r);
   return r;
 }
 
@@ -184,7 +199,9 @@ nlohmann::json training_json(const std::vector<TrainingRunSummary>& runs) {
                      {"sittings_logged", r.sittings},
                      {"commits", r.commits},
                      {"sittings_with_commit", r.sittings_with_commit},
-                     {"wall_s", r.wall_s}};
+                     {"wall_s", r.wall_s},
+                     {"sitting_s", r.sitting_s},
+                     {"machines", r.machines}};
     if (r.rl) j["planned_sim_steps"] = r.planned_sim_steps;
     else j["planned_episodes"] = r.planned_episodes;
     if (r.has_error) j["final_error"] = {{"ade_m", r.final_ade}, {"fde_m", r.final_fde}};

@@ -42,6 +42,8 @@ struct TrainingRunSummary {
   double final_ade = 0.0, final_fde = 0.0;  ///< neural: mean over the logged batches of the last 1000 steps
   int sittings = 0;       ///< sittings whose end the job log records (a killed one leaves no line)
   double wall_s = 0.0;    ///< their wall time, summed
+  std::vector<double> sitting_s;     ///< each of those sittings' wall time, in order
+  std::vector<std::string> machines; ///< the machines the run's own log names (`machine:` lines), in order of first use
   std::vector<std::string> commits;  ///< the code of the sittings that named it, in order of first use
   int sittings_with_commit = 0;
 };
