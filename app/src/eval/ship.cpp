@@ -10,6 +10,7 @@
 
 #include "interplay/sim/files.hpp"
 #include "eval/training_runs.hpp"
+#include "view/plot.hpp"
 
 namespace interplay::app {
 
@@ -226,6 +227,22 @@ std::vector<fs::path> ship_models(const ExperimentPlan& plan, const std::string&
       copy_into(c.training / f, to);
       files.push_back(to);
     }
+    // The shipped run's own curves (Figure 5 draws every seed's): success over the last 60
+    // episodes, and for a predictor ADE and FDE over the gradient steps.
+    {
+      auto p = read_csv_columns(c.training / "planner_log.csv");
+      Series success{c.label + ", seed " + std::to_string(c.shipped), p["episodes"], p["success_rate"], palette(0), false, {}, {}};
+      const fs::path png = dest / (side.string() + ".success.png");
+      plot_lines({success}, {"Training success (last 60 episodes)", "episodes", "success rate", 0.0, 1.0, false, 640, 400}, png);
+      files.push_back(png);
+      if (!c.rl) {
+        auto e = read_csv_columns(c.training / "predictor_log.csv");
+        Series ade{"ADE", e["steps"], e["ADE"], palette(0), false, {}, {}}, fde{"FDE", e["steps"], e["FDE"], palette(1), false, {}, {}};
+        const fs::path err = dest / (side.string() + ".error.png");
+        plot_lines({ade, fde}, {"Prediction error over training", "gradient steps", "metres (log scale)", 0.0, 0.0, true, 640, 400}, err);
+        files.push_back(err);
+      }
+    }
     const std::string sha = sha256_file(dest / name);
     const ExperimentJob* job = nullptr;
     for (const auto& j : plan.jobs)
@@ -262,7 +279,8 @@ std::vector<fs::path> ship_models(const ExperimentPlan& plan, const std::string&
     if (t->has_error) md << "| final ADE / FDE | " << fmt("%.3f m", t->final_ade) << " / " << fmt("%.3f m", t->final_fde) << " (the batches of the last 1000 gradient steps) |\n";
     md << "| curves | `" << side.string() << ".planner_log.csv` (success and collision per episode, success over the last 60), `" << side.string()
        << (c.rl ? ".rl_log.csv` (the learner's metrics)" : ".predictor_log.csv` (loss, learning rate, ADE, FDE per logged step)")
-       << "; Figure 5 in docs/results.md draws them across seeds |\n";
+       << "; drawn in `" << side.string() << ".success.png`" << (c.rl ? "" : " and `" + side.string() + ".error.png`")
+       << "; Figure 5 in docs/results.md draws every seed's |\n";
     nlohmann::json card{{"method", c.method},      {"file", name.string()},         {"sha256", sha},
                         {"bytes", fs::file_size(dest / name)},
                         {"seed", c.shipped},       {"seeds", shipping_json({c}).at(0).at("seeds")},
