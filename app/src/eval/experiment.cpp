@@ -33,7 +33,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kDoneMarker = ".experiment-done";
 
 enum class Kind { kOurs, kNoInteraction, kNoExploration, kCvtr, kPpo, kSac, kTd3, kCounterfactual, kOracle, kRule };
 

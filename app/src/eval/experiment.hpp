@@ -127,6 +127,9 @@ struct ExperimentPlan {
 /// empty plan or a bad seed list.
 ExperimentPlan plan_experiment(const ExperimentConfig& config, const std::filesystem::path& out);
 
+/// The file a job leaves in its output folder once it exited 0 (holding its command line).
+inline constexpr const char* kDoneMarker = ".experiment-done";
+
 /// Whether a job has finished (its marker, written after it exited 0).
 bool job_done(const ExperimentJob& job);
 /// Runs the unfinished jobs with `self` (the interplay binary), `parallel` at a time, each as soon

@@ -18,7 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kDoneMarker = ".experiment-done";
 
 // "train/ours-seed3" -> 3 (the plan names its seeds "seed<N>").
 int seed_number(const std::string& label) { return std::stoi(label.substr(label.rfind("seed") + 4)); }
