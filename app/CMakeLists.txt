@@ -1,6 +1,6 @@
 # The app's commands live in a library so tests exercise them without spawning the binary.
 add_library(interplay_app STATIC src/eval/bench.cpp src/core/log.cpp src/eval/experiment.cpp src/view/fig6.cpp src/view/plot.cpp src/view/replay.cpp src/traffic/calibrate.cpp src/commands/calibrate.cpp src/eval/evaluate.cpp src/commands/evaluate.cpp src/core/episodes.cpp src/traffic/follow.cpp src/core/neural_plugin.cpp src/core/output.cpp src/core/paths.cpp src/eval/perf.cpp src/core/process.cpp src/traffic/traci.cpp src/traffic/sumo_world.cpp src/core/stop.cpp src/traffic/traffic_sets.cpp
-  src/view/render.cpp src/eval/stats.cpp src/eval/summary.cpp src/eval/training_runs.cpp src/eval/ship.cpp src/core/folder_lock.cpp
+  src/view/render.cpp src/eval/stats.cpp src/eval/intervals.cpp src/eval/summary.cpp src/eval/training_runs.cpp src/eval/ship.cpp src/core/folder_lock.cpp
   src/commands/bench.cpp src/commands/check_parity.cpp src/commands/experiment.cpp src/commands/config.cpp src/commands/export_sumo.cpp src/commands/import_sumo.cpp src/commands/follow.cpp src/commands/perf.cpp
   src/commands/run.cpp src/commands/train.cpp src/commands/train_rl.cpp src/commands/validate.cpp)
 target_include_directories(interplay_app PUBLIC src)

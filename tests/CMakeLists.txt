@@ -46,7 +46,7 @@ if(INTERPLAY_NEURAL)
   endforeach()
 endif()
 set(INTERPLAY_TEST_LIBS interplay_app)
-interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp app/test_plot.cpp app/test_training_runs.cpp app/test_calibrate.cpp app/test_evaluate.cpp)
+interplay_test(test_app app/main.cpp app/test_render.cpp app/test_follow.cpp app/test_plot.cpp app/test_training_runs.cpp app/test_calibrate.cpp app/test_evaluate.cpp app/test_intervals.cpp)
 target_link_libraries(test_app PRIVATE PkgConfig::CAIRO)  # reads the plots back
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_errors.sh $<TARGET_FILE:interplay>)
 # The five scenarios beyond the paper's: validate, render, run (CVTR, rule-based, the shipped model),
@@ -63,6 +63,8 @@ else()
   set(_flows 1000)
 endif()
 add_test(NAME new_scenarios COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/scenarios.sh $<TARGET_FILE:interplay> ${_neural} ${_flows})
+# The docs' generated tables (README.md, docs/results.md) equal the experiments' files.
+add_test(NAME generated_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/splice_generated.sh)
 add_test(NAME config_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/config_docs.sh $<TARGET_FILE:interplay>)
 if(INTERPLAY_NEURAL)
   # An installed copy in a temporary prefix: run, bench, the CMake package (builds a consumer project).

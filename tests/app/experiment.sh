@@ -7,12 +7,8 @@ bin="$1"
 cd "$(dirname "$0")/../.."
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+source tests/app/lib.sh
 fails=0
-check() {  # name, condition...
-  local name="$1"
-  shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
-}
 "$bin" experiment tests/app/experiment-tiny.yaml -o "$tmp/e" >"$tmp/out" 2>"$tmp/err"
 rc=$?
 check "the experiment runs (exit $rc)" [ "$rc" -eq 0 ]
@@ -23,6 +19,11 @@ done
 for f in fig6.md fig6_intersection_pass.png fig6_intersection_yield.png; do check "writes $f" [ -s "$tmp/e/$f" ]; done
 check "table 1 has PPO and ours with their runs" grep -q "PPO (interplay, 2 runs)" "$tmp/e/table1.md"
 check "table 2 has CVTR" grep -q "w/ CVTR (interplay, 1 run)" "$tmp/e/table2.md"
+check "headline.md: a row per method with its runs and overall success on the test seeds" grep -qE "^\| Ours \| 2 \| [0-9.]+ % \[[0-9]+, [0-9]+\] \|$" "$tmp/e/headline.md"
+check "headline.md: CVTR with one run, PPO with two" grep -qE "~\| w/ CVTR \| 1 \|.*~\| PPO \| 2 \|" <(tr '\n' '~' <"$tmp/e/headline.md")
+check "headline.md: no paper column beside scenarios that are not the paper's three" grep -qx "| Method | runs | seeds 0-1 |" "$tmp/e/headline.md"
+check "findings.md: ours minus CVTR and PPO, in points with an interval" grep -qE "^\| PPO \| [+-][0-9.]+ \[[+-][0-9.]+, [+-][0-9.]+\] \|$" "$tmp/e/findings.md"
+check "findings.md: CVTR taken as fixed beside ours' two runs" grep -qE "^\| w/ CVTR \| [+-][0-9.]+ \[" "$tmp/e/findings.md"
 check "intervals across training runs are said to be" grep -q "t interval across the training runs" "$tmp/e/table1.md"
 check "writes training.md and training.json" [ -s "$tmp/e/training.md" -a -s "$tmp/e/training.json" ]
 check "training.md: each run, done, with its length" grep -q "^| Ours, seed2 | done | 3 of 3 |" "$tmp/e/training.md"

@@ -12,12 +12,14 @@
 #      world (the same command with the shipped file in place of the run's), gives the stored
 #      episodes (outcome, time, steps, reason and the episode log's hash); CVTR's jobs too. The
 #      SUMO world and the extra test set are not rerun here (the same code path, 5x the time);
-#   4. with `docs`: docs/results.md holds RESULTS' table1.md and table2.md verbatim and the README's
-#      headline table each interplay row's overall success.
+#   4. with `docs`: the README's headline table is a block generated from RESULTS/headline.md and
+#      docs/results.md has blocks from RESULTS' table1.md and table2.md, each holding its file
+#      verbatim (scripts/splice-generated --check).
 # The kernels compute the same bits on every CPU, kernel set and thread count (the numerics test).
 set -u
 bin="$1" config="$2" results="$3" models="$4" docs="${5:-}"
 cd "$(dirname "$0")/../.."
+source tests/app/lib.sh
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fails=0
@@ -28,12 +30,12 @@ for f in "$config" "$results/table1.md" "$results/shipping.json" "$models/cards.
 done
 # 1. The report again from the stored results.
 cp -r "$results" "$tmp/r"
-report=(table1.md table2.md training.md shipping.md shipping.json)
+report=(headline.md findings.md table1.md table2.md training.md shipping.md shipping.json)
 for f in "$results"/table*.md; do
   n=$(basename "$f")
   [[ " ${report[*]} " == *" $n "* ]] || report+=("$n")
 done
-find "$tmp/r" -maxdepth 1 -type f \( -name 'table*' -o -name 'fig*' -o -name 'training.*' -o -name 'shipping.*' \) -delete
+find "$tmp/r" -maxdepth 1 -type f \( -name 'headline.*' -o -name 'findings.*' -o -name 'table*' -o -name 'fig*' -o -name 'training.*' -o -name 'shipping.*' \) -delete
 "$bin" experiment "$config" -o "$tmp/r" --report-only >"$tmp/report.out" 2>&1 || { bad "--report-only on the stored results"; tail -n 20 "$tmp/report.out"; }
 for n in "${report[@]}"; do
   if cmp -s "$results/$n" "$tmp/r/$n"; then ok "$n written again byte for byte"; else bad "$n differs:"; diff "$results/$n" "$tmp/r/$n" | head -n 20; fi
@@ -80,17 +82,9 @@ for run in $(grep '^bench ' "$tmp/benches" | cut -d' ' -f2 | sort -u); do
     diff <(tail -n +2 "$results/bench/$run/episodes.csv" | cut -d, -f1,3- | sort) <(sort "$tmp/$run.got") | head -n 10
   fi
 done
-# 4. The docs hold the tables.
+# 4. The docs hold the tables, as blocks generated from these files.
 if [ "$docs" = docs ]; then
-  readme=$(cat README.md)
-  resultsmd=$(cat docs/results.md)
-  for t in table1 table2; do
-    table=$(cat "$results/$t.md")
-    [[ "$resultsmd" == *"$table"* ]] && ok "docs/results.md holds $t.md" || bad "docs/results.md does not hold $results/$t.md verbatim"
-    while IFS= read -r overall; do
-      [[ "$readme" == *"| $overall |"* ]] && ok "the README's headline table has $overall" || bad "the README's headline table lacks $overall ($t.md)"
-    done < <(grep '(interplay, ' "$results/$t.md" | sed -E 's/.*\*\*([^*]+)\*\* \|$/\1/')
-  done
+  docs_hold_blocks "$results" README.md:headline docs/results.md:findings docs/results.md:table1 docs/results.md:table2
 fi
 [ "$fails" -eq 0 ] && echo "shipped run: reproduced"
 exit $((fails > 0))

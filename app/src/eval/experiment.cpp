@@ -26,6 +26,7 @@
 #include "traffic/traffic_sets.hpp"
 #include "eval/training_runs.hpp"
 #include "eval/ship.hpp"
+#include "eval/intervals.hpp"
 
 namespace interplay::app {
 
@@ -133,13 +134,6 @@ void check_traffic_sets(const ExperimentConfig& c) {
 }
 
 }  // namespace
-
-std::pair<double, double> wilson_interval(int k, int n) {
-  if (n <= 0) return {0.0, 1.0};
-  const double z = 1.959963984540054, p = static_cast<double>(k) / n, z2 = z * z / n;
-  const double centre = (p + z2 / 2.0) / (1.0 + z2), half = z * std::sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / (1.0 + z2);
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
 
 namespace {
 // A training job's position among training_seeds, from its id (train/<method>-seed<N>).
@@ -384,6 +378,8 @@ struct Row {
   int seeds = 0;
   std::vector<Cell> scenarios;
   Cell overall;
+  std::vector<double> overall_runs;  ///< each run's overall success
+  int reached = 0, episodes = 0;     ///< of the first run, over every scenario
 };
 
 // A merged bench result of method `id`.
@@ -392,23 +388,8 @@ BenchResult load_bench(const fs::path& f, const std::string& id) {
   return bench_from_json(predictor::read_json_file(f), f.string());
 }
 
-// Mean and the 95 % t interval of a few values (two-sided, k - 1 degrees of freedom).
-std::pair<double, std::pair<double, double>> mean_interval(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m += x;
-  m /= static_cast<double>(v.size());
-  if (v.size() < 2) return {m, {m, m}};
-  double ss = 0.0;
-  for (double x : v) ss += (x - m) * (x - m);
-  const double sd = std::sqrt(ss / static_cast<double>(v.size() - 1));
-  static const double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262};
-  const double t = v.size() - 2 < std::size(kT) ? kT[v.size() - 2] : 1.96;
-  const double h = t * sd / std::sqrt(static_cast<double>(v.size()));
-  return {m, {std::max(0.0, m - h), std::min(1.0, m + h)}};
-}
-
 Row row_of(const MethodRun& run, const std::vector<std::string>& scenario_names) {
-  Row r{run.id, run.label, static_cast<int>(run.seeds.size()), {}, {}};
+  Row r{run.id, run.label, static_cast<int>(run.seeds.size()), {}, {}, {}, 0, 0};
   std::vector<BenchResult> results;
   for (const fs::path& dir : run.bench) results.push_back(load_bench(dir / "bench.json", run.id));
   std::vector<double> overall_per_seed(results.size(), 0.0);
@@ -437,17 +418,13 @@ Row row_of(const MethodRun& run, const std::vector<std::string>& scenario_names)
   }
   const auto [m, ci] = mean_interval(overall_per_seed);
   r.overall.success = m;
-  if (results.size() > 1) {
-    std::tie(r.overall.lo, r.overall.hi) = ci;
-  } else {
-    int k = 0, n = 0;
-    for (const std::string& sc : scenario_names) {
-      const OutcomeStats st = stats_of(results[0], results[0].config.methods.at(0), sc);
-      k += st.reached;
-      n += st.episodes;
-    }
-    std::tie(r.overall.lo, r.overall.hi) = wilson_interval(k, n);
+  r.overall_runs = overall_per_seed;
+  for (const std::string& sc : scenario_names) {
+    const OutcomeStats st = stats_of(results[0], results[0].config.methods.at(0), sc);
+    r.reached += st.reached;
+    r.episodes += st.episodes;
   }
+  std::tie(r.overall.lo, r.overall.hi) = results.size() > 1 ? ci : wilson_interval(r.reached, r.episodes);
   return r;
 }
 
@@ -483,6 +460,19 @@ constexpr PaperRow kPaperTable2[] = {{"w/ CVTR", {0.78, 0.90, 0.94}, {0.22, 0.08
                                      {"w/o exploration", {0.94, 0.98, 0.98}, {0.04, 0.02, 0.02}, 0.967},
                                      {"w/o interaction", {0.94, 0.94, 1.0}, {0.04, 0.04, 0.0}, 0.96},
                                      {"Ours", {0.98, 1.0, 1.0}, {0.02, 0.0, 0.0}, 0.993}};
+
+// The methods of the paper's rows, in their order.
+const std::vector<std::string> kTable1Ids = {"td3", "sac", "ppo", "ours"};
+const std::vector<std::string> kTable2Ids = {"cvtr", "no_exploration", "no_interaction", "ours"};
+
+// The paper's overall success of a method, or a negative number where the paper has no row.
+double paper_overall(const std::string& id) {
+  for (std::size_t k = 0; k < kTable1Ids.size(); ++k)
+    if (kTable1Ids[k] == id) return kPaperTable1[k].overall;
+  for (std::size_t k = 0; k < kTable2Ids.size(); ++k)
+    if (kTable2Ids[k] == id) return kPaperTable2[k].overall;
+  return -1.0;
+}
 
 struct TableSpec {
   std::string name;
@@ -593,15 +583,16 @@ Series mean_curve(const MethodRun& run, const std::string& file, const std::stri
 
 namespace {
 
-// Tables 1 and 2 (and the worlds' and the counterfactual comparison's, where their rows exist)
-// from the runs of one test set; `suffix` ends the file names ("" for the main test set).
-std::vector<fs::path> write_tables(const std::vector<MethodRun>& methods, const std::string& suffix, const std::string& test_seeds,
-                                   const fs::path& out) {
+// The rows of one test set benched so far. A report while the experiment is still going
+// (--report-only between sittings) holds those and says which runs are not in it yet.
+struct BenchedRows {
   std::vector<std::string> scenarios;
   std::vector<Row> rows;
-  // A report while the experiment is still going (--report-only between sittings) holds the runs
-  // benched so far and says which are not in it yet.
-  std::vector<std::string> missing;
+  std::vector<std::string> missing;  ///< labels of runs not benched yet
+};
+
+BenchedRows benched_rows(const std::vector<MethodRun>& methods) {
+  BenchedRows b;
   for (const MethodRun& run : methods) {
     MethodRun benched{run.id, run.label, {}, {}, {}, {}, run.rl};
     for (std::size_t s = 0; s < run.bench.size(); ++s)
@@ -612,21 +603,38 @@ std::vector<fs::path> write_tables(const std::vector<MethodRun>& methods, const 
         benched.products.push_back(run.products[s]);
       }
     if (benched.bench.size() < run.bench.size())
-      missing.push_back(run.label + (benched.bench.empty() ? std::string()
-                                                           : " (" + std::to_string(run.bench.size() - benched.bench.size()) + " of " +
-                                                                 std::to_string(run.bench.size()) + " runs)"));
+      b.missing.push_back(run.label + (benched.bench.empty() ? std::string()
+                                                             : " (" + std::to_string(run.bench.size() - benched.bench.size()) + " of " +
+                                                                   std::to_string(run.bench.size()) + " runs)"));
     if (benched.bench.empty()) continue;
-    if (scenarios.empty()) scenarios = load_bench(benched.bench.front() / "bench.json", run.id).scenario_names;
-    rows.push_back(row_of(benched, scenarios));
+    if (b.scenarios.empty()) b.scenarios = load_bench(benched.bench.front() / "bench.json", run.id).scenario_names;
+    b.rows.push_back(row_of(benched, b.scenarios));
   }
-  const bool several = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.seeds > 1; });
-  std::string note = several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
-                             : "Wilson over the test flows (one run per method).";
-  if (!missing.empty()) {
-    note += " Not benched yet, so not in the tables:";
-    for (std::size_t k = 0; k < missing.size(); ++k) note += (k ? ", " : " ") + missing[k];
-    note += ".";
-  }
+  return b;
+}
+
+// Which runs are not in a table yet (empty when every run is).
+std::string missing_note(const BenchedRows& b) {
+  if (b.missing.empty()) return "";
+  std::string note = " Not benched yet, so not in the tables:";
+  for (std::size_t k = 0; k < b.missing.size(); ++k) note += (k ? ", " : " ") + b.missing[k];
+  return note + ".";
+}
+
+// What the brackets of a table are, and which runs are not in it yet.
+std::string interval_note(const BenchedRows& b) {
+  const bool several = std::any_of(b.rows.begin(), b.rows.end(), [](const Row& r) { return r.seeds > 1; });
+  return (several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
+                  : "Wilson over the test flows (one run per method).") +
+         missing_note(b);
+}
+
+// Tables 1 and 2 (and the worlds' and the counterfactual comparison's, where their rows exist)
+// from the rows of one test set; `suffix` ends the file names ("" for the main test set).
+std::vector<fs::path> write_tables(BenchedRows b, const std::string& suffix, const std::string& test_seeds, const fs::path& out) {
+  const std::vector<std::string>& scenarios = b.scenarios;
+  std::vector<Row>& rows = b.rows;
+  std::string note = interval_note(b);
   std::vector<fs::path> files;
   // Nothing benched yet (a report between sittings): no tables, the training figures still.
   if (!rows.empty()) {
@@ -635,8 +643,8 @@ std::vector<fs::path> write_tables(const std::vector<MethodRun>& methods, const 
       if (!suffix.empty() && r.id.size() > suffix.size() && r.id.compare(r.id.size() - suffix.size(), suffix.size(), suffix) == 0)
         r.id.resize(r.id.size() - suffix.size());
     if (!suffix.empty()) note += " Test flows: seeds " + test_seeds + ".";
-    for (TableSpec t : {TableSpec{"table1", {"td3", "sac", "ppo", "ours"}, true, kPaperTable1, std::size(kPaperTable1)},
-                               TableSpec{"table2", {"cvtr", "no_exploration", "no_interaction", "ours"}, false, kPaperTable2, std::size(kPaperTable2)},
+    for (TableSpec t : {TableSpec{"table1", kTable1Ids, true, kPaperTable1, std::size(kPaperTable1)},
+                               TableSpec{"table2", kTable2Ids, false, kPaperTable2, std::size(kPaperTable2)},
                                // The counterfactual comparison (docs/counterfactual.md): only where its rows exist.
                                TableSpec{"table_counterfactual", {"oracle", "cvtr", "ours", "counterfactual"}, false, kPaperTable2, std::size(kPaperTable2)},
                                // Methods benched in both worlds (also_sumo), side by side.
@@ -661,14 +669,168 @@ std::vector<fs::path> write_tables(const std::vector<MethodRun>& methods, const 
   return files;
 }
 
+// A row of one test set by its id.
+const Row* find_row(const BenchedRows& b, const std::string& id) {
+  for (const Row& r : b.rows)
+    if (r.id == id) return &r;
+  return nullptr;
+}
+
+// The columns of the headline and findings tables: each test set and world benched. A column's
+// row of method `id` is `id + id_suffix` in `rows`.
+struct Column {
+  std::string title, id_suffix;
+  const BenchedRows* rows;
+};
+
+std::vector<Column> result_columns(const BenchedRows& main_rows, const BenchedRows& extra_rows, const ExperimentConfig& config) {
+  const std::string tag = extra_tag(config.extra_test_seeds);
+  std::vector<Column> columns{{"seeds " + config.test_seeds, "", &main_rows}};
+  if (!extra_rows.rows.empty()) columns.push_back({"seeds " + config.extra_test_seeds, tag, &extra_rows});
+  const auto has_sumo = [](const BenchedRows& b) {
+    return std::any_of(b.rows.begin(), b.rows.end(), [](const Row& r) { return r.id.find("_sumo") != std::string::npos; });
+  };
+  if (has_sumo(main_rows)) columns.push_back({"SUMO world, seeds " + config.test_seeds, "_sumo", &main_rows});
+  if (has_sumo(extra_rows)) columns.push_back({"SUMO world, seeds " + config.extra_test_seeds, "_sumo" + tag, &extra_rows});
+  return columns;
+}
+
+// A Markdown table's header and rule: the leading titles, a title per column, "paper" if asked.
+std::string header_lines(const std::vector<std::string>& leading, const std::vector<Column>& columns, bool paper) {
+  std::vector<std::string> titles = leading;
+  for (const Column& c : columns) titles.push_back(c.title);
+  if (paper) titles.push_back("paper");
+  std::string head = "|", rule = "|";
+  for (const std::string& t : titles) {
+    head += " " + t + " |";
+    rule += "---|";
+  }
+  return head + "\n" + rule + "\n";
+}
+
+bool paper_scenarios(const BenchedRows& b) { return b.scenarios == std::vector<std::string>{"intersection", "merge", "overtake"}; }
+
+// Both test sets' rows together, for the notes under the tables that span them.
+BenchedRows combined(const BenchedRows& main_rows, const BenchedRows& extra_rows, const ExperimentConfig& config) {
+  BenchedRows both = main_rows;
+  for (const std::string& m : extra_rows.missing) both.missing.push_back(m + " on seeds " + config.extra_test_seeds);
+  both.rows.insert(both.rows.end(), extra_rows.rows.begin(), extra_rows.rows.end());
+  return both;
+}
+
+// The README's headline table: each method's overall success on every test set and world benched,
+// beside the paper's, one row per method (the per-scenario figures are in Tables 1 and 2).
+std::vector<fs::path> write_headline(const BenchedRows& main_rows, const BenchedRows& extra_rows, const ExperimentConfig& config,
+                                     const fs::path& out) {
+  if (main_rows.rows.empty()) return {};
+  const std::vector<Column> columns = result_columns(main_rows, extra_rows, config);
+  // The paper's figures only beside its own scenarios.
+  const bool paper = paper_scenarios(main_rows);
+  std::ostringstream md;
+  nlohmann::json j;
+  md << header_lines({"Method", "runs"}, columns, paper);
+  for (const char* id : {"ours", "no_interaction", "no_exploration", "counterfactual", "oracle", "cvtr", "rule", "ppo", "sac", "td3"}) {
+    const Row* base = find_row(main_rows, id);
+    if (!base) continue;
+    md << "| " << base->label << " | " << base->seeds << " |";
+    nlohmann::json jr{{"method", id}, {"label", base->label}, {"runs", base->seeds}};
+    for (const Column& c : columns) {
+      const Row* r = find_row(*c.rows, id + c.id_suffix);
+      if (!r) {
+        md << " – |";
+        continue;
+      }
+      md << " " << pct_ci(r->overall);
+      if (r->seeds != base->seeds) md << " (" << r->seeds << (r->seeds == 1 ? " run)" : " runs)");
+      md << " |";
+      jr["columns"][c.title] = {{"success", r->overall.success}, {"interval", {r->overall.lo, r->overall.hi}}, {"runs", r->seeds}};
+    }
+    if (paper) {
+      const double p = paper_overall(id);
+      md << " " << (p < 0.0 ? std::string("–") : pct(p)) << " |";
+      jr["paper"] = p < 0.0 ? nlohmann::json() : nlohmann::json(p);
+    }
+    md << "\n";
+    j["rows"].push_back(jr);
+  }
+  const std::string note = interval_note(combined(main_rows, extra_rows, config));
+  md << "\nOverall success (the mean of the scenarios' success rates) with its 95 % interval in brackets: " << note << "\n";
+  j["interval"] = note;
+  write_file((out / "headline.md").string(), md.str());
+  write_file((out / "headline.json").string(), j.dump(2) + "\n");
+  return {out / "headline.md", out / "headline.json"};
+}
+
+// The paper's findings as differences: ours' overall success minus each other method's, in points,
+// with a 95 % interval, on every test set and world benched, beside the paper's difference.
+std::vector<fs::path> write_findings(const BenchedRows& main_rows, const BenchedRows& extra_rows, const ExperimentConfig& config,
+                                     const fs::path& out) {
+  if (!find_row(main_rows, "ours")) return {};
+  const std::vector<Column> columns = result_columns(main_rows, extra_rows, config);
+  const bool paper = paper_scenarios(main_rows);
+  std::ostringstream md;
+  nlohmann::json j;
+  md << header_lines({"Ours minus"}, columns, paper);
+  const auto points = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%+.1f", 100.0 * x);
+    return std::string(b);
+  };
+  bool any = false;
+  for (const char* id : {"cvtr", "no_interaction", "no_exploration", "counterfactual", "oracle", "rule", "ppo", "sac", "td3"}) {
+    const Row* other = find_row(main_rows, id);
+    if (!other) continue;
+    any = true;
+    md << "| " << other->label << " |";
+    nlohmann::json jr{{"method", id}, {"label", other->label}};
+    for (const Column& c : columns) {
+      const Row* a = find_row(*c.rows, "ours" + c.id_suffix);
+      const Row* b = find_row(*c.rows, id + c.id_suffix);
+      if (!a || !b) {
+        md << " – |";
+        continue;
+      }
+      Difference d = a->seeds > 1 || b->seeds > 1 ? welch_difference(a->overall_runs, b->overall_runs)
+                                                  : newcombe_difference(a->reached, a->episodes, b->reached, b->episodes);
+      d.lo = std::max(d.lo, -1.0);  // a difference of two rates
+      d.hi = std::min(d.hi, 1.0);
+      md << " " << points(d.value) << " [" << points(d.lo) << ", " << points(d.hi) << "] |";
+      jr["columns"][c.title] = {{"difference", d.value}, {"interval", {d.lo, d.hi}}, {"runs", {a->seeds, b->seeds}}};
+    }
+    if (paper) {
+      const double p = paper_overall(id);
+      md << " " << (p < 0.0 ? std::string("–") : points(paper_overall("ours") - p)) << " |";
+      jr["paper"] = p < 0.0 ? nlohmann::json() : nlohmann::json(paper_overall("ours") - p);
+    }
+    md << "\n";
+    j["rows"].push_back(jr);
+  }
+  if (!any) return {};
+  const std::string how =
+      "Ours' overall success minus the method's, in points, with its 95 % interval in brackets: Welch's t interval across the "
+      "training runs (degrees of freedom rounded down) where either method has several, a method with one run taken as fixed "
+      "(CVTR's result does not depend on a training seed); Newcombe's interval from the two Wilson intervals where both have "
+      "one run, which treats the two methods' episodes as independent though they drive the same test flows (so it is if anything "
+      "too wide). The t intervals take the test flows as given: they measure the spread over training seeds.";
+  md << "\n" << how << missing_note(combined(main_rows, extra_rows, config)) << "\n";
+  j["interval"] = how;
+  write_file((out / "findings.md").string(), md.str());
+  write_file((out / "findings.json").string(), j.dump(2) + "\n");
+  return {out / "findings.md", out / "findings.json"};
+}
+
 }  // namespace
 
 std::vector<fs::path> write_report(const ExperimentPlan& plan, const ExperimentConfig& config, const fs::path& out) {
-  std::vector<fs::path> files = write_tables(plan.methods, "", config.test_seeds, out);
+  const BenchedRows main_rows = benched_rows(plan.methods);
+  const BenchedRows extra_rows = plan.extra_methods.empty() ? BenchedRows{} : benched_rows(plan.extra_methods);
+  std::vector<fs::path> files = write_tables(main_rows, "", config.test_seeds, out);
   if (!plan.extra_methods.empty()) {
-    const auto f = write_tables(plan.extra_methods, extra_tag(config.extra_test_seeds), config.extra_test_seeds, out);
+    const auto f = write_tables(extra_rows, extra_tag(config.extra_test_seeds), config.extra_test_seeds, out);
     files.insert(files.end(), f.begin(), f.end());
   }
+  for (const auto& f : {write_headline(main_rows, extra_rows, config, out), write_findings(main_rows, extra_rows, config, out)})
+    files.insert(files.end(), f.begin(), f.end());
   // Figure 5: (a) success over training, RL against ours; (b) the ablations; (c) ADE and FDE.
   const auto run_of = [&](const std::string& id) -> const MethodRun* {
     for (const MethodRun& r : plan.methods)

@@ -153,7 +153,4 @@ std::vector<std::filesystem::path> write_slurm(const ExperimentPlan& plan, const
                                                const std::filesystem::path& config_file, const std::filesystem::path& out,
                                                const std::filesystem::path& dir);
 
-/// Wilson score interval (95 %) of k successes in n trials.
-std::pair<double, double> wilson_interval(int k, int n);
-
 }  // namespace interplay::app
