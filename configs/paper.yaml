@@ -3,7 +3,7 @@
 # Every method trained with five seeds on today's default world, tested on the paper's 50 flows per
 # scenario (seeds 0-49) and on 200 more (seeds 50-249, tables *_seeds50-249) for tighter intervals;
 # CVTR, w/o interaction and ours also in the SUMO world (table_worlds). One torch thread per
-# training, two side by side on 2 cores (about 1.2 h each there); --slurm runs it as job arrays on a
+# training, two side by side on 2 cores (1.5-1.8 h each there for the neural runs of seed 1); --slurm runs it as job arrays on a
 # cluster; `fixed:` reuses a trained model or policy. `interplay config experiment` lists every key.
 # SAC and TD3 use the d = 64 extractor (configs/rl-{sac,td3}-d64.yaml, docs/rl.md).
 scenarios: [scenarios/intersection.yaml, scenarios/merge.yaml, scenarios/overtake.yaml]
