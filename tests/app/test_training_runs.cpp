@@ -224,3 +224,31 @@ TEST_CASE("shipping choices: one per trained method, none until every seed is do
   const auto runs = summarise_training(plan, out);
   CHECK(runs[0].machines == std::vector<std::string>{"AMD EPYC, kernel set avx512, 2 cores", "Intel Xeon, kernel set avx2, 2 cores"});
 }
+
+TEST_CASE("training left: the unfinished runs at the pace of their method's finished ones") {
+  const auto run = [](std::string method, bool rl, bool done, long long units, long long planned, double wall_s) {
+    TrainingRunSummary r;
+    r.method = method;
+    r.label = method == "ours" ? "Ours" : method == "td3" ? "TD3" : method;
+    r.rl = rl;
+    r.done = done;
+    (rl ? r.sim_steps : r.episodes) = units;
+    (rl ? r.planned_sim_steps : r.planned_episodes) = planned;
+    r.wall_s = wall_s;
+    return r;
+  };
+  // Ours: two finished runs, 6000 s and 5000 s for 1000 episodes each (5.5 s per episode);
+  // one at episode 200 (800 left), one not started (no length read yet: the finished runs' 1000
+  // episodes): 1800 * 5.5 = 9900 s.
+  // SAC: 3600 s for 100 000 steps; one run at 40 000 of 100 000: 2160 s. TD3: nothing finished.
+  const std::vector<TrainingRunSummary> runs{run("ours", false, true, 1000, 1000, 6000.0), run("ours", false, true, 1000, 1000, 5000.0),
+                                             run("ours", false, false, 200, 1000, 900.0),  run("ours", false, false, 0, 0, 0.0),
+                                             run("sac", true, true, 100000, 100000, 3600.0), run("sac", true, false, 40000, 100000, 1000.0),
+                                             run("td3", true, false, 50000, 100000, 2500.0), run("td3", true, false, 0, 100000, 0.0)};
+  const TrainingLeft left = training_left(runs);
+  CHECK(left.seconds == doctest::Approx(9900.0 + 2160.0));
+  CHECK(left.runs == 3);
+  REQUIRE(left.no_pace.size() == 1);
+  CHECK(left.no_pace[0] == "TD3");
+  CHECK(training_left({run("ours", false, true, 1000, 1000, 6000.0)}).runs == 0);
+}

@@ -61,7 +61,9 @@ void add_experiment(CLI::App& cli, Commands& c) {
     }
     if (o->status) {
       const auto training = summarise_training(plan, dir);
-      out.emit({{"jobs", jobs}, {"training", training_json(training)}}, [&] {
+      const TrainingLeft left = training_left(training);
+      nlohmann::json left_json{{"seconds_of_one_core", left.seconds}, {"runs", left.runs}, {"methods_without_a_pace", left.no_pace}};
+      out.emit({{"jobs", jobs}, {"training", training_json(training)}, {"training_left", left_json}}, [&] {
         for (const char* stage : {"train", "bench", "merge"}) {
           std::size_t n = 0, done = 0;
           for (const auto& j : plan.jobs)
@@ -70,6 +72,16 @@ void add_experiment(CLI::App& cli, Commands& c) {
               done += job_done(j);
             }
           if (n > 0) std::printf("%s jobs: %zu of %zu done\n", stage, done, n);
+        }
+        if (left.runs > 0 || !left.no_pace.empty()) {
+          std::printf("training left: %.1f h of one core for %d runs (%.1f h with two side by side), at the pace of each method's "
+                      "finished runs; benches not counted",
+                      left.seconds / 3600.0, left.runs, left.seconds / 7200.0);
+          if (!left.no_pace.empty()) {
+            std::printf("; not counted, no run finished yet:");
+            for (std::size_t k = 0; k < left.no_pace.size(); ++k) std::printf("%s %s", k ? "," : "", left.no_pace[k].c_str());
+          }
+          std::printf("\n");
         }
         if (!training.empty()) std::printf("\n%s", training_markdown(training).c_str());
       });

@@ -179,6 +179,41 @@ std::vector<TrainingRunSummary> summarise_training(const ExperimentPlan& plan, c
   return runs;
 }
 
+TrainingLeft training_left(const std::vector<TrainingRunSummary>& runs) {
+  // A run's length: episodes for the neural methods, simulator steps for the RL ones (their
+  // budget is in steps).
+  const auto done_units = [](const TrainingRunSummary& r) { return static_cast<double>(r.rl ? r.sim_steps : r.episodes); };
+  const auto planned_units = [](const TrainingRunSummary& r) { return static_cast<double>(r.rl ? r.planned_sim_steps : r.planned_episodes); };
+  struct Pace {
+    double wall_s = 0.0, units = 0.0, planned = 0.0;
+    int runs = 0;
+  };
+  std::map<std::string, Pace> paced;  // each method's finished runs, summed
+  for (const auto& r : runs)
+    if (r.done && r.wall_s > 0.0 && done_units(r) > 0.0) {
+      Pace& p = paced[r.method];
+      p.wall_s += r.wall_s;
+      p.units += done_units(r);
+      p.planned += planned_units(r);
+      ++p.runs;
+    }
+  TrainingLeft left;
+  for (const auto& r : runs) {
+    if (r.done) continue;
+    const auto it = paced.find(r.method);
+    if (it == paced.end()) {
+      if (std::find(left.no_pace.begin(), left.no_pace.end(), r.label) == left.no_pace.end()) left.no_pace.push_back(r.label);
+      continue;
+    }
+    // A run not started yet has no configuration to read its length from: its method's finished runs' length.
+    const Pace& p = it->second;
+    const double planned = planned_units(r) > 0.0 ? planned_units(r) : p.planned / p.runs;
+    left.seconds += std::max(0.0, planned - done_units(r)) * p.wall_s / p.units;
+    ++left.runs;
+  }
+  return left;
+}
+
 nlohmann::json training_json(const std::vector<TrainingRunSummary>& runs) {
   nlohmann::json a = nlohmann::json::array();
   const auto win = [](const TrainingWindow& w) {

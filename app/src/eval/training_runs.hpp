@@ -51,6 +51,15 @@ struct TrainingRunSummary {
 /// Every training run the plan holds (fixed models and CVTR have none), read from `out`.
 std::vector<TrainingRunSummary> summarise_training(const ExperimentPlan& plan, const std::filesystem::path& out);
 
+/// The training still to do, at the pace each method's finished runs kept (their wall time per
+/// episode, or per simulator step for the RL methods): what `--status` estimates for the sittings ahead.
+struct TrainingLeft {
+  double seconds = 0.0;                  ///< of one core, summed over the runs with a pace
+  int runs = 0;                          ///< unfinished runs counted
+  std::vector<std::string> no_pace;      ///< methods with unfinished runs but no finished one yet
+};
+TrainingLeft training_left(const std::vector<TrainingRunSummary>& runs);
+
 nlohmann::json training_json(const std::vector<TrainingRunSummary>& runs);
 std::string training_markdown(const std::vector<TrainingRunSummary>& runs);
 
