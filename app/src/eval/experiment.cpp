@@ -669,6 +669,9 @@ std::vector<fs::path> write_tables(BenchedRows b, const std::string& suffix, con
   return files;
 }
 
+// The order of the methods in the headline and findings tables.
+const std::vector<std::string> kReportOrder = {"ours", "no_interaction", "no_exploration", "counterfactual", "oracle", "cvtr", "rule", "ppo", "sac", "td3"};
+
 // A row of one test set by its id.
 const Row* find_row(const BenchedRows& b, const std::string& id) {
   for (const Row& r : b.rows)
@@ -729,7 +732,7 @@ std::vector<fs::path> write_headline(const BenchedRows& main_rows, const Benched
   std::ostringstream md;
   nlohmann::json j;
   md << header_lines({"Method", "runs"}, columns, paper);
-  for (const char* id : {"ours", "no_interaction", "no_exploration", "counterfactual", "oracle", "cvtr", "rule", "ppo", "sac", "td3"}) {
+  for (const std::string& id : kReportOrder) {
     const Row* base = find_row(main_rows, id);
     if (!base) continue;
     md << "| " << base->label << " | " << base->seeds << " |";
@@ -777,8 +780,8 @@ std::vector<fs::path> write_findings(const BenchedRows& main_rows, const Benched
     return std::string(b);
   };
   bool any = false;
-  for (const char* id : {"cvtr", "no_interaction", "no_exploration", "counterfactual", "oracle", "rule", "ppo", "sac", "td3"}) {
-    const Row* other = find_row(main_rows, id);
+  for (const std::string& id : kReportOrder) {
+    const Row* other = id == "ours" ? nullptr : find_row(main_rows, id);
     if (!other) continue;
     any = true;
     md << "| " << other->label << " |";
@@ -794,7 +797,12 @@ std::vector<fs::path> write_findings(const BenchedRows& main_rows, const Benched
                                                   : newcombe_difference(a->reached, a->episodes, b->reached, b->episodes);
       d.lo = std::max(d.lo, -1.0);  // a difference of two rates
       d.hi = std::min(d.hi, 1.0);
-      md << " " << points(d.value) << " [" << points(d.lo) << ", " << points(d.hi) << "] |";
+      md << " " << points(d.value) << " [" << points(d.lo) << ", " << points(d.hi) << "]";
+      // A trained method with one run beside several (a report between sittings) is taken as
+      // fixed too, which leaves its training spread out: the cell says so.
+      const bool fixed_method = id == "cvtr" || id == "rule" || id == "oracle";
+      if (!fixed_method && (a->seeds == 1) != (b->seeds == 1)) md << " (" << a->seeds << " vs " << b->seeds << " runs)";
+      md << " |";
       jr["columns"][c.title] = {{"difference", d.value}, {"interval", {d.lo, d.hi}}, {"runs", {a->seeds, b->seeds}}};
     }
     if (paper) {
