@@ -67,6 +67,9 @@ add_test(NAME new_scenarios COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/scenari
 add_test(NAME generated_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/splice_generated.sh)
 add_test(NAME config_docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/config_docs.sh $<TARGET_FILE:interplay>)
 if(INTERPLAY_NEURAL)
+  # The README's main command as the README writes it, with the shipped model: seed 0 reaches its
+  # goal and the output is the README's (docs/results/main_command.md).
+  add_test(NAME main_command COMMAND ${PROJECT_SOURCE_DIR}/scripts/main-command --check $<TARGET_FILE:interplay>)
   # An installed copy in a temporary prefix: run, bench, the CMake package (builds a consumer project).
   add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/install.sh ${CMAKE_BINARY_DIR})
   # interplay experiment end to end on a tiny configuration (train, train-rl, bench shards, merge,
