@@ -624,7 +624,10 @@ std::string missing_note(const BenchedRows& b) {
 // What the brackets of a table are, and which runs are not in it yet.
 std::string interval_note(const BenchedRows& b) {
   const bool several = std::any_of(b.rows.begin(), b.rows.end(), [](const Row& r) { return r.seeds > 1; });
-  return (several ? "a t interval across the training runs for methods with several, Wilson over the test flows for one run."
+  // A t interval measures the spread over training seeds only: say so, or a zero-width interval
+  // (every seed failing the same flows, common in overtake) reads as a bug.
+  return (several ? "a t interval across the training runs for methods with several (it takes the test flows as given, so runs "
+                    "that all score the same give it zero width), Wilson over the test flows for one run."
                   : "Wilson over the test flows (one run per method).") +
          missing_note(b);
 }

@@ -247,7 +247,7 @@ nlohmann::json training_json(const std::vector<TrainingRunSummary>& runs) {
 
 std::string training_markdown(const std::vector<TrainingRunSummary>& runs) {
   std::ostringstream md;
-  md << "| Run | status | episodes | simulator steps | gradient steps | success: first 100 / last 100 episodes | collisions: first / last "
+  md << "| Run | status | episodes | simulator steps | gradient steps (RL: updates) | success: first 100 / last 100 episodes | collisions: first / last "
         "| final ADE / FDE | wall time (sittings) | code |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     md << "| " << r.label << ", " << r.seed << " | " << status_of(r) << " | " << r.episodes;
@@ -271,7 +271,9 @@ std::string training_markdown(const std::vector<TrainingRunSummary>& runs) {
     md << " |\n";
   }
   md << "\nFirst and last 100 episodes: the share of them that reached the goal and that collided (the training episodes, "
-        "with their exploration). Final ADE / FDE: the mean over the logged batches of the last 1000 gradient steps. "
+        "with their exploration). Gradient steps: the predictor's; an RL run counts its updates instead (SAC and TD3: one "
+        "gradient step of the critics each; PPO: one per rollout, each n_epochs passes over its minibatches). "
+        "Final ADE / FDE: the mean over the logged batches of the last 1000 gradient steps. "
         "Wall time: the sittings whose end the job log in logs/ records, summed. Code: the commits of the binaries "
         "that ran the sittings (\"-dirty\": built with uncommitted changes).\n";
   return md.str();
