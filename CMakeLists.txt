@@ -38,7 +38,9 @@ add_compile_options(-ffp-contract=off -fno-fast-math)
 
 find_program(INTERPLAY_CCACHE ccache)
 if(INTERPLAY_CCACHE)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${INTERPLAY_CCACHE})
+  # CCACHE_BASEDIR: paths under the source tree are hashed relative to it, so that another clone or
+  # worktree of the same sources (a fresh-clone check, scripts/retrain's pinned build) hits the cache.
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${INTERPLAY_CCACHE})
 endif()
 
 # Warnings for our own targets only (third-party headers are SYSTEM includes).
